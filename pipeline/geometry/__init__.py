@@ -1,1 +1,1 @@
-"""geometry."""
+"""Geometry: parametric object meshes."""

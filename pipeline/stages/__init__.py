@@ -1,1 +1,32 @@
-"""stages."""
+"""The stage registry: stage name -> (module, axes).
+
+Each stage module defines ``run(cfg: Config) -> None`` for one combination of its axes (the
+composed ``cfg.object`` / ``cfg.robot`` / ``cfg.gripper`` are set) and a pure ``compute(...)``
+that tests call directly. ``axes`` name the config groups a stage iterates over: a run without
+``object=`` (``robot=``, ``gripper=``) runs for every name in ``dataset.objects`` (...).
+Add a stage: write its module, add a line here, add ``conf/stage/<name>.yaml``.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from types import ModuleType
+
+
+@dataclass(frozen=True)
+class StageSpec:
+    module: str
+    axes: tuple[str, ...]
+    doc: str
+
+    def load(self) -> ModuleType:
+        return importlib.import_module(self.module)
+
+
+STAGES: dict[str, StageSpec] = {
+    "make_objects": StageSpec(
+        "pipeline.stages.make_objects", ("object",), "generate the parametric objects' STL files"
+    ),
+    "mesh": StageSpec("pipeline.stages.mesh", ("object",), "clean meshes, mass, convex parts"),
+}

@@ -1,0 +1,185 @@
+"""Structured configs: one dataclass per config group, registered in Hydra's ConfigStore.
+
+A typo or a wrong type in an override fails at once with Hydra's own message. The dataclasses are
+mutable on purpose (frozen ones break overrides). Pure packages never see these objects: stages
+turn them into plain arguments.
+
+Groups (files under ``conf/<group>/<name>.yaml``): ``stage``, ``object``, ``robot``, ``gripper``,
+``scale``, ``compute``. Stage parameters live in top-level sections named after the stage
+(``mesh.coacd_threshold=0.05``) so that every stage's parameters are always composed and typed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
+GROUPS = ("stage", "object", "robot", "gripper", "scale", "compute")
+
+
+@dataclass
+class StageConfig:
+    name: str = MISSING
+
+
+@dataclass
+class ObjectConfig:
+    """An object mesh and its physical properties."""
+
+    name: str = MISSING
+    path: str = MISSING  # relative to the project root, or absolute
+    units: str = "mm"  # mm | cm | m: the unit the mesh file is written in
+    density_kg_m3: float = 1000.0
+    mu: float = 0.5  # Coulomb friction coefficient gripper pad / object
+    max_extent_m: float = 2.0  # a mesh larger than this in metres is an error (wrong units?)
+
+
+@dataclass
+class GripperConfig:
+    """A parallel-jaw gripper described by data (see pipeline/robot/gripper.py).
+
+    TCP frame convention: z = approach (from the palm towards the object), y = closing axis
+    (the fingers move along ±y), x = z × y. The TCP sits midway between the finger pads.
+    """
+
+    name: str = MISSING
+    stroke_min_m: float = 0.0
+    stroke_max_m: float = 0.085
+    pad_width_m: float = 0.020  # along x of the TCP frame
+    pad_length_m: float = 0.035  # along z (approach)
+    pad_thickness_m: float = 0.005
+    finger_length_m: float = 0.06
+    finger_thickness_m: float = 0.012
+    finger_width_m: float = 0.022
+    palm_size_m: list[float] = field(default_factory=lambda: [0.075, 0.12, 0.094])
+    # flange_T_tcp as xyz (m) + rpy (rad): the TCP frame in the arm's flange frame
+    flange_T_tcp_xyz: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.15])
+    flange_T_tcp_rpy: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    clearance_m: float = 0.004  # added to the contact distance to get the open jaw width
+    mass_kg: float = 0.9
+
+
+@dataclass
+class ArmConfig:
+    joints: list[str] = MISSING
+    flange: str = MISSING
+    gripper: str = MISSING
+    home: list[float] = MISSING  # rad, one per joint
+
+
+@dataclass
+class TableConfig:
+    """A table in the robot's world (URDF root) frame."""
+
+    height_m: float = MISSING  # z of the table top
+    center_xy_m: list[float] = MISSING
+    size_xy_m: list[float] = MISSING
+    thickness_m: float = 0.05
+
+
+@dataclass
+class BoxConfig:
+    min_m: list[float] = MISSING
+    max_m: list[float] = MISSING
+
+
+@dataclass
+class RobotConfig:
+    name: str = MISSING
+    urdf: str = MISSING  # relative to the project root, or absolute
+    disabled_pairs: str | None = None  # a file of link pairs never checked for collision
+    arms: dict[str, ArmConfig] = field(default_factory=dict)  # "right", "left"
+    locked: dict[str, float] = field(default_factory=dict)  # joint -> value, rad
+    table: TableConfig = field(default_factory=TableConfig)
+    handover_box: BoxConfig = field(default_factory=BoxConfig)
+
+
+@dataclass
+class ScaleConfig:
+    """How finely the pipeline discretises: smoke (tests), default, paper."""
+
+    name: str = "default"
+    n_surface_samples: int = 600
+    n_rotations: int = 8
+    n_yaw: int = 4
+    grid: list[int] = field(default_factory=lambda: [3, 3])
+    handover_lattice: list[int] = field(default_factory=lambda: [2, 2, 2])
+    icosphere_level: int = 0
+    n_rolls: int = 4
+    n_queries: int = 20
+
+
+@dataclass
+class ComputeConfig:
+    backend: str = "loky"  # loky | dask | ray
+    n_jobs: int = -1  # -1: all cores
+    chunk_size: int = 2048
+    address: str | None = None  # scheduler address for dask / ray
+
+
+@dataclass
+class DatasetConfig:
+    objects: list[str] = field(
+        default_factory=lambda: ["ttube", "drill", "workpiece", "connector", "planerear"]
+    )
+    robots: list[str] = field(default_factory=lambda: ["nextage", "hrp2kai", "hrp5p"])
+    grippers: list[str] = field(default_factory=lambda: ["robotiq85", "hrp5p_hand"])
+
+
+@dataclass
+class PathsConfig:
+    raw: str = "data/raw"
+    processed: str = "data/processed"
+    reports: str = "reports"
+
+
+@dataclass
+class MeshStageConfig:
+    """Parameters of the ``mesh`` stage (cleanup and convex decomposition)."""
+
+    sliver_fraction: float = 0.01  # drop bodies below this fraction of the largest's volume/area
+    coacd_threshold: float = 0.08  # concavity threshold: lower = more, finer parts
+    coacd_resolution: int = 1000
+    coacd_max_convex_hull: int = 40
+    coacd_mcts_iterations: int = 60
+    coacd_mcts_nodes: int = 15
+    coacd_preprocess_resolution: int = 40
+    warn_extent_m: float = 1.0  # warn when the object is bigger than this (wrong units?)
+
+
+@dataclass
+class MakeObjectsStageConfig:
+    overwrite: bool = True
+
+
+@dataclass
+class Config:
+    stage: StageConfig = field(default_factory=StageConfig)
+    object: ObjectConfig | None = None
+    robot: RobotConfig | None = None
+    gripper: GripperConfig | None = None
+    scale: ScaleConfig = field(default_factory=ScaleConfig)
+    compute: ComputeConfig = field(default_factory=ComputeConfig)
+    dataset: DatasetConfig = field(default_factory=DatasetConfig)
+    paths: PathsConfig = field(default_factory=PathsConfig)
+    seed: int = 0
+    progress: bool = True  # progress bars (only shown on a terminal)
+    mesh: MeshStageConfig = field(default_factory=MeshStageConfig)
+    make_objects: MakeObjectsStageConfig = field(default_factory=MakeObjectsStageConfig)
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def register_configs() -> None:
+    """Register the schemas so that ``conf/config.yaml`` (defaults: base_config) is typed."""
+    cs = ConfigStore.instance()
+    cs.store(name="base_config", node=Config)
+
+
+def group_options(group: str) -> list[str]:
+    """Names available in a config group: the YAML files under ``conf/<group>/``."""
+    return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))

@@ -1,0 +1,113 @@
+"""Every Parquet table of the pipeline: columns, dtypes, primary key, schema version.
+
+:func:`pipeline.io.write_table` validates a frame against its schema, sorts it by the primary key
+and writes it; :func:`pipeline.io.read_table` validates what it reads. The README's table catalogue
+is kept in sync with :data:`TABLES` by a test (``tests/test_readme.py``).
+
+Poses are ``Array(Float64, (4, 4))`` (``a_T_b``, metres); 3-vectors ``Array(Float64, 3)``.
+IDs are dense ``Int32`` per table and are the only join keys.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import polars as pl
+
+from pipeline.errors import TableError
+
+POSE = pl.Array(pl.Float64, (4, 4))
+VEC3 = pl.Array(pl.Float64, 3)
+MAT3 = pl.Array(pl.Float64, (3, 3))
+ID = pl.Int32
+FLOAT_LIST = pl.List(pl.Float64)
+
+
+@dataclass(frozen=True)
+class TableSchema:
+    """A declared table: ``columns`` in order, ``key`` (primary key, sorted), ``version``."""
+
+    name: str
+    columns: dict[str, pl.DataType]
+    key: tuple[str, ...]
+    version: int
+    doc: str
+
+    def validate(self, df: pl.DataFrame, source: str) -> pl.DataFrame:
+        """Check columns and dtypes; return the frame with columns in declared order.
+
+        Raises :class:`TableError` naming ``source`` and the offending column.
+        """
+        missing = [c for c in self.columns if c not in df.columns]
+        if missing:
+            raise TableError(
+                f"{source}: table '{self.name}' lacks column(s) {', '.join(missing)} "
+                f"(expected {', '.join(self.columns)})"
+            )
+        extra = [c for c in df.columns if c not in self.columns]
+        if extra:
+            raise TableError(f"{source}: table '{self.name}' has unexpected column(s) {extra}")
+        for col, dtype in self.columns.items():
+            if df.schema[col] != dtype:
+                raise TableError(
+                    f"{source}: column '{col}' of table '{self.name}' has dtype "
+                    f"{df.schema[col]}, expected {dtype}"
+                )
+        if self.key and df.select(self.key).is_duplicated().any():
+            raise TableError(f"{source}: duplicate primary key {self.key} in table '{self.name}'")
+        return df.select(list(self.columns))
+
+
+TABLES: dict[str, TableSchema] = {}
+
+
+def declare(
+    name: str, columns: dict[str, pl.DataType], key: tuple[str, ...], version: int, doc: str
+) -> TableSchema:
+    schema = TableSchema(name, columns, key, version, doc)
+    TABLES[name] = schema
+    return schema
+
+
+def get(name: str) -> TableSchema:
+    try:
+        return TABLES[name]
+    except KeyError:
+        raise TableError(f"unknown table '{name}'; tables are: {', '.join(TABLES)}") from None
+
+
+# --- mesh -------------------------------------------------------------------------------------
+OBJECTS = declare(
+    "objects",
+    {
+        "name": pl.String,
+        "source": pl.String,
+        "scale": pl.Float64,
+        "n_vertices": pl.Int64,
+        "n_faces": pl.Int64,
+        "watertight": pl.Boolean,
+        "repaired": pl.Boolean,
+        "volume_m3": pl.Float64,
+        "com_m": VEC3,
+        "extents_m": VEC3,
+        "inertia": MAT3,
+        "mass_kg": pl.Float64,
+        "n_parts": pl.Int64,
+    },
+    key=("name",),
+    version=1,
+    doc="one row per object: the cleaned mesh, its mass properties (SI) and part count",
+)
+
+CONVEX_PARTS = declare(
+    "convex_parts",
+    {
+        "part_id": ID,
+        "vertices": pl.List(VEC3),
+        "faces": pl.List(pl.Array(pl.Int32, 3)),
+        "volume_m3": pl.Float64,
+    },
+    key=("part_id",),
+    version=1,
+    doc="convex decomposition (coacd) of the cleaned mesh, object frame, metres",
+)
