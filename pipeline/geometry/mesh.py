@@ -1,0 +1,175 @@
+"""Mesh cleanup, mass properties and convex decomposition (pure: meshes in, meshes out).
+
+The steps of the ``mesh`` stage, each a function a test can call: :func:`scale_to_metres`,
+:func:`clean`, :func:`repair`, :func:`mass_properties`, :func:`convex_decomposition`.
+Problems with the input raise :class:`~pipeline.errors.InputError` with a one-line message; the
+stage prefixes the file name.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import coacd
+import numpy as np
+import trimesh
+
+from pipeline.errors import ConfigError, InputError
+
+log = logging.getLogger(__name__)
+
+UNITS_TO_M = {"m": 1.0, "cm": 0.01, "mm": 0.001, "um": 1e-6, "in": 0.0254}
+MIN_THICKNESS_M = 1e-5  # a mesh thinner than this along any axis is flat
+
+
+@dataclass
+class CleanReport:
+    """What :func:`clean` and :func:`repair` changed."""
+
+    n_bodies_in: int
+    n_bodies_dropped: int
+    repaired: bool
+    watertight: bool
+
+
+def scale_to_metres(mesh: trimesh.Trimesh, units: str) -> tuple[trimesh.Trimesh, float]:
+    """Return a copy of ``mesh`` in metres and the scale factor applied."""
+    if units not in UNITS_TO_M:
+        raise ConfigError(f"unknown units '{units}'; units are: {', '.join(UNITS_TO_M)}")
+    scale = UNITS_TO_M[units]
+    out = mesh.copy()
+    out.apply_scale(scale)
+    return out, scale
+
+
+def check_size(mesh_m: trimesh.Trimesh, units: str, max_extent_m: float, warn_m: float) -> None:
+    """Reject a mesh whose size in metres says its declared units are wrong."""
+    extent = float(np.max(mesh_m.extents))
+    if extent > max_extent_m:
+        raise InputError(
+            f"mesh is {extent:.3g} m across with units={units}, more than the {max_extent_m} m "
+            f"allowed: are the units right?"
+        )
+    if extent > warn_m:
+        log.warning("mesh is %.3g m across with units=%s: are the units right?", extent, units)
+
+
+def clean(mesh: trimesh.Trimesh, sliver_fraction: float) -> tuple[trimesh.Trimesh, CleanReport]:
+    """Merge duplicate vertices, drop degenerate and duplicate faces and small stray bodies.
+
+    Bodies whose volume (area, for open bodies) is below ``sliver_fraction`` of the largest
+    body's are dropped; winding and normals are made consistent and outward.
+    """
+    m = trimesh.Trimesh(mesh.vertices.copy(), mesh.faces.copy(), process=False)
+    m.merge_vertices()
+    m.update_faces(m.nondegenerate_faces(height=1e-12))
+    m.update_faces(m.unique_faces())
+    m.remove_unreferenced_vertices()
+    if len(m.faces) == 0:
+        raise InputError("mesh has no non-degenerate faces")
+    bodies = m.split(only_watertight=False)
+    sizes = np.array([abs(b.volume) if b.is_watertight else b.area for b in bodies])
+    keep = sizes >= sliver_fraction * sizes.max()
+    if keep.sum() < len(bodies):
+        log.info("dropped %d stray bodies below %.3g of the largest", (~keep).sum(), sliver_fraction)
+    kept = [b for b, k in zip(bodies, keep, strict=True) if k]
+    m = trimesh.util.concatenate(kept) if len(kept) > 1 else kept[0]
+    m = trimesh.Trimesh(m.vertices, m.faces, process=True)
+    trimesh.repair.fix_winding(m)
+    trimesh.repair.fix_normals(m, multibody=True)
+    report = CleanReport(len(bodies), int((~keep).sum()), False, bool(m.is_watertight))
+    return m, report
+
+
+def repair(mesh: trimesh.Trimesh, report: CleanReport) -> trimesh.Trimesh:
+    """Fill holes of an open mesh; the report records whether it was needed and worked."""
+    if mesh.is_watertight:
+        return mesh
+    m = mesh.copy()
+    trimesh.repair.fill_holes(m)
+    trimesh.repair.fix_normals(m, multibody=True)
+    report.repaired = True
+    report.watertight = bool(m.is_watertight)
+    if not m.is_watertight:
+        log.warning("mesh is not watertight after hole filling; mass from a voxel fill")
+    return m
+
+
+@dataclass
+class MassProperties:
+    volume_m3: float
+    mass_kg: float
+    com_m: np.ndarray  # (3,)
+    inertia: np.ndarray  # (3, 3) kg m^2 about the COM, object axes
+
+
+def mass_properties(mesh: trimesh.Trimesh, density_kg_m3: float) -> MassProperties:
+    """Volume, mass, centre of mass and inertia of a solid of uniform density.
+
+    A watertight mesh uses trimesh's exact surface integrals; an open one a voxel fill (the
+    robust fallback), since surface integrals of an open mesh are meaningless.
+    """
+    if density_kg_m3 <= 0:
+        raise ConfigError(f"density must be positive, got {density_kg_m3}")
+    if float(np.min(mesh.extents)) < MIN_THICKNESS_M:
+        raise InputError(f"mesh is flat (extents {np.round(mesh.extents, 6).tolist()} m)")
+    if mesh.is_watertight:
+        props = mesh.mass_properties
+        volume = float(props.volume)
+        com = np.asarray(props.center_mass, dtype=np.float64)
+        inertia = np.asarray(props.inertia, dtype=np.float64) * density_kg_m3
+    else:
+        pitch = float(np.max(mesh.extents)) / 100.0
+        points = mesh.voxelized(pitch).fill().points
+        volume = len(points) * pitch**3
+        com = points.mean(axis=0)
+        d = points - com
+        cov = d.T @ d * pitch**3
+        inertia = (np.trace(cov) * np.eye(3) - cov) * density_kg_m3
+    if volume <= 1e-12:
+        raise InputError(f"mesh encloses no volume ({volume:.3g} m^3): flat or inside-out")
+    return MassProperties(volume, volume * density_kg_m3, com, inertia)
+
+
+@dataclass
+class CoacdParams:
+    threshold: float = 0.08
+    resolution: int = 1000
+    max_convex_hull: int = 40
+    mcts_iterations: int = 60
+    mcts_nodes: int = 15
+    preprocess_resolution: int = 40
+    seed: int = 0
+
+
+def convex_decomposition(
+    mesh: trimesh.Trimesh, params: CoacdParams
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Approximate convex decomposition with coacd: parts as (vertices (k, 3) m, faces (f, 3)).
+
+    Deterministic for a given seed; parts are ordered by descending volume, then centroid.
+    """
+    coacd.set_log_level("error")
+    parts = coacd.run_coacd(
+        coacd.Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces)),
+        threshold=params.threshold,
+        max_convex_hull=params.max_convex_hull,
+        preprocess_mode="auto",
+        preprocess_resolution=params.preprocess_resolution,
+        resolution=params.resolution,
+        mcts_nodes=params.mcts_nodes,
+        mcts_iterations=params.mcts_iterations,
+        seed=params.seed,
+    )
+    out = []
+    for v, f in parts:
+        hull = trimesh.Trimesh(np.asarray(v, dtype=np.float64), np.asarray(f), process=True)
+        hull = hull.convex_hull
+        out.append((np.asarray(hull.vertices), np.asarray(hull.faces, dtype=np.int64)))
+    out.sort(key=lambda p: (-_hull_volume(p), *np.round(p[0].mean(axis=0), 9)))
+    return out
+
+
+def _hull_volume(part: tuple[np.ndarray, np.ndarray]) -> float:
+    return float(trimesh.Trimesh(part[0], part[1], process=False).volume)

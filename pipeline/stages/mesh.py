@@ -1,0 +1,106 @@
+"""``mesh`` stage: load an object mesh, scale to metres, clean, repair, mass, convex parts.
+
+Writes ``data/processed/mesh/<object>/``: ``objects.parquet`` (one row), ``convex_parts.parquet``
+and the cleaned ``mesh.stl`` in metres; the time to ``reports/timings/mesh/<object>.json``.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+import trimesh
+
+from pipeline import io, schemas
+from pipeline.config import Config, MeshStageConfig, ObjectConfig
+from pipeline.errors import InputError
+from pipeline.geometry import mesh as gm
+from pipeline.stages.common import processed_dir, project_path, timed
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class MeshResult:
+    mesh: trimesh.Trimesh  # cleaned, metres
+    objects: pl.DataFrame  # one row, table "objects"
+    parts: pl.DataFrame  # table "convex_parts"
+
+
+def compute(
+    raw: trimesh.Trimesh, obj: ObjectConfig, params: MeshStageConfig, seed: int, source: str
+) -> MeshResult:
+    """Clean ``raw`` (in ``obj.units``) and compute everything the stage writes."""
+    mesh_m, scale = gm.scale_to_metres(raw, obj.units)
+    gm.check_size(mesh_m, obj.units, obj.max_extent_m, params.warn_extent_m)
+    mesh_m, report = gm.clean(mesh_m, params.sliver_fraction)
+    mesh_m = gm.repair(mesh_m, report)
+    props = gm.mass_properties(mesh_m, obj.density_kg_m3)
+    coacd_params = gm.CoacdParams(
+        threshold=params.coacd_threshold,
+        resolution=params.coacd_resolution,
+        max_convex_hull=params.coacd_max_convex_hull,
+        mcts_iterations=params.coacd_mcts_iterations,
+        mcts_nodes=params.coacd_mcts_nodes,
+        preprocess_resolution=params.coacd_preprocess_resolution,
+        seed=seed,
+    )
+    parts = gm.convex_decomposition(mesh_m, coacd_params)
+    objects = pl.DataFrame(
+        {
+            "name": [obj.name],
+            "source": [source],
+            "scale": [scale],
+            "n_vertices": [len(mesh_m.vertices)],
+            "n_faces": [len(mesh_m.faces)],
+            "watertight": [report.watertight],
+            "repaired": [report.repaired],
+            "volume_m3": [props.volume_m3],
+            "com_m": [props.com_m.tolist()],
+            "extents_m": [np.asarray(mesh_m.extents).tolist()],
+            "inertia": [props.inertia.tolist()],
+            "mass_kg": [props.mass_kg],
+            "n_parts": [len(parts)],
+        },
+        schema=schemas.OBJECTS.columns,
+    )
+    parts_df = pl.DataFrame(
+        {
+            "part_id": list(range(len(parts))),
+            "vertices": [v.tolist() for v, _ in parts],
+            "faces": [f.tolist() for _, f in parts],
+            "volume_m3": [gm._hull_volume(p) for p in parts],
+        },
+        schema=schemas.CONVEX_PARTS.columns,
+    )
+    return MeshResult(mesh_m, objects, parts_df)
+
+
+def _export_stl(mesh: trimesh.Trimesh, path: Path) -> None:
+    path.write_bytes(trimesh.exchange.stl.export_stl(mesh))
+
+
+def run(cfg: Config) -> None:
+    assert cfg.object is not None
+    obj = cfg.object
+    src = project_path(obj.path)
+    out_dir = processed_dir(cfg, "mesh", obj.name)
+    with timed(cfg, "mesh", obj.name) as info:
+        raw = io.load_mesh_file(src)
+        try:
+            result = compute(raw, obj, cfg.mesh, cfg.seed, str(obj.path))
+        except InputError as exc:
+            raise InputError(f"{src}: {exc}") from None
+        with io.OutputSet() as out:
+            out.table(result.objects, "objects", out_dir / "objects.parquet")
+            out.table(result.parts, "convex_parts", out_dir / "convex_parts.parquet")
+            out.file(out_dir / "mesh.stl", lambda p: _export_stl(result.mesh, p))
+        row = result.objects.row(0, named=True)
+        info.update(n_parts=row["n_parts"], n_faces=row["n_faces"], volume_m3=row["volume_m3"])
+    log.info(
+        "mesh %s: %d faces, watertight=%s, volume %.4g cm^3, %d convex parts -> %s",
+        obj.name, row["n_faces"], row["watertight"], row["volume_m3"] * 1e6, row["n_parts"], out_dir,
+    )
