@@ -21,16 +21,23 @@ register_configs()
 def main(cfg: DictConfig) -> None:
     from pipeline import runner
 
-    runner.run(cfg)
+    try:
+        runner.run(cfg)
+    except PipelineError as exc:
+        _fail(exc)
+
+
+def _fail(exc: PipelineError) -> None:
+    print(f"error: {exc}", file=sys.stderr)
+    sys.exit(exc.exit_code)
 
 
 def entry() -> None:
     try:
         check_argv(sys.argv[1:])
-        main()
     except PipelineError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        sys.exit(exc.exit_code)
+        _fail(exc)
+    main()
 
 
 if __name__ == "__main__":

@@ -68,7 +68,7 @@ def clean(mesh: trimesh.Trimesh, sliver_fraction: float) -> tuple[trimesh.Trimes
     m.remove_unreferenced_vertices()
     if len(m.faces) == 0:
         raise InputError("mesh has no non-degenerate faces")
-    bodies = m.split(only_watertight=False)
+    bodies = m.split(only_watertight=False, repair=False)
     sizes = np.array([abs(b.volume) if b.is_watertight else b.area for b in bodies])
     keep = sizes >= sliver_fraction * sizes.max()
     if keep.sum() < len(bodies):

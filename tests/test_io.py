@@ -1,0 +1,118 @@
+"""Tables: validation, sorting, atomic writes, byte-identical reruns, clear read errors."""
+
+from __future__ import annotations
+
+import polars as pl
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+from pipeline import io, schemas
+from pipeline.errors import TableError
+
+
+def _parts(n: int = 3, reverse: bool = True) -> pl.DataFrame:
+    ids = list(range(n))[::-1] if reverse else list(range(n))
+    return pl.DataFrame(
+        {
+            "part_id": ids,
+            "vertices": [[[0.0, 0.0, float(i)], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] for i in ids],
+            "faces": [[[0, 1, 2]] for _ in ids],
+            "volume_m3": [float(i) for i in ids],
+        },
+        schema=schemas.CONVEX_PARTS.columns,
+    )
+
+
+def test_roundtrip_sorted_and_metadata(tmp_path):
+    path = tmp_path / "parts.parquet"
+    io.write_table(_parts(), "convex_parts", path, metadata={"mu": 0.5})
+    df = io.read_table(path, "convex_parts")
+    assert df["part_id"].to_list() == [0, 1, 2]
+    assert df["volume_m3"].to_list() == [0.0, 1.0, 2.0]
+    assert io.read_metadata(path, "convex_parts") == {"mu": 0.5}
+
+
+def test_rewrite_is_byte_identical(tmp_path):
+    a, b = tmp_path / "a.parquet", tmp_path / "b.parquet"
+    io.write_table(_parts(reverse=True), "convex_parts", a)
+    io.write_table(_parts(reverse=False), "convex_parts", b)
+    assert a.read_bytes() == b.read_bytes()
+
+
+def test_pose_column_is_fixed_size_4x4():
+    assert schemas.POSE == pl.Array(pl.Float64, (4, 4))
+
+
+def test_missing_column_named(tmp_path):
+    with pytest.raises(TableError, match="lacks column.*volume_m3"):
+        io.write_table(_parts().drop("volume_m3"), "convex_parts", tmp_path / "x.parquet")
+    assert not (tmp_path / "x.parquet").exists()
+
+
+def test_wrong_dtype_named(tmp_path):
+    bad = _parts().with_columns(pl.col("volume_m3").cast(pl.Float32))
+    with pytest.raises(TableError, match="column 'volume_m3'.*Float32"):
+        io.write_table(bad, "convex_parts", tmp_path / "x.parquet")
+
+
+def test_duplicate_key_rejected(tmp_path):
+    dup = pl.concat([_parts(), _parts()])
+    with pytest.raises(TableError, match="duplicate primary key"):
+        io.write_table(dup, "convex_parts", tmp_path / "x.parquet")
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(TableError, match="not found"):
+        io.read_table(tmp_path / "nope.parquet", "convex_parts")
+
+
+def test_truncated_file_names_path(tmp_path):
+    path = tmp_path / "parts.parquet"
+    io.write_table(_parts(), "convex_parts", path)
+    path.write_bytes(path.read_bytes()[: len(path.read_bytes()) // 2])
+    with pytest.raises(TableError, match=str(path)):
+        io.read_table(path, "convex_parts")
+
+
+def test_wrong_table_and_old_version(tmp_path):
+    path = tmp_path / "parts.parquet"
+    io.write_table(_parts(), "convex_parts", path)
+    with pytest.raises(TableError, match="holds table 'convex_parts', expected 'objects'"):
+        io.read_table(path, "objects")
+    table = pq.read_table(path)
+    meta = dict(table.schema.metadata)
+    meta[b"pipeline.version"] = b"0"
+    pq.write_table(table.replace_schema_metadata(meta), path)
+    with pytest.raises(TableError, match="schema version 0"):
+        io.read_table(path, "convex_parts")
+
+
+def test_foreign_parquet_rejected(tmp_path):
+    path = tmp_path / "foreign.parquet"
+    pq.write_table(pa.table({"a": [1]}), path)
+    with pytest.raises(TableError, match="expected 'convex_parts'"):
+        io.read_table(path, "convex_parts")
+
+
+def test_output_set_is_all_or_nothing(tmp_path):
+    old = tmp_path / "parts.parquet"
+    io.write_table(_parts(1), "convex_parts", old)
+    before = old.read_bytes()
+    with pytest.raises(RuntimeError), io.OutputSet() as out:
+        out.table(_parts(3), "convex_parts", old)
+        out.json(tmp_path / "side.json", {"a": 1})
+        raise RuntimeError("killed half-way")
+    assert old.read_bytes() == before
+    assert not (tmp_path / "side.json").exists()
+    assert [p.name for p in tmp_path.iterdir()] == ["parts.parquet"]  # no temp files left
+
+
+def test_atomic_path_leaves_old_file_on_error(tmp_path):
+    target = tmp_path / "t.json"
+    io.write_json(target, {"v": 1})
+    with pytest.raises(ValueError), io.atomic_path(target) as tmp:
+        tmp.write_text("half")
+        raise ValueError
+    assert target.read_text().strip().startswith("{")
+    assert len(list(tmp_path.iterdir())) == 1
