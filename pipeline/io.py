@@ -109,9 +109,7 @@ def _dumps(obj: Any) -> str:
     return json.dumps(obj, indent=2, sort_keys=True) + "\n"
 
 
-def _prepare(
-    df: pl.DataFrame, table: str, path: Path, metadata: dict[str, Any] | None
-) -> pa.Table:
+def _prepare(df: pl.DataFrame, table: str, path: Path, metadata: dict[str, Any] | None) -> pa.Table:
     schema = schemas.get(table)
     df = schema.validate(df, str(path))
     if schema.key:
@@ -208,9 +206,8 @@ def load_mesh_file(path: str | os.PathLike[str]) -> trimesh.Trimesh:
     if not path.exists():
         raise InputError(f"{path}: mesh file not found")
     if path.suffix.lower() not in MESH_SUFFIXES:
-        raise InputError(
-            f"{path}: unsupported mesh format '{path.suffix}'; use one of {', '.join(MESH_SUFFIXES)}"
-        )
+        formats = ", ".join(MESH_SUFFIXES)
+        raise InputError(f"{path}: unsupported mesh format '{path.suffix}'; use one of {formats}")
     if path.stat().st_size == 0:
         raise InputError(f"{path}: mesh file is empty")
     try:

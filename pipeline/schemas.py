@@ -111,3 +111,17 @@ CONVEX_PARTS = declare(
     version=1,
     doc="convex decomposition (coacd) of the cleaned mesh, object frame, metres",
 )
+
+
+def markdown_catalogue() -> str:
+    """The README's table catalogue, generated from :data:`TABLES` (a test keeps them equal)."""
+    lines = ["| table | key | columns | what |", "|---|---|---|---|"]
+    for s in TABLES.values():
+        cols = ", ".join(f"`{c}`" for c in s.columns)
+        key = ", ".join(s.key)
+        lines.append(f"| `{s.name}` (v{s.version}) | {key} | {cols} | {s.doc} |")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(markdown_catalogue())

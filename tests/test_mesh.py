@@ -83,8 +83,12 @@ def _bad_input(tmp_path, writer, units="mm"):
     out.mkdir(parents=True)
     (out / "objects.parquet").write_bytes(b"earlier output")
     r = run_cli(
-        "stage=mesh", "object=custom", f"object.path={path}", "object.name=bad",
-        f"object.units={units}", tmp_path=tmp_path,
+        "stage=mesh",
+        "object=custom",
+        f"object.path={path}",
+        "object.name=bad",
+        f"object.units={units}",
+        tmp_path=tmp_path,
     )
     assert r.returncode != 0
     lines = r.stderr.strip().splitlines()

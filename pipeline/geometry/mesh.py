@@ -72,7 +72,9 @@ def clean(mesh: trimesh.Trimesh, sliver_fraction: float) -> tuple[trimesh.Trimes
     sizes = np.array([abs(b.volume) if b.is_watertight else b.area for b in bodies])
     keep = sizes >= sliver_fraction * sizes.max()
     if keep.sum() < len(bodies):
-        log.info("dropped %d stray bodies below %.3g of the largest", (~keep).sum(), sliver_fraction)
+        log.info(
+            "dropped %d stray bodies below %.3g of the largest", (~keep).sum(), sliver_fraction
+        )
     kept = [b for b, k in zip(bodies, keep, strict=True) if k]
     m = trimesh.util.concatenate(kept) if len(kept) > 1 else kept[0]
     m = trimesh.Trimesh(m.vertices, m.faces, process=True)

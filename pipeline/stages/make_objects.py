@@ -32,8 +32,9 @@ def run(cfg: Config) -> None:
             f"object '{name}' is not generated; generated objects are: {', '.join(OBJECT_BUILDERS)}"
         )
     if cfg.object.units != "mm":
-        raise ConfigError(f"object '{name}': generated STL files are in mm, config says units="
-                          f"{cfg.object.units}")
+        raise ConfigError(
+            f"object '{name}': generated STL files are in mm, config says units={cfg.object.units}"
+        )
     path = project_path(cfg.object.path)
     data = compute(name)
     if path.exists() and path.read_bytes() == data:

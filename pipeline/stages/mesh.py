@@ -102,5 +102,10 @@ def run(cfg: Config) -> None:
         info.update(n_parts=row["n_parts"], n_faces=row["n_faces"], volume_m3=row["volume_m3"])
     log.info(
         "mesh %s: %d faces, watertight=%s, volume %.4g cm^3, %d convex parts -> %s",
-        obj.name, row["n_faces"], row["watertight"], row["volume_m3"] * 1e6, row["n_parts"], out_dir,
+        obj.name,
+        row["n_faces"],
+        row["watertight"],
+        row["volume_m3"] * 1e6,
+        row["n_parts"],
+        out_dir,
     )
