@@ -1,0 +1,6 @@
+# An existing dask cluster: compute=dask compute.address=tcp://scheduler:8786
+# (without an address a local dask cluster is started). Needs: pip install -e '.[cluster]'
+backend: dask
+n_jobs: -1
+chunk_size: 2048
+address: null

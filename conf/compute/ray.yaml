@@ -1,0 +1,6 @@
+# A ray cluster: compute=ray compute.address=auto (or ray://head:10001); null starts a local one.
+# Needs: pip install -e '.[cluster]'
+backend: ray
+n_jobs: -1
+chunk_size: 2048
+address: null

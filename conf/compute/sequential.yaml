@@ -1,0 +1,5 @@
+# Everything in this process (debugging, profiling).
+backend: sequential
+n_jobs: 1
+chunk_size: 2048
+address: null

@@ -1,0 +1,126 @@
+"""Chunked parallel map through joblib: loky locally, dask or ray on a cluster.
+
+>>> results = map_chunks(work, n_items=10_000, args=(spec,), compute=cfg.compute,
+...                      seed=chunk_seed_base, desc="ikcd nextage/ttube", progress=True)
+
+``work(lo, hi, seed, *args)`` handles items ``lo:hi`` and returns anything picklable; results come
+back in chunk order whatever the backend or worker count, so tables built from them are
+byte-identical with 1 or N workers. Each chunk gets its own integer seed derived from ``seed`` and
+the chunk index. Ship configs and arrays in ``args``, never pinocchio/coal/OMPL objects: workers
+rebuild heavy models and cache them per process (``functools.lru_cache`` in the loaders).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import logging
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any, TypeVar
+
+from joblib import Parallel, delayed, parallel_config
+from tqdm.auto import tqdm
+
+from pipeline.config import ComputeConfig
+from pipeline.errors import ConfigError
+
+log = logging.getLogger(__name__)
+T = TypeVar("T")
+BACKENDS = ("loky", "dask", "ray", "sequential")
+
+
+def chunk_bounds(n_items: int, chunk_size: int) -> list[tuple[int, int]]:
+    """``[(lo, hi), ...]`` covering ``range(n_items)`` in order."""
+    if chunk_size <= 0:
+        raise ConfigError(f"compute.chunk_size must be positive, got {chunk_size}")
+    return [(lo, min(lo + chunk_size, n_items)) for lo in range(0, n_items, chunk_size)]
+
+
+def chunk_seed(seed: int, index: int) -> int:
+    """A 63-bit seed for chunk ``index`` of a run seeded with ``seed``."""
+    digest = hashlib.sha256(f"{seed}/{index}".encode()).digest()
+    return int.from_bytes(digest[:8], "little") >> 1
+
+
+@contextlib.contextmanager
+def backend(compute: ComputeConfig) -> Iterator[int]:
+    """Activate the configured joblib backend; yields the number of jobs to ask for."""
+    name = compute.backend
+    if name not in BACKENDS:
+        raise ConfigError(f"unknown compute.backend '{name}'; backends are: {', '.join(BACKENDS)}")
+    if name in ("sequential",) or compute.n_jobs == 1:
+        yield 1
+        return
+    if name == "loky":
+        with parallel_config(backend="loky", n_jobs=compute.n_jobs):
+            yield compute.n_jobs
+        return
+    if name == "dask":
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise ConfigError(
+                "compute=dask needs dask.distributed: pip install -e '.[cluster]'"
+            ) from None
+        client = Client(compute.address) if compute.address else Client(processes=True)
+        try:
+            with parallel_config(backend="dask", n_jobs=compute.n_jobs):
+                yield compute.n_jobs
+        finally:
+            client.close()
+        return
+    try:
+        import ray
+        from ray.util.joblib import register_ray
+    except ImportError:
+        raise ConfigError("compute=ray needs ray: pip install -e '.[cluster]'") from None
+    register_ray()
+    started = not ray.is_initialized()
+    if started:
+        ray.init(address=compute.address, include_dashboard=False, log_to_driver=False)
+    try:
+        with parallel_config(backend="ray", n_jobs=compute.n_jobs):
+            yield compute.n_jobs
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def map_chunks(
+    fn: Callable[..., T],
+    n_items: int,
+    *,
+    compute: ComputeConfig,
+    seed: int,
+    args: Sequence[Any] = (),
+    desc: str = "",
+    progress: bool = False,
+    chunk_size: int | None = None,
+    skip: Callable[[int], T | None] | None = None,
+) -> list[T]:
+    """Run ``fn(lo, hi, chunk_seed, *args)`` over chunks of ``range(n_items)``, in order.
+
+    ``skip(index)`` may return an already-finished chunk's result (resuming a killed run); such
+    chunks are not recomputed.
+    """
+    bounds = chunk_bounds(n_items, chunk_size or compute.chunk_size)
+    results: list[T | None] = [None] * len(bounds)
+    todo = []
+    for i in range(len(bounds)):
+        done = skip(i) if skip is not None else None
+        if done is None:
+            todo.append(i)
+        else:
+            results[i] = done
+    bar = tqdm(total=len(bounds), desc=desc, disable=not progress, initial=len(bounds) - len(todo))
+    with bar, backend(compute) as n_jobs:
+        calls = (delayed(fn)(*bounds[i], chunk_seed(seed, i), *args) for i in todo)
+        if n_jobs == 1:
+            outputs: Iterator[T] = (f(*a, **kw) for f, a, kw in calls)
+        else:
+            outputs = Parallel(n_jobs=n_jobs, return_as="generator")(calls)
+        for i, out in zip(todo, outputs, strict=True):
+            results[i] = out
+            bar.update(1)
+    log.debug("%s: %d chunks (%d computed)", desc, len(bounds), len(todo))
+    return results  # type: ignore[return-value]  # every slot is filled above

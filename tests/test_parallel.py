@@ -1,0 +1,63 @@
+"""Chunked parallel map: order, per-chunk seeds, identical results for any worker count."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pipeline.config import ComputeConfig
+from pipeline.errors import ConfigError
+from pipeline.parallel import chunk_bounds, chunk_seed, map_chunks
+
+
+def _work(lo: int, hi: int, seed: int, scale: float) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return np.arange(lo, hi) * scale + rng.random(hi - lo)
+
+
+def test_chunk_bounds_cover_in_order():
+    assert chunk_bounds(7, 3) == [(0, 3), (3, 6), (6, 7)]
+    assert chunk_bounds(0, 3) == []
+    with pytest.raises(ConfigError):
+        chunk_bounds(5, 0)
+
+
+def test_seeds_differ_per_chunk_and_are_stable():
+    assert chunk_seed(0, 1) != chunk_seed(0, 2)
+    assert chunk_seed(0, 1) == chunk_seed(0, 1)
+
+
+@pytest.mark.parametrize("backend", ["loky", "sequential"])
+def test_same_result_for_one_or_two_workers(backend):
+    one = map_chunks(
+        _work, 1000, compute=ComputeConfig(n_jobs=1, chunk_size=64), seed=3, args=(2.0,)
+    )
+    two = map_chunks(
+        _work,
+        1000,
+        compute=ComputeConfig(backend=backend, n_jobs=2, chunk_size=64),
+        seed=3,
+        args=(2.0,),
+    )
+    np.testing.assert_array_equal(np.concatenate(one), np.concatenate(two))
+    assert len(one) == 16
+
+
+def test_skip_reuses_finished_chunks():
+    calls = []
+    done = {0: np.array([-1.0])}
+    out = map_chunks(
+        _work,
+        10,
+        compute=ComputeConfig(n_jobs=1, chunk_size=5),
+        seed=0,
+        args=(1.0,),
+        skip=lambda i: (calls.append(i), done.get(i))[1],
+    )
+    assert calls == [0, 1]
+    assert out[0].tolist() == [-1.0] and len(out[1]) == 5
+
+
+def test_unknown_backend():
+    with pytest.raises(ConfigError, match="backends are"):
+        map_chunks(_work, 10, compute=ComputeConfig(backend="mpi", n_jobs=2), seed=0, args=(1.0,))
