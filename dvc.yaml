@@ -3,6 +3,14 @@
 # (DVC cannot see Hydra composition). The object/robot lists come from conf/config.yaml.
 vars:
   - conf/config.yaml:dataset
+  # which gripper each robot's arms carry (conf/robot/<name>.yaml; a test keeps them equal)
+  - robots:
+      - name: nextage
+        gripper: robotiq85
+      - name: hrp2kai
+        gripper: hrp5p_hand
+      - name: hrp5p
+        gripper: hrp5p_hand
 
 stages:
   mesh:
@@ -22,3 +30,65 @@ stages:
       - conf/object/${item.object}.yaml
     outs:
       - data/processed/mesh/${item.object}
+
+  placements:
+    matrix:
+      object: ${dataset.objects}
+    cmd: python -m pipeline stage=placements object=${item.object}
+    deps:
+      - data/processed/mesh/${item.object}
+      - pipeline/stages/placements.py
+      - pipeline/stages/common.py
+      - pipeline/geometry/placements.py
+      - pipeline/io.py
+      - pipeline/schemas.py
+      - pipeline/config.py
+      - conf/config.yaml
+      - conf/stage/placements.yaml
+    outs:
+      - data/processed/placements/${item.object}
+
+  grasps:
+    matrix:
+      gripper: ${dataset.grippers}
+      object: ${dataset.objects}
+    cmd: python -m pipeline stage=grasps gripper=${item.gripper} object=${item.object}
+    deps:
+      - data/processed/mesh/${item.object}
+      - pipeline/stages/grasps.py
+      - pipeline/stages/common.py
+      - pipeline/geometry/grasps.py
+      - pipeline/robot/gripper.py
+      - pipeline/io.py
+      - pipeline/schemas.py
+      - pipeline/config.py
+      - conf/config.yaml
+      - conf/stage/grasps.yaml
+      - conf/scale/default.yaml
+      - conf/gripper/${item.gripper}.yaml
+      - conf/object/${item.object}.yaml
+    outs:
+      - data/processed/grasps/${item.gripper}/${item.object}
+
+  poses:
+    matrix:
+      robot: ${robots}
+      object: ${dataset.objects}
+    cmd: python -m pipeline stage=poses robot=${item.robot.name} object=${item.object}
+    deps:
+      - data/processed/placements/${item.object}
+      - data/processed/grasps/${item.robot.gripper}/${item.object}
+      - pipeline/stages/poses.py
+      - pipeline/stages/common.py
+      - pipeline/geometry/poses.py
+      - pipeline/robot/gripper.py
+      - pipeline/io.py
+      - pipeline/schemas.py
+      - pipeline/config.py
+      - conf/config.yaml
+      - conf/stage/poses.yaml
+      - conf/scale/default.yaml
+      - conf/robot/${item.robot.name}.yaml
+      - conf/gripper/${item.robot.gripper}.yaml
+    outs:
+      - data/processed/poses/${item.robot.name}/${item.object}

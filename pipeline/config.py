@@ -44,7 +44,9 @@ class GripperConfig:
     """A parallel-jaw gripper described by data (see pipeline/robot/gripper.py).
 
     TCP frame convention: z = approach (from the palm towards the object), y = closing axis
-    (the fingers move along ±y), x = z × y. The TCP sits midway between the finger pads.
+    (the fingers move along ±y), x = y × z (right-handed). The TCP sits midway between the
+    finger pads, at the middle of their length. ``clearance_m`` is added to the contact distance
+    to get the stored jaw width, and once more when checking the open fingers for collision.
     """
 
     name: str = MISSING
@@ -158,6 +160,48 @@ class MakeObjectsStageConfig:
 
 
 @dataclass
+class GraspsStageConfig:
+    """Parameters of the ``grasps`` stage (pipeline/geometry/grasps.py).
+
+    The number of surface samples and of rotations about the contact axis come from ``scale``
+    (``scale.n_surface_samples``, ``scale.n_rotations``) unless set here.
+    """
+
+    n_samples: int | None = None  # None: scale.n_surface_samples
+    n_rotations: int | None = None  # None: scale.n_rotations
+    pos_tol_m: float = 0.005  # near-duplicate suppression: TCP distance
+    rot_tol_deg: float = 15.0  # near-duplicate suppression: approach / closing axis angle
+    com_weight: float = 0.5  # quality = (1 - w) cone margin + w closeness to the COM
+    pad_tol_m: float = 0.001  # surface may rise this much above the contact under the pad
+    max_hits: int = 8  # ray hits followed through the object per sample
+
+
+@dataclass
+class PlacementsStageConfig:
+    """Parameters of the ``placements`` stage (pipeline/geometry/placements.py)."""
+
+    stability_threshold: float = 0.1  # distance to polygon boundary / COM height
+    merge_symmetric: bool = False  # the paper keeps symmetric placements
+
+
+@dataclass
+class ShowStageConfig:
+    """The ``show`` stage: a PNG of an object's grasps or placements under reports/figures/."""
+
+    what: str = "grasps"  # grasps | placements
+    max_grasps: int = 120  # drawn evenly spaced over the quality ranking
+    dpi: int = 120
+
+
+@dataclass
+class PosesStageConfig:
+    """Parameters of the ``poses`` stage; grid size and yaw count come from ``scale``."""
+
+    table_margin_m: float = 0.06  # keep object centres this far inside the table edges
+    min_table_clearance_m: float = 0.002  # open gripper must stay this far above the table
+
+
+@dataclass
 class Config:
     stage: StageConfig = field(default_factory=StageConfig)
     object: ObjectConfig | None = None
@@ -171,6 +215,10 @@ class Config:
     progress: bool = True  # progress bars (only shown on a terminal)
     mesh: MeshStageConfig = field(default_factory=MeshStageConfig)
     make_objects: MakeObjectsStageConfig = field(default_factory=MakeObjectsStageConfig)
+    grasps: GraspsStageConfig = field(default_factory=GraspsStageConfig)
+    placements: PlacementsStageConfig = field(default_factory=PlacementsStageConfig)
+    show: ShowStageConfig = field(default_factory=ShowStageConfig)
+    poses: PosesStageConfig = field(default_factory=PosesStageConfig)
     extra: dict[str, Any] = field(default_factory=dict)
 
 
@@ -183,3 +231,21 @@ def register_configs() -> None:
 def group_options(group: str) -> list[str]:
     """Names available in a config group: the YAML files under ``conf/<group>/``."""
     return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
+
+
+def load_group(group: str, name: str, schema: type[Any]) -> Any:
+    """Load ``conf/<group>/<name>.yaml`` onto its structured schema, as Hydra would.
+
+    Used where a config names another (an arm names its gripper). Unknown names are a
+    :class:`~pipeline.errors.ConfigError` listing the valid ones.
+    """
+    from omegaconf import OmegaConf
+
+    from pipeline.errors import ConfigError
+
+    path = CONF_DIR / group / f"{name}.yaml"
+    if not path.exists():
+        valid = ", ".join(group_options(group))
+        raise ConfigError(f"unknown {group} '{name}'; valid {group} names are: {valid}")
+    merged = OmegaConf.merge(OmegaConf.structured(schema), OmegaConf.load(path))
+    return OmegaConf.to_object(merged)

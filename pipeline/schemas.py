@@ -112,6 +112,67 @@ CONVEX_PARTS = declare(
     doc="convex decomposition (coacd) of the cleaned mesh, object frame, metres",
 )
 
+# --- grasps -----------------------------------------------------------------------------------
+GRASPS = declare(
+    "grasps",
+    {
+        "grasp_id": ID,
+        "obj_T_grasp": POSE,
+        "jaw_width_m": pl.Float64,
+        "contact_a": VEC3,
+        "contact_b": VEC3,
+        "normal_a": VEC3,
+        "normal_b": VEC3,
+        "quality": pl.Float64,
+    },
+    key=("grasp_id",),
+    version=1,
+    doc="force-closure, collision-free grasps of one gripper on one object, best first; "
+    "obj_T_grasp is the TCP frame (z approach, y closing) in the object frame; outward normals; "
+    "metadata: gripper, mu",
+)
+
+# --- placements -------------------------------------------------------------------------------
+PLACEMENTS = declare(
+    "placements",
+    {
+        "placement_id": ID,
+        "table_T_obj": POSE,
+        "support_polygon": pl.List(pl.Array(pl.Float64, 2)),
+        "stability": pl.Float64,
+        "com_height_m": pl.Float64,
+    },
+    key=("placement_id",),
+    version=1,
+    doc="stable resting poses on a table (z = 0, COM above the origin), most stable first; "
+    "support_polygon: CCW xy points of the contact facet in the table frame",
+)
+
+# --- poses ------------------------------------------------------------------------------------
+POSES = declare(
+    "poses",
+    {
+        "pose_id": ID,
+        "placement_id": ID,
+        "yaw_idx": ID,
+        "cell_ix": ID,
+        "cell_iy": ID,
+        "world_T_obj": POSE,
+    },
+    key=("pose_id",),
+    version=1,
+    doc="discretised table poses: placement x yaw x table grid cell, world (robot root) frame",
+)
+
+PLACEMENT_GRASPS = declare(
+    "placement_grasps",
+    {"placement_id": ID, "grasp_id": ID, "status": pl.String},
+    key=("placement_id", "grasp_id"),
+    version=1,
+    doc="whether each grasp's open gripper clears the table in each placement "
+    "(`ok` / `table_collision`); independent of yaw and position",
+)
+
 
 def markdown_catalogue() -> str:
     """The README's table catalogue, generated from :data:`TABLES` (a test keeps them equal)."""
@@ -121,7 +182,6 @@ def markdown_catalogue() -> str:
         key = ", ".join(s.key)
         lines.append(f"| `{s.name}` (v{s.version}) | {key} | {cols} | {s.doc} |")
     return "\n".join(lines)
-
 
 if __name__ == "__main__":
     print(markdown_catalogue())

@@ -29,4 +29,14 @@ STAGES: dict[str, StageSpec] = {
         "pipeline.stages.make_objects", ("object",), "generate the parametric objects' STL files"
     ),
     "mesh": StageSpec("pipeline.stages.mesh", ("object",), "clean meshes, mass, convex parts"),
+    "grasps": StageSpec(
+        "pipeline.stages.grasps", ("gripper", "object"), "force-closure grasps per gripper"
+    ),
+    "placements": StageSpec(
+        "pipeline.stages.placements", ("object",), "stable placements on a table"
+    ),
+    "poses": StageSpec(
+        "pipeline.stages.poses", ("robot", "object"), "table poses, table clearance"
+    ),
+    "show": StageSpec("pipeline.stages.show", ("object",), "PNG of an object's grasps/placements"),
 }
