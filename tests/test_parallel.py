@@ -61,3 +61,21 @@ def test_skip_reuses_finished_chunks():
 def test_unknown_backend():
     with pytest.raises(ConfigError, match="backends are"):
         map_chunks(_work, 10, compute=ComputeConfig(backend="mpi", n_jobs=2), seed=0, args=(1.0,))
+
+
+def test_local_dask_cluster_matches_loky():
+    distributed = pytest.importorskip("dask.distributed")
+    cluster = distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    try:
+        compute = ComputeConfig(
+            backend="dask", n_jobs=2, chunk_size=64, address=cluster.scheduler_address
+        )
+        dask_out = map_chunks(_work, 500, compute=compute, seed=9, args=(3.0,))
+    finally:
+        cluster.close()
+    loky_out = map_chunks(
+        _work, 500, compute=ComputeConfig(n_jobs=2, chunk_size=64), seed=9, args=(3.0,)
+    )
+    np.testing.assert_array_equal(np.concatenate(dask_out), np.concatenate(loky_out))
