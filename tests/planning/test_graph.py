@@ -1,0 +1,286 @@
+"""The compact super graph against the paper's literal clique graph, and hand-made tasks."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pipeline.planning.contract import contract
+from pipeline.planning.graph import (
+    EdgeKind,
+    GraphConfig,
+    Grips,
+    HandoverPairs,
+    NodeKind,
+    build_super_graph,
+)
+from pipeline.planning.search import (
+    DISCONNECTED,
+    NO_GOAL_GRASP,
+    NOT_APPLICABLE,
+    Query,
+    build_search_graphs,
+    compact_cost,
+    plan,
+    plan_with,
+    replan,
+)
+
+from .literal import literal_cost, literal_graph, literal_remove, random_instance
+
+GRAPHS = {"single-right": ("single", 0), "single-left": ("single", 1), "dual": ("dual", 0)}
+GRAPHS["auto"] = ("auto", 0)
+CONDITIONS = [None, "ir-gr", "il-gl", "ir-gl", "il-gr"]
+
+
+def check_against_literal(seed: int, cross: bool, partial_regrasp: bool | None = None) -> list[int]:
+    """Compare every planner and condition on one random instance; return the counts found."""
+    rng = np.random.default_rng(seed)
+    table, hand, pairs, query = random_instance(rng)
+    counts = []
+    for name, (planner, arm) in GRAPHS.items():
+        cfg = GraphConfig(planner, arm, cross)
+        graph = build_super_graph(table, hand, pairs, cfg, n_grasps=8)
+        search = contract(graph)
+        lit = literal_graph(table, hand, pairs, query, planner, arm, cross, partial_regrasp)
+        for cond in CONDITIONS:
+            expected = literal_cost(lit, query, cond)
+            result = plan(search, query, cond, partial_regrasp)
+            reference = compact_cost(graph, query, cond, partial_regrasp)
+            where = f"seed {seed} {name} {cond} cross={cross}"
+            if math.isinf(expected):
+                assert not result.success, where
+                assert math.isinf(reference), where
+                continue
+            assert result.success, where
+            assert result.n_regrasp + result.n_handover == expected, where
+            assert math.floor(result.path_cost) == expected, where
+            assert math.floor(reference) == expected, where
+            assert 0.0 < result.path_cost - expected < 0.5, where
+            # contraction keeps ties exact but for two hand-overs in a row at one pose
+            assert result.path_cost >= reference - 1e-12, where
+            if result.n_handover < 2:
+                assert result.path_cost == pytest.approx(reference, abs=1e-12), where
+            counts.append(int(expected))
+    return counts
+
+
+@pytest.mark.parametrize("cross", [False, True])
+def test_equal_costs_to_literal_graph(cross: bool) -> None:
+    counts = [c for seed in range(40) for c in check_against_literal(seed, cross)]
+    assert len(set(counts)) >= 3, f"instances too easy: counts {sorted(set(counts))}"
+
+
+def test_dual_with_partial_regrasp_matches_literal() -> None:
+    for seed in range(15):
+        check_against_literal(seed, cross=False, partial_regrasp=True)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    seed=st.integers(0, 2**31),
+    n_poses=st.integers(1, 6),
+    n_handover=st.integers(0, 4),
+    p=st.floats(0.1, 0.6),
+)
+def test_equal_costs_property(seed: int, n_poses: int, n_handover: int, p: float) -> None:
+    rng = np.random.default_rng(seed)
+    table, hand, pairs, query = random_instance(rng, n_poses, 8, n_handover, p, p, p)
+    for planner, arm in GRAPHS.values():
+        graph = build_super_graph(table, hand, pairs, GraphConfig(planner, arm), n_grasps=8)
+        lit = literal_graph(table, hand, pairs, query, planner, arm)
+        for cond in CONDITIONS:
+            expected = literal_cost(lit, query, cond)
+            result = plan(contract(graph), query, cond)
+            got = result.n_regrasp + result.n_handover if result.success else math.inf
+            assert got == expected
+
+
+def test_tie_break_never_changes_counts() -> None:
+    for seed in range(20):
+        table, hand, pairs, query = random_instance(np.random.default_rng(seed))
+        bare = [Grips(g.arm, g.pose_id, g.grasp_id) for g in (table, hand)]
+        q_none = Query(query.start_arm, query.start_grasp, query.goal_arm, query.goal_grasp)
+        with_q = contract(build_super_graph(table, hand, pairs, n_grasps=8))
+        without = contract(build_super_graph(bare[0], bare[1], pairs, n_grasps=8))
+        for cond in CONDITIONS:
+            a, b = plan(with_q, query, cond), plan(without, q_none, cond)
+            assert a.success == b.success
+            assert (a.n_regrasp + a.n_handover) == (b.n_regrasp + b.n_handover)
+
+
+@pytest.mark.parametrize("planner", ["single", "dual", "auto"])
+def test_blocked_edges_match_literal(planner: str) -> None:
+    """Alg. 1: remove an edge of the found path, search again; equal to the literal graph."""
+    replans = 0
+    for seed in range(30):
+        rng = np.random.default_rng(seed)
+        table, hand, pairs, query = random_instance(rng, p_table=0.5, p_hand=0.5, p_pair=0.5)
+        graph = build_super_graph(table, hand, pairs, GraphConfig(planner), n_grasps=8)
+        lit = literal_graph(table, hand, pairs, query, planner)
+        search, result = contract(graph), plan(contract(graph), query)
+        while result.success:
+            edge = int(rng.choice(result.edges))
+            literal_remove(lit, graph, edge)
+            search, result = replan(search, query, [edge])
+            assert edge not in result.edges.tolist()
+            got = result.n_regrasp + result.n_handover if result.success else math.inf
+            assert got == literal_cost(lit, query, None), f"seed {seed}"
+            replans += 1
+    assert replans > 30
+
+
+# --- hand-made tasks --------------------------------------------------------------------------
+
+
+def grips(rows: list[tuple[int, int, int]]) -> Grips:
+    a = np.asarray(rows, dtype=np.int64).reshape(-1, 3)
+    return Grips(a[:, 0], a[:, 1], a[:, 2])
+
+
+def query(start: list[tuple[int, int]], goal: list[tuple[int, int]]) -> Query:
+    s = np.asarray(start, dtype=np.int64).reshape(-1, 2)
+    g = np.asarray(goal, dtype=np.int64).reshape(-1, 2)
+    return Query(s[:, 0], s[:, 1], g[:, 0], g[:, 1])
+
+
+TABLE = grips([(0, 0, 1), (0, 0, 2), (0, 1, 2), (0, 1, 3), (1, 0, 5), (1, 2, 5), (1, 2, 6)])
+HAND = grips([(0, 0, 3), (1, 0, 6), (0, 1, 1), (1, 1, 9)])
+PAIRS = HandoverPairs([0, 1], [6, 9], [3, 1])  # (h=1, left 9, right 1): left g9 is not feasible
+
+
+@pytest.fixture(scope="module")
+def graphs() -> dict:
+    return build_search_graphs(TABLE, HAND, PAIRS, n_grasps=10)
+
+
+def test_shared_grasp_needs_no_regrasp(graphs: dict) -> None:
+    for planner in ("single", "dual", "auto"):
+        r = plan_with(graphs, planner, "ir-gr", query([(0, 7)], [(0, 7)]))
+        assert r.success and r.n_regrasp == 0 and r.n_handover == 0
+        assert [s.kind for s in r.steps] == ["pick", "transfer", "place"]
+        assert r.arms_used == (0,)
+
+
+def test_one_table_regrasp(graphs: dict) -> None:
+    q = query([(0, 1)], [(0, 2)])
+    r = plan_with(graphs, "auto", "ir-gr", q)
+    assert r.success and (r.n_regrasp, r.n_handover) == (1, 0)
+    regrasp = [s for s in r.steps if s.kind == "regrasp-on-table"]
+    assert len(regrasp) == 1 and regrasp[0].pose_id == 0
+    assert (regrasp[0].grasp_id, regrasp[0].next_grasp_id) == (1, 2)
+    assert plan_with(graphs, "single", "ir-gr", q).n_regrasp == 1
+    assert plan_with(graphs, "dual", "ir-gr", q).failure == DISCONNECTED
+
+
+def test_one_handover(graphs: dict) -> None:
+    """Initial pose graspable by the right arm only, goal by the left only."""
+    q = query([(0, 3)], [(1, 6)])
+    r = plan_with(graphs, "auto", None or "ir-gl", q)
+    assert r.success and (r.n_regrasp, r.n_handover) == (0, 1)
+    assert r.arms_used == (0, 1)
+    hand = [s for s in r.steps if s.kind == "hand-over"]
+    assert len(hand) == 1 and hand[0].handover_id == 0
+    assert (hand[0].arm, hand[0].grasp_id, hand[0].next_arm, hand[0].next_grasp_id) == (0, 3, 1, 6)
+    assert plan(graphs["auto"], q).n_handover == 1  # no condition: same answer
+    assert plan_with(graphs, "dual", "ir-gl", q).n_handover == 1
+    assert plan_with(graphs, "single", "ir-gl", q).failure == NOT_APPLICABLE
+    assert plan_with(graphs, "single", "ir-gr", q).failure == NO_GOAL_GRASP
+
+
+def test_mixed_regrasp_then_handover(graphs: dict) -> None:
+    r = plan_with(graphs, "auto", "ir-gl", query([(0, 1)], [(1, 6)]))  # 1 -> 2 -> 3 on the table
+    assert r.success and (r.n_regrasp, r.n_handover) == (2, 1)
+    kinds = [s.kind for s in r.steps]
+    assert kinds.count("regrasp-on-table") == 2 and kinds.count("hand-over") == 1
+
+
+def test_unreachable_reports_no_path(graphs: dict) -> None:
+    for planner in ("single", "dual", "auto"):
+        r = plan_with(graphs, planner, "ir-gr", query([(0, 1)], [(0, 8)]))
+        assert not r.success and r.failure == DISCONNECTED and math.isinf(r.path_cost)
+    r = plan(graphs["auto"], query([], [(0, 1)]))
+    assert not r.success and r.failure == "no_start_grasp"
+
+
+def test_cross_arm_table_regrasp_switch() -> None:
+    table = grips([(0, 0, 1), (1, 0, 2)])
+    q = query([(0, 1)], [(1, 2)])
+    off = build_search_graphs(table, n_grasps=3)
+    on = build_search_graphs(table, allow_cross_arm_table_regrasp=True, n_grasps=3)
+    assert plan_with(off, "auto", "ir-gl", q).failure == DISCONNECTED
+    r = plan_with(on, "auto", "ir-gl", q)
+    assert r.success and (r.n_regrasp, r.n_handover) == (1, 0) and r.arms_used == (0, 1)
+    step = next(s for s in r.steps if s.kind == "regrasp-on-table")
+    assert (step.arm, step.next_arm) == (0, 1)
+
+
+# --- structure ---------------------------------------------------------------------------------
+
+
+def test_graph_structure() -> None:
+    table, hand, pairs, _ = random_instance(np.random.default_rng(3))
+    g = build_super_graph(table, hand, pairs, n_grasps=8)
+    csr = g.csr()
+    assert (csr != csr.T).nnz == 0
+    assert csr.nnz == 2 * g.n_edges
+    kinds = g.node_kind
+    assert np.all(np.diff(kinds) >= 0)  # [grips | hgrips | rests | holds]
+    src_kind, dst_kind = kinds[g.edge_src], kinds[g.edge_dst]
+    table_e = g.edge_kind == EdgeKind.TABLE
+    assert np.all(src_kind[table_e] == NodeKind.GRIP) and np.all(dst_kind[table_e] == NodeKind.REST)
+    hand_e = g.edge_kind == EdgeKind.HANDOVER
+    assert np.all(g.node_arm[g.edge_src[hand_e]] == 1) and np.all(
+        g.node_arm[g.edge_dst[hand_e]] == 0
+    )
+    paired = np.isin(
+        np.flatnonzero(kinds == NodeKind.HGRIP), np.r_[g.edge_src[hand_e], g.edge_dst[hand_e]]
+    )
+    assert paired.all()  # hand-over grips in no pair are left out
+    assert np.all(g.edge_tie > 0) and g.edge_tie.max() <= g.weight
+    assert set(g.edge_base[table_e]) == {0.5} and set(g.edge_base[hand_e]) == {1.0}
+
+
+def test_single_graph_holds_one_arm_only() -> None:
+    table, hand, pairs, _ = random_instance(np.random.default_rng(4))
+    g = build_super_graph(table, hand, pairs, GraphConfig("single", 1), n_grasps=8)
+    assert set(g.node_arm.tolist()) == {1}
+    assert not np.any(g.node_kind == NodeKind.HGRIP) and not np.any(
+        g.edge_kind == EdgeKind.HANDOVER
+    )
+    d = build_super_graph(table, hand, pairs, GraphConfig("dual"), n_grasps=8)
+    assert not np.any(d.node_kind == NodeKind.REST) and not np.any(d.edge_kind == EdgeKind.TABLE)
+
+
+def test_table_columns() -> None:
+    table, hand, pairs, _ = random_instance(np.random.default_rng(5))
+    g = build_super_graph(table, hand, pairs, n_grasps=8)
+    nodes, edges = g.node_columns(), g.edge_columns()
+    assert {len(v) for v in nodes.values()} == {g.n_nodes}
+    assert {len(v) for v in edges.values()} == {g.n_edges}
+    assert np.array_equal(edges["cost"], edges["base"] + edges["tie"])
+    grips_ = nodes["kind"] == NodeKind.GRIP
+    assert np.all(nodes["pose_id"][grips_] >= 0) and np.all(nodes["handover_id"][grips_] == -1)
+
+
+def test_duplicates_and_invalid_pairs_are_dropped() -> None:
+    table = grips([(0, 0, 1), (0, 0, 1), (0, 0, 2)])
+    hand = grips([(0, 0, 3), (1, 0, 4), (1, 0, 5)])
+    pairs = HandoverPairs([0, 0, 0], [4, 4, 7], [3, 3, 3])  # a duplicate; left g7 infeasible
+    g = build_super_graph(table, hand, pairs, n_grasps=8)
+    assert g.n_grip == 2 and g.n_hgrip == 2  # hgrip(left, 0, 5) is in no pair
+    assert int(np.sum(g.edge_kind == EdgeKind.HANDOVER)) == 1
+    with pytest.raises(ValueError, match="n_grasps"):
+        plan(contract(g), query([(0, 9)], [(0, 1)]))
+
+
+def test_arm_codes() -> None:
+    from pipeline.planning.graph import arm_codes
+
+    assert arm_codes(["right", "left", "right"]).tolist() == [0, 1, 0]
+    with pytest.raises(ValueError, match="arms are"):
+        arm_codes(["up"])
