@@ -68,9 +68,11 @@ class GripperConfig:
 
 @dataclass
 class ArmConfig:
-    joints: list[str] = MISSING
-    flange: str = MISSING
-    gripper: str = MISSING
+    """One arm of a robot (see pipeline/robots.py)."""
+
+    joints: list[str] = MISSING  # URDF joint names, from the base to the flange
+    flange: str = MISSING  # URDF link the gripper is mounted on (z = approach, y = closing)
+    gripper: str = MISSING  # a conf/gripper/<name>.yaml
     home: list[float] = MISSING  # rad, one per joint
 
 
@@ -96,7 +98,7 @@ class RobotConfig:
     urdf: str = MISSING  # relative to the project root, or absolute
     disabled_pairs: str | None = None  # a file of link pairs never checked for collision
     arms: dict[str, ArmConfig] = field(default_factory=dict)  # "right", "left"
-    locked: dict[str, float] = field(default_factory=dict)  # joint -> value, rad
+    locked: dict[str, float] = field(default_factory=dict)  # joint -> value, rad; others: 0
     table: TableConfig = field(default_factory=TableConfig)
     handover_box: BoxConfig = field(default_factory=BoxConfig)
 
@@ -202,6 +204,16 @@ class PosesStageConfig:
 
 
 @dataclass
+class IkcdStageConfig:
+    """Parameters of the ``ikcd`` stage (and the key poses of online queries)."""
+
+    pregrasp_m: float = 0.05  # pre-grasp: back along the approach axis
+    lift_m: float = 0.05  # lift: up in world z
+    ik_attempts: int = 2  # IK solutions tried per target before a collision counts
+    grasps_per_chunk: int = 16  # unit of parallel work and of resuming
+
+
+@dataclass
 class Config:
     stage: StageConfig = field(default_factory=StageConfig)
     object: ObjectConfig | None = None
@@ -219,6 +231,7 @@ class Config:
     placements: PlacementsStageConfig = field(default_factory=PlacementsStageConfig)
     show: ShowStageConfig = field(default_factory=ShowStageConfig)
     poses: PosesStageConfig = field(default_factory=PosesStageConfig)
+    ikcd: IkcdStageConfig = field(default_factory=IkcdStageConfig)
     extra: dict[str, Any] = field(default_factory=dict)
 
 

@@ -97,11 +97,13 @@ def map_chunks(
     progress: bool = False,
     chunk_size: int | None = None,
     skip: Callable[[int], T | None] | None = None,
+    on_result: Callable[[int, T], None] | None = None,
 ) -> list[T]:
     """Run ``fn(lo, hi, chunk_seed, *args)`` over chunks of ``range(n_items)``, in order.
 
     ``skip(index)`` may return an already-finished chunk's result (resuming a killed run); such
-    chunks are not recomputed.
+    chunks are not recomputed. ``on_result(index, result)`` sees each computed chunk as it
+    arrives (to store it for resuming).
     """
     bounds = chunk_bounds(n_items, chunk_size or compute.chunk_size)
     results: list[T | None] = [None] * len(bounds)
@@ -121,6 +123,8 @@ def map_chunks(
             outputs = Parallel(n_jobs=n_jobs, return_as="generator")(calls)
         for i, out in zip(todo, outputs, strict=True):
             results[i] = out
+            if on_result is not None:
+                on_result(i, out)
             bar.update(1)
     log.debug("%s: %d chunks (%d computed)", desc, len(bounds), len(todo))
     return results  # type: ignore[return-value]  # every slot is filled above

@@ -173,6 +173,60 @@ PLACEMENT_GRASPS = declare(
     "(`ok` / `table_collision`); independent of yaw and position",
 )
 
+# --- ikcd -------------------------------------------------------------------------------------
+Q = pl.List(pl.Float64)  # a joint configuration of one arm, rad (null when infeasible)
+
+IKCD = declare(
+    "ikcd",
+    {
+        "arm": pl.String,
+        "pose_id": ID,
+        "grasp_id": ID,
+        "status": pl.String,
+        "q_grasp": Q,
+        "q_pregrasp": Q,
+        "q_lift": Q,
+    },
+    key=("arm", "pose_id", "grasp_id"),
+    version=1,
+    doc="per arm, table pose and table-accessible grasp: IK at grasp, pre-grasp and lift and "
+    "their collision status (`ok`, `out_of_reach`, `ik_fail`, `self_collision`, ...)",
+)
+
+# --- handover ---------------------------------------------------------------------------------
+HANDOVER_POSES = declare(
+    "handover_poses",
+    {"handover_id": ID, "position_id": ID, "orientation_id": ID, "world_T_obj": POSE},
+    key=("handover_id",),
+    version=1,
+    doc="hand-over poses: lattice position x icosphere direction x roll (COM on the lattice point)",
+)
+
+HANDOVER_GRASPS = declare(
+    "handover_grasps",
+    {
+        "arm": pl.String,
+        "handover_id": ID,
+        "grasp_id": ID,
+        "status": pl.String,
+        "q_grasp": Q,
+        "q_pregrasp": Q,
+    },
+    key=("arm", "handover_id", "grasp_id"),
+    version=1,
+    doc="per arm, hand-over pose and grasp: IK at grasp and pre-grasp, self and held-object "
+    "collision status",
+)
+
+HANDOVER_PAIRS = declare(
+    "handover_pairs",
+    {"handover_id": ID, "grasp_left": ID, "grasp_right": ID, "status": pl.String},
+    key=("handover_id", "grasp_left", "grasp_right"),
+    version=1,
+    doc="(left grasp, right grasp) pairs both arms reach at a hand-over pose whose grippers and "
+    "arms do not collide (`ok`, `gripper_collision`, `arm_collision`)",
+)
+
 
 def markdown_catalogue() -> str:
     """The README's table catalogue, generated from :data:`TABLES` (a test keeps them equal)."""

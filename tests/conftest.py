@@ -51,3 +51,25 @@ def run_cli(*args: str, tmp_path: Path | None = None) -> subprocess.CompletedPro
         env=env,
         timeout=600,
     )
+
+
+def run_stage(tmp_path: Path, stage: str, overrides: list[str]) -> Config:
+    """Run one stage's ``run(cfg)`` in-process with outputs under ``tmp_path``."""
+    from pipeline.stages import STAGES
+
+    cfg = make_config(tmp_path, [f"stage={stage}", *overrides])
+    STAGES[stage].load().run(cfg)
+    return cfg
+
+
+@pytest.fixture(scope="session")
+def smoke_data(tmp_path_factory):
+    """mesh -> grasps -> placements -> poses -> ikcd for nextage x ttube at scale=smoke."""
+    tmp = tmp_path_factory.mktemp("smoke")
+    common = ["object=ttube", "scale=smoke", "compute.n_jobs=1", "ikcd.grasps_per_chunk=4"]
+    run_stage(tmp, "mesh", common)
+    run_stage(tmp, "grasps", [*common, "gripper=robotiq85"])
+    run_stage(tmp, "placements", common)
+    run_stage(tmp, "poses", [*common, "robot=nextage"])
+    cfg = run_stage(tmp, "ikcd", [*common, "robot=nextage"])
+    return tmp, cfg

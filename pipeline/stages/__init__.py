@@ -38,5 +38,8 @@ STAGES: dict[str, StageSpec] = {
     "poses": StageSpec(
         "pipeline.stages.poses", ("robot", "object"), "table poses, table clearance"
     ),
+    "ikcd": StageSpec(
+        "pipeline.stages.ikcd", ("robot", "object"), "IK + collision of table grasps"
+    ),
     "show": StageSpec("pipeline.stages.show", ("object",), "PNG of an object's grasps/placements"),
 }

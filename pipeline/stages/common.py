@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import polars as pl
 import trimesh
 
 from pipeline import io
@@ -93,3 +94,15 @@ def load_mesh_outputs(cfg: Config, name: str) -> MeshData:
         mass_kg=float(obj["mass_kg"]),
         inertia=np.asarray(obj["inertia"], dtype=np.float64),
     )
+
+
+def q_series(name: str, q: np.ndarray, ok: np.ndarray) -> pl.Series:
+    """A ``List(Float64)`` column of joint configurations, null where ``ok`` is false.
+
+    q: (n, dof) float64 rad; ok: (n,) bool. Built without a Python loop over rows.
+    """
+    if len(q) == 0:
+        return pl.Series(name, [], dtype=pl.List(pl.Float64))
+    flat = pl.Series(name, np.ascontiguousarray(q, dtype=np.float64)).cast(pl.List(pl.Float64))
+    mask = pl.Series("ok", np.asarray(ok, dtype=bool))
+    return pl.select(pl.when(mask).then(flat).otherwise(None).alias(name)).to_series()

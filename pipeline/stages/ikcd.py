@@ -1,0 +1,278 @@
+"""``ikcd`` stage: for each arm, table pose and table-accessible grasp, IK at the grasp, the
+pre-grasp and the lift, and collision checks of each configuration.
+
+Reads ``poses/<robot>/<object>``, ``grasps/<gripper>/<object>`` and ``mesh/<object>`` (convex
+parts); writes ``data/processed/ikcd/<robot>/<object>/ikcd.parquet``. Work is split into chunks
+of grasps run in parallel (``compute``); inside a chunk, IK runs in waves over the table cells,
+each wave seeded from the previous cell's solution of the same (placement, yaw, grasp). Finished
+chunks are kept under ``.partial/`` so a killed run resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import shutil
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+
+from pipeline import io, schemas
+from pipeline.config import Config, RobotConfig
+from pipeline.parallel import map_chunks
+from pipeline.planning.feasibility import KeyPoseParams, table_feasibility
+from pipeline.robot.gripper import Gripper
+from pipeline.robots import load_robot
+from pipeline.stages.common import (
+    load_mesh_outputs,
+    processed_dir,
+    q_series,
+    show_progress,
+    timed,
+)
+from pipeline.stages.poses import robot_gripper
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class Candidates:
+    """Rows to check for one arm: pose × grasp pairs whose gripper clears the table."""
+
+    pose_id: np.ndarray  # (m,) int32
+    grasp_id: np.ndarray  # (m,) int32
+
+
+def candidates(poses: pl.DataFrame, placement_grasps: pl.DataFrame) -> Candidates:
+    """Join poses with the table-accessible grasps of their placement; sorted (grasp, pose)."""
+    ok = placement_grasps.filter(pl.col("status") == "ok").select("placement_id", "grasp_id")
+    rows = poses.select("pose_id", "placement_id").join(ok, on="placement_id", how="inner")
+    rows = rows.sort("grasp_id", "pose_id")
+    return Candidates(rows["pose_id"].to_numpy(), rows["grasp_id"].to_numpy())
+
+
+@dataclass
+class ChunkSpec:
+    """Everything a worker needs, as plain data (no pinocchio/coal objects)."""
+
+    robot: RobotConfig
+    obj: str
+    parts: list[tuple[np.ndarray, np.ndarray]]
+    arm: str
+    pose_id: np.ndarray
+    grasp_id: np.ndarray
+    world_T_obj: np.ndarray  # (n_poses, 4, 4)
+    wave: np.ndarray  # (n_poses,) wave index (cell order) of each pose
+    family: np.ndarray  # (n_poses,) poses differing only by table cell share a family
+    obj_T_grasp: np.ndarray  # (n_grasps, 4, 4)
+    jaw_m: np.ndarray  # (n_grasps,)
+    open_jaw_m: np.ndarray  # (n_grasps,)
+    params: KeyPoseParams
+    group_bounds: np.ndarray  # row offsets of each grasp's block
+
+
+def robot_with_object(robot_cfg: RobotConfig, obj: str, parts: list) -> object:
+    robot = load_robot(robot_cfg)
+    robot.add_object(obj, parts)
+    return robot
+
+
+def solve_chunk(lo: int, hi: int, seed: int, spec: ChunkSpec) -> dict[str, np.ndarray]:
+    """Grasp groups ``lo:hi`` of ``spec``: statuses and configurations of their rows."""
+    robot = robot_with_object(spec.robot, spec.obj, spec.parts)
+    r0, r1 = spec.group_bounds[lo], spec.group_bounds[hi]
+    pose_id, grasp_id = spec.pose_id[r0:r1], spec.grasp_id[r0:r1]
+    n, dof = len(pose_id), robot.arm(spec.arm).dof  # type: ignore[attr-defined]
+    status = np.empty(n, dtype="<U20")
+    qs = {k: np.full((n, dof), np.nan) for k in ("q_grasp", "q_pregrasp", "q_lift")}
+    seeds = np.broadcast_to(robot.arm(spec.arm).home, (n, dof)).copy()  # type: ignore[attr-defined]
+    wave = spec.wave[pose_id]
+    # a row's predecessor: the same grasp and pose family at the previous wave (cell)
+    key = spec.family[pose_id] * (int(grasp_id.max(initial=0)) + 1) + grasp_id
+    last: dict[int, np.ndarray] = {}
+    for w in np.unique(wave):
+        rows = np.flatnonzero(wave == w)
+        prev = [last.get(int(k)) for k in key[rows]]
+        for i, p in zip(rows, prev, strict=True):
+            if p is not None:
+                seeds[i] = p
+        res = table_feasibility(
+            robot,
+            spec.arm,
+            spec.obj,
+            spec.world_T_obj[pose_id[rows]],  # type: ignore[arg-type]
+            spec.obj_T_grasp[grasp_id[rows]],
+            spec.jaw_m[grasp_id[rows]],
+            spec.open_jaw_m[grasp_id[rows]],
+            spec.params,
+            seeds[rows],
+        )
+        status[rows] = res.status
+        for k in qs:
+            qs[k][rows] = getattr(res, k)
+        for i in rows[res.status == "ok"]:
+            last[int(key[i])] = qs["q_grasp"][i]
+    return {"pose_id": pose_id, "grasp_id": grasp_id, "status": status, **qs}
+
+
+def to_frame(arm: str, parts: list[dict[str, np.ndarray]]) -> pl.DataFrame:
+    cols = schemas.IKCD.columns
+    if not parts:
+        return pl.DataFrame(schema=cols)
+    cat = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    ok = cat["status"] == "ok"
+    n = len(ok)
+
+    return pl.DataFrame(
+        [
+            pl.Series("arm", [arm] * n, dtype=pl.String),
+            pl.Series("pose_id", cat["pose_id"], dtype=cols["pose_id"]),
+            pl.Series("grasp_id", cat["grasp_id"], dtype=cols["grasp_id"]),
+            pl.Series("status", cat["status"].astype(str), dtype=pl.String),
+            q_series("q_grasp", cat["q_grasp"], ok),
+            q_series("q_pregrasp", cat["q_pregrasp"], ok),
+            q_series("q_lift", cat["q_lift"], ok),
+        ]
+    )
+
+
+def group_bounds(grasp_id: np.ndarray) -> np.ndarray:
+    """Row offsets where each grasp's block starts (rows sorted by grasp), plus the end."""
+    starts = np.flatnonzero(np.r_[True, grasp_id[1:] != grasp_id[:-1]]) if len(grasp_id) else []
+    return np.r_[starts, len(grasp_id)].astype(np.int64)
+
+
+def fingerprint(*parts: object) -> str:
+    h = hashlib.sha256()
+    for p in parts:
+        if isinstance(p, np.ndarray):
+            h.update(np.ascontiguousarray(p).tobytes())
+        else:
+            h.update(json.dumps(p, sort_keys=True, default=str).encode())
+    return h.hexdigest()[:16]
+
+
+def run(cfg: Config) -> None:
+    assert cfg.robot is not None and cfg.object is not None
+    robot_name, obj = cfg.robot.name, cfg.object.name
+    gripper = Gripper.from_config(robot_gripper(cfg.robot))
+    pdir = processed_dir(cfg, "poses", robot_name, obj)
+    poses = io.read_table(pdir / "poses.parquet", "poses")
+    placement_grasps = io.read_table(pdir / "placement_grasps.parquet", "placement_grasps")
+    grasps = io.read_table(
+        processed_dir(cfg, "grasps", gripper.name, obj) / "grasps.parquet", "grasps"
+    )
+    mesh = load_mesh_outputs(cfg, obj)
+    out_dir = processed_dir(cfg, "ikcd", robot_name, obj)
+    params = KeyPoseParams(cfg.ikcd.pregrasp_m, cfg.ikcd.lift_m, cfg.ikcd.ik_attempts)
+    load_robot(cfg.robot)  # fail early, in this process, on a bad robot description
+    with timed(cfg, "ikcd", robot_name, obj) as info:
+        cand = candidates(poses, placement_grasps)
+        jaw = grasps["jaw_width_m"].to_numpy()
+        n_cells = int(poses["cell_iy"].max() or 0) + 1 if poses.height else 1
+        wave = (poses["cell_ix"].to_numpy() * n_cells + poses["cell_iy"].to_numpy()).astype(int)
+        family = (
+            poses["placement_id"].to_numpy() * (cfg.scale.n_yaw + 1) + poses["yaw_idx"].to_numpy()
+        ).astype(np.int64)
+        frames = []
+        partial = out_dir / ".partial"
+        for arm in cfg.robot.arms:
+            spec = ChunkSpec(
+                robot=cfg.robot,
+                obj=obj,
+                parts=mesh.parts,
+                arm=arm,
+                pose_id=cand.pose_id,
+                grasp_id=cand.grasp_id,
+                world_T_obj=poses["world_T_obj"].to_numpy().reshape(-1, 4, 4),
+                wave=wave,
+                family=family,
+                obj_T_grasp=grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4),
+                jaw_m=jaw,
+                open_jaw_m=np.minimum(jaw + gripper.clearance_m, gripper.stroke_max_m),
+                params=params,
+                group_bounds=group_bounds(cand.grasp_id),
+            )
+            key = fingerprint(
+                asdict(cfg.robot),
+                arm,
+                asdict(params),
+                cand.pose_id,
+                cand.grasp_id,
+                spec.world_T_obj,
+                spec.obj_T_grasp,
+                jaw,
+            )
+            chunks = ResumableChunks(partial / f"{arm}-{key}")
+            parts = map_chunks(
+                solve_chunk,
+                len(spec.group_bounds) - 1,
+                compute=cfg.compute,
+                seed=cfg.seed,
+                args=(spec,),
+                desc=f"ikcd {robot_name}/{obj} {arm}",
+                progress=show_progress(cfg),
+                chunk_size=cfg.ikcd.grasps_per_chunk,
+                skip=chunks.load,
+                on_result=chunks.save,
+            )
+            frames.append(to_frame(arm, parts))
+        table = pl.concat(frames) if frames else pl.DataFrame(schema=schemas.IKCD.columns)
+        io.write_table(
+            table,
+            "ikcd",
+            out_dir / "ikcd.parquet",
+            {"robot": robot_name, "object": obj, **asdict(params)},
+        )
+        shutil.rmtree(partial, ignore_errors=True)
+        counts = dict(table.group_by("status").len().sort("status").iter_rows())
+        n_ok = int(counts.get("ok", 0))
+        info.update(rows=table.height, feasible=n_ok, ik_solves=ik_solves(counts), statuses=counts)
+    if n_ok == 0:
+        log.warning(
+            "ikcd %s/%s: no feasible (pose, grasp) for either arm: is the table within "
+            "reach? statuses: %s",
+            robot_name,
+            obj,
+            counts,
+        )
+    log.info("ikcd %s/%s: %d rows, %d feasible; %s", robot_name, obj, table.height, n_ok, counts)
+
+
+def ik_solves(counts: dict[str, int]) -> int:
+    """IK problems solved: every row at the grasp, then the pre-grasp and lift of survivors."""
+    total = sum(counts.values())
+    failed_first = sum(
+        v for k, v in counts.items() if not k.startswith(("pregrasp_", "lift_")) and k != "ok"
+    )
+    at_pre = total - failed_first
+    at_lift = sum(v for k, v in counts.items() if k == "ok" or k.startswith("lift_"))
+    return total + at_pre + at_lift
+
+
+class ResumableChunks:
+    """Finished chunks of one run as ``.npz`` files, so a killed run resumes without them."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+
+    def _path(self, index: int) -> Path:
+        return self.folder / f"chunk_{index:06d}.npz"
+
+    def load(self, index: int) -> dict[str, np.ndarray] | None:
+        path = self._path(index)
+        if not path.exists():
+            return None
+        try:
+            with np.load(path) as data:
+                return {k: data[k] for k in data.files}
+        except Exception:  # a chunk file cut short by a kill: recompute it
+            return None
+
+    def save(self, index: int, result: dict[str, np.ndarray]) -> None:
+        with io.atomic_path(self._path(index)) as tmp:
+            with open(tmp, "wb") as fh:
+                np.savez(fh, **result)
