@@ -92,3 +92,57 @@ stages:
       - conf/gripper/${item.robot.gripper}.yaml
     outs:
       - data/processed/poses/${item.robot.name}/${item.object}
+
+  ikcd:
+    matrix:
+      robot: ${robots}
+      object: ${dataset.objects}
+    cmd: python -m pipeline stage=ikcd robot=${item.robot.name} object=${item.object}
+    deps:
+      - data/processed/poses/${item.robot.name}/${item.object}
+      - data/processed/grasps/${item.robot.gripper}/${item.object}
+      - data/processed/mesh/${item.object}
+      - data/raw/robots/${item.robot.name}
+      - pipeline/stages/ikcd.py
+      - pipeline/stages/common.py
+      - pipeline/planning/feasibility.py
+      - pipeline/robot
+      - pipeline/robots.py
+      - pipeline/parallel.py
+      - pipeline/io.py
+      - pipeline/schemas.py
+      - pipeline/config.py
+      - conf/config.yaml
+      - conf/stage/ikcd.yaml
+      - conf/robot/${item.robot.name}.yaml
+      - conf/gripper/${item.robot.gripper}.yaml
+    outs:
+      - data/processed/ikcd/${item.robot.name}/${item.object}
+
+  handover:
+    matrix:
+      robot: ${robots}
+      object: ${dataset.objects}
+    cmd: python -m pipeline stage=handover robot=${item.robot.name} object=${item.object}
+    deps:
+      - data/processed/grasps/${item.robot.gripper}/${item.object}
+      - data/processed/mesh/${item.object}
+      - data/raw/robots/${item.robot.name}
+      - pipeline/stages/handover.py
+      - pipeline/stages/ikcd.py
+      - pipeline/stages/common.py
+      - pipeline/planning/feasibility.py
+      - pipeline/geometry/poses.py
+      - pipeline/robot
+      - pipeline/robots.py
+      - pipeline/parallel.py
+      - pipeline/io.py
+      - pipeline/schemas.py
+      - pipeline/config.py
+      - conf/config.yaml
+      - conf/stage/handover.yaml
+      - conf/scale/default.yaml
+      - conf/robot/${item.robot.name}.yaml
+      - conf/gripper/${item.robot.gripper}.yaml
+    outs:
+      - data/processed/handover/${item.robot.name}/${item.object}

@@ -214,6 +214,15 @@ class IkcdStageConfig:
 
 
 @dataclass
+class HandoverStageConfig:
+    """Parameters of the ``handover`` stage; lattice, directions and rolls come from ``scale``."""
+
+    approach_cone_deg: float | None = 60.0  # the paper's prefilter; null checks every grasp
+    max_pairs_per_pose: int = 200  # best (left, right) grasp pairs checked per hand-over pose
+    poses_per_chunk: int = 8  # unit of parallel work and of resuming
+
+
+@dataclass
 class Config:
     stage: StageConfig = field(default_factory=StageConfig)
     object: ObjectConfig | None = None
@@ -232,6 +241,7 @@ class Config:
     show: ShowStageConfig = field(default_factory=ShowStageConfig)
     poses: PosesStageConfig = field(default_factory=PosesStageConfig)
     ikcd: IkcdStageConfig = field(default_factory=IkcdStageConfig)
+    handover: HandoverStageConfig = field(default_factory=HandoverStageConfig)
     extra: dict[str, Any] = field(default_factory=dict)
 
 

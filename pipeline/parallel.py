@@ -16,11 +16,14 @@ import contextlib
 import hashlib
 import logging
 from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy as np
 from joblib import Parallel, delayed, parallel_config
 from tqdm.auto import tqdm
 
+from pipeline import io
 from pipeline.config import ComputeConfig
 from pipeline.errors import ConfigError
 
@@ -128,3 +131,27 @@ def map_chunks(
             bar.update(1)
     log.debug("%s: %d chunks (%d computed)", desc, len(bounds), len(todo))
     return results  # type: ignore[return-value]  # every slot is filled above
+
+
+class ResumableChunks:
+    """Finished chunks of one run as ``.npz`` files, so a killed run resumes without them."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+
+    def _path(self, index: int) -> Path:
+        return self.folder / f"chunk_{index:06d}.npz"
+
+    def load(self, index: int) -> dict[str, np.ndarray] | None:
+        path = self._path(index)
+        if not path.exists():
+            return None
+        try:
+            with np.load(path) as data:
+                return {k: data[k] for k in data.files}
+        except Exception:  # a chunk file cut short by a kill: recompute it
+            return None
+
+    def save(self, index: int, result: dict[str, np.ndarray]) -> None:
+        with io.atomic_path(self._path(index)) as tmp, open(tmp, "wb") as fh:
+            np.savez(fh, **result)

@@ -41,5 +41,8 @@ STAGES: dict[str, StageSpec] = {
     "ikcd": StageSpec(
         "pipeline.stages.ikcd", ("robot", "object"), "IK + collision of table grasps"
     ),
+    "handover": StageSpec(
+        "pipeline.stages.handover", ("robot", "object"), "hand-over poses, grasps and pairs"
+    ),
     "show": StageSpec("pipeline.stages.show", ("object",), "PNG of an object's grasps/placements"),
 }

@@ -15,14 +15,13 @@ import json
 import logging
 import shutil
 from dataclasses import asdict, dataclass
-from pathlib import Path
 
 import numpy as np
 import polars as pl
 
 from pipeline import io, schemas
 from pipeline.config import Config, RobotConfig
-from pipeline.parallel import map_chunks
+from pipeline.parallel import ResumableChunks, map_chunks
 from pipeline.planning.feasibility import KeyPoseParams, table_feasibility
 from pipeline.robot.gripper import Gripper
 from pipeline.robots import load_robot
@@ -251,28 +250,3 @@ def ik_solves(counts: dict[str, int]) -> int:
     at_pre = total - failed_first
     at_lift = sum(v for k, v in counts.items() if k == "ok" or k.startswith("lift_"))
     return total + at_pre + at_lift
-
-
-class ResumableChunks:
-    """Finished chunks of one run as ``.npz`` files, so a killed run resumes without them."""
-
-    def __init__(self, folder: Path) -> None:
-        self.folder = folder
-
-    def _path(self, index: int) -> Path:
-        return self.folder / f"chunk_{index:06d}.npz"
-
-    def load(self, index: int) -> dict[str, np.ndarray] | None:
-        path = self._path(index)
-        if not path.exists():
-            return None
-        try:
-            with np.load(path) as data:
-                return {k: data[k] for k in data.files}
-        except Exception:  # a chunk file cut short by a kill: recompute it
-            return None
-
-    def save(self, index: int, result: dict[str, np.ndarray]) -> None:
-        with io.atomic_path(self._path(index)) as tmp:
-            with open(tmp, "wb") as fh:
-                np.savez(fh, **result)
