@@ -1,0 +1,178 @@
+"""Load a robot from its config (the I/O side of ``pipeline/robot``).
+
+``load_robot(cfg.robot)`` reads the URDF and the disabled-pairs file, checks the configuration
+(one clear line per problem: RobotModelError / ConfigError), mounts the arms' grippers and
+returns a :class:`pipeline.robot.robot.Robot`. Built robots are cached per process, keyed on the
+config values and the URDF file's path, size and modification time; never pickle one.
+
+``python -m pipeline.robots nextage hrp2kai ...`` rewrites ``data/raw/robots/<name>/
+disabled_pairs.txt`` (adjacent + always-touching links) from the URDF.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+from dataclasses import asdict
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+from omegaconf import OmegaConf
+
+from pipeline.config import CONF_DIR, GripperConfig, RobotConfig
+from pipeline.errors import ConfigError, RobotModelError
+from pipeline.robot.collision import TableSpec
+from pipeline.robot.gripper import Gripper, flange_T_tcp
+from pipeline.robot.model import ArmSpec, build_robot_model
+from pipeline.robot.pairs import disabled_pairs_text, parse_pairs
+from pipeline.robot.robot import Box3, Robot
+
+log = logging.getLogger(__name__)
+RAW_ROBOTS = Path("data/raw/robots")
+
+
+def gripper_config(name: str) -> GripperConfig:
+    """``conf/gripper/<name>.yaml`` as a typed GripperConfig."""
+    path = CONF_DIR / "gripper" / f"{name}.yaml"
+    if not path.is_file():
+        valid = sorted(p.stem for p in (CONF_DIR / "gripper").glob("*.yaml"))
+        raise ConfigError(f"unknown gripper '{name}'; grippers are: {', '.join(valid)}")
+    merged = OmegaConf.merge(OmegaConf.structured(GripperConfig), OmegaConf.load(path))
+    out = OmegaConf.to_object(merged)
+    assert isinstance(out, GripperConfig)
+    return out
+
+
+def load_robot(
+    cfg: RobotConfig,
+    grippers: dict[str, GripperConfig] | None = None,
+    n_threads: int = 1,
+) -> Robot:
+    """The robot of a config, grippers mounted (``grippers`` by name; default: conf/gripper).
+
+    Cached per process. ``n_threads``: threads per collision batch call.
+    """
+    names = sorted({arm.gripper for arm in cfg.arms.values()})
+    given = dict(grippers or {})
+    for n in names:
+        if n not in given:
+            if grippers is not None:
+                raise ConfigError(
+                    f"robot '{cfg.name}': gripper '{n}' not given; grippers are: "
+                    + ", ".join(sorted(given))
+                )
+            given[n] = gripper_config(n)
+    path = Path(cfg.urdf)
+    stat = path.stat() if path.is_file() else None
+    key = json.dumps(
+        {
+            "robot": asdict(cfg),
+            "grippers": {n: asdict(given[n]) for n in names},
+            "urdf": [str(path.resolve()), stat.st_size, stat.st_mtime_ns] if stat else str(path),
+            "n_threads": n_threads,
+        },
+        sort_keys=True,
+        default=str,
+    )
+    return _load(key)
+
+
+@lru_cache(maxsize=8)
+def _load(key: str) -> Robot:
+    d = json.loads(key)
+    return build_from_config(d["robot"], d["grippers"], int(d["n_threads"]))
+
+
+def build_from_config(robot: dict, grippers: dict[str, dict], n_threads: int = 1) -> Robot:
+    """Build (uncached) from plain dicts shaped like RobotConfig / GripperConfig."""
+    name = robot["name"]
+    path = Path(robot["urdf"])
+    if not path.is_file():
+        raise RobotModelError(f"{path}: URDF file not found (robot '{name}')")
+    try:
+        xml = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RobotModelError(f"{path}: cannot read the URDF ({exc})") from None
+    arms = robot["arms"]
+    if set(arms) != {"right", "left"}:
+        raise ConfigError(
+            f"robot '{name}': arms must be 'right' and 'left', got: {', '.join(arms) or 'none'}"
+        )
+    mounted = {}
+    specs = []
+    for arm_name, arm in arms.items():
+        g = Gripper.from_config(GripperConfig(**grippers[arm["gripper"]]))
+        mounted[arm_name] = g
+        specs.append(
+            ArmSpec(
+                name=arm_name,
+                joints=tuple(arm["joints"]),
+                flange=arm["flange"],
+                home=tuple(float(v) for v in arm["home"]),
+                flange_T_tcp=flange_T_tcp(g),
+            )
+        )
+    model = build_robot_model(
+        name, xml, specs, {k: float(v) for k, v in robot["locked"].items()}, where=str(path)
+    )
+    if robot.get("disabled_pairs"):
+        model.disabled = _read_pairs(Path(robot["disabled_pairs"]), model, xml)
+    table = _table(name, robot["table"])
+    box = _box(name, robot["handover_box"])
+    out = Robot(model, mounted, table, box, n_threads=n_threads)
+    hits = out.scene.table_body_overlap()
+    if hits:
+        raise ConfigError(
+            f"robot '{name}': the table (top z {table.height_m} m, centre "
+            f"{list(table.center_xy_m)}, size {list(table.size_xy_m)}) intersects the robot body "
+            f"({', '.join(hits)})"
+        )
+    return out
+
+
+def _read_pairs(path: Path, model, xml: str) -> set[frozenset[str]]:
+    if not path.is_file():
+        raise RobotModelError(f"{path}: disabled-pairs file not found")
+    import xml.etree.ElementTree as ET
+
+    links = {link.get("name", "") for link in ET.fromstring(xml).findall("link")}
+    links |= {f"{a}_gripper" for a in model.arms}
+    return parse_pairs(path.read_text(), links, str(path))
+
+
+def _table(robot: str, t: dict) -> TableSpec:
+    size, centre = t["size_xy_m"], t["center_xy_m"]
+    if len(size) != 2 or len(centre) != 2 or min(size) <= 0 or t["thickness_m"] <= 0:
+        raise ConfigError(
+            f"robot '{robot}': table needs center_xy_m [x, y], size_xy_m [sx, sy] > 0 and "
+            f"thickness_m > 0; got {centre}, {size}, {t['thickness_m']}"
+        )
+    return TableSpec(float(t["height_m"]), tuple(centre), tuple(size), float(t["thickness_m"]))
+
+
+def _box(robot: str, b: dict) -> Box3:
+    lo, hi = np.asarray(b["min_m"], float), np.asarray(b["max_m"], float)
+    if lo.shape != (3,) or hi.shape != (3,) or np.any(lo >= hi):
+        raise ConfigError(
+            f"robot '{robot}': handover_box needs min_m < max_m (3 values each); got "
+            f"{b['min_m']} and {b['max_m']}"
+        )
+    return Box3(tuple(lo), tuple(hi))  # type: ignore[arg-type]
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description="write disabled_pairs.txt for robot URDFs")
+    parser.add_argument("robots", nargs="+", help="robot names under data/raw/robots/")
+    parser.add_argument("--samples", type=int, default=2000)
+    args = parser.parse_args(argv)
+    for name in args.robots:
+        urdf = RAW_ROBOTS / name / f"{name}.urdf"
+        out = urdf.parent / "disabled_pairs.txt"
+        out.write_text(disabled_pairs_text(urdf.read_text(), args.samples))
+        print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""Tests of the robot models, IK and collision checks."""

@@ -1,0 +1,95 @@
+"""Batched IK: FK(IK(x)) = x within tolerance, success on reachable targets, statuses."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pipeline.robot.chain import pose_error
+from pipeline.robot.robot import Robot
+
+from .helpers import ROBOTS
+
+TOL_M, TOL_RAD = 1e-4, 1e-3
+
+
+def _errors(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    e = np.empty(6)
+    pos, rot = [], []
+    for a, b in zip(A, B, strict=True):
+        pose_error(a, b, e)
+        pos.append(np.linalg.norm(e[:3]))
+        rot.append(np.linalg.norm(e[3:]))
+    return np.array(pos), np.array(rot)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+@pytest.mark.parametrize("arm", ["right", "left"])
+def test_fk_of_ik_is_the_target(robots: dict[str, Robot], name: str, arm: str) -> None:
+    robot = robots[name]
+    a = robot.arm(arm)
+    gen = np.random.default_rng(3)
+    targets = robot.fk(arm, gen.uniform(a.lower, a.upper, (500, a.dof)))
+    q, status = robot.ik(arm, targets)
+    ok = status == "ok"
+    assert ok.mean() >= 0.99, f"{name}/{arm}: success {ok.mean():.3f}"
+    assert np.all((q >= a.lower - 1e-12) & (q <= a.upper + 1e-12))
+    pos, rot = _errors(robot.fk(arm, q[ok]), targets[ok])
+    assert pos.max() < TOL_M and rot.max() < TOL_RAD
+    assert set(np.unique(status)) <= {"ok", "ik_fail"}
+
+
+def test_home_target_returns_home(robots: dict[str, Robot]) -> None:
+    robot = robots["nextage"]
+    home = robot.arm("right").home
+    q, status = robot.ik("right", robot.fk("right", home[None]))
+    assert status[0] == "ok"
+    np.testing.assert_allclose(q[0], home, atol=1e-9)
+
+
+def test_unreachable_targets(robots: dict[str, Robot]) -> None:
+    robot = robots["hrp5p"]
+    T = np.tile(np.eye(4), (2, 1, 1))
+    T[0, :3, 3] = (3.0, 0.0, 0.0)  # 3 m away: out of reach, no iterations spent
+    T[1, :3, 3] = (0.0, 0.4, 0.45)  # the other side of the body, inside the reach sphere
+    q, status = robot.ik("right", T)
+    assert status[0] == "out_of_reach"
+    assert status[1] in ("ik_fail", "ok")
+    assert q.shape == (2, 9)
+
+
+def test_redundant_arm_stays_near_home_for_a_near_target(robots: dict[str, Robot]) -> None:
+    robot = robots["hrp5p"]
+    a = robot.arm("left")
+    q_near = a.home + 0.05
+    q, status = robot.ik("left", robot.fk("left", q_near[None]))
+    assert status[0] == "ok"
+    assert np.linalg.norm(q[0] - a.home) <= np.linalg.norm(q_near - a.home) + 1e-6
+
+
+def test_batch_shapes_and_seed(robots: dict[str, Robot]) -> None:
+    robot = robots["nextage"]
+    a = robot.arm("right")
+    target = robot.fk("right", a.home[None] + 0.1)
+    q, status = robot.ik("right", target, seed=a.home + 0.1)  # 6 dof: the seed is the solution
+    assert q.shape == (1, 6) and status.shape == (1,) and status[0] == "ok"
+    np.testing.assert_allclose(q[0], a.home + 0.1, atol=1e-9)
+    q0, s0 = robots["hrp2kai"].ik("right", np.empty((0, 4, 4)))
+    assert q0.shape == (0, 7) and s0.shape == (0,)
+
+
+def test_ik_free_rows_do_not_depend_on_the_batch(robots: dict[str, Robot]) -> None:
+    robot = robots["hrp2kai"]
+    a = robot.arm("right")
+    T = robot.fk("right", np.random.default_rng(5).uniform(a.lower, a.upper, (120, a.dof)))
+    q_all, s_all = robot.ik_free("right", T)
+    parts = [robot.ik_free("right", T[i : i + 7]) for i in range(0, len(T), 7)]
+    np.testing.assert_array_equal(np.concatenate([p[0] for p in parts]), q_all)
+    assert np.concatenate([p[1] for p in parts]).tolist() == s_all.tolist()
+    assert (s_all == "ok").any() and set(np.unique(s_all)) <= {
+        "ok",
+        "ik_fail",
+        "self_collision",
+        "table_collision",
+        "arm_collision",
+    }
