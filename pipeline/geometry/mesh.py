@@ -61,6 +61,9 @@ def clean(mesh: trimesh.Trimesh, sliver_fraction: float) -> tuple[trimesh.Trimes
     Bodies whose volume (area, for open bodies) is below ``sliver_fraction`` of the largest
     body's are dropped; winding and normals are made consistent and outward.
     """
+    if not np.all(np.isfinite(mesh.vertices)):
+        bad = int((~np.isfinite(mesh.vertices)).any(axis=1).sum())
+        raise InputError(f"mesh has {bad} vertices with non-finite (NaN/inf) coordinates")
     m = trimesh.Trimesh(mesh.vertices.copy(), mesh.faces.copy(), process=False)
     m.merge_vertices()
     m.update_faces(m.nondegenerate_faces(height=1e-12))

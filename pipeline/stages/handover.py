@@ -226,12 +226,12 @@ def pair_table(parts: list[dict[str, np.ndarray]]) -> pl.DataFrame:
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
     robot_name, obj = cfg.robot.name, cfg.object.name
+    robot = load_robot(cfg.robot)  # fail early on a bad robot description
     gripper = Gripper.from_config(robot_gripper(cfg.robot))
     grasps = io.read_table(
         processed_dir(cfg, "grasps", gripper.name, obj) / "grasps.parquet", "grasps"
     )
     mesh = load_mesh_outputs(cfg, obj)
-    robot = load_robot(cfg.robot)
     out_dir = processed_dir(cfg, "handover", robot_name, obj)
     hcfg = cfg.handover
     params = KeyPoseParams(cfg.ikcd.pregrasp_m, cfg.ikcd.lift_m, cfg.ikcd.ik_attempts)

@@ -157,6 +157,7 @@ def fingerprint(*parts: object) -> str:
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
     robot_name, obj = cfg.robot.name, cfg.object.name
+    load_robot(cfg.robot)  # fail early, in this process, on a bad robot description
     gripper = Gripper.from_config(robot_gripper(cfg.robot))
     pdir = processed_dir(cfg, "poses", robot_name, obj)
     poses = io.read_table(pdir / "poses.parquet", "poses")
@@ -167,7 +168,6 @@ def run(cfg: Config) -> None:
     mesh = load_mesh_outputs(cfg, obj)
     out_dir = processed_dir(cfg, "ikcd", robot_name, obj)
     params = KeyPoseParams(cfg.ikcd.pregrasp_m, cfg.ikcd.lift_m, cfg.ikcd.ik_attempts)
-    load_robot(cfg.robot)  # fail early, in this process, on a bad robot description
     with timed(cfg, "ikcd", robot_name, obj) as info:
         cand = candidates(poses, placement_grasps)
         jaw = grasps["jaw_width_m"].to_numpy()
