@@ -60,6 +60,39 @@ def _solve(
     return q, status
 
 
+def _pregrasp(
+    robot: Robot,
+    arm: str,
+    obj: str,
+    world_T_obj: np.ndarray,
+    world_T_tcp: np.ndarray,
+    open_jaw_m: np.ndarray,
+    params: KeyPoseParams,
+    status: np.ndarray,
+    q_grasp: np.ndarray,
+    q_pre: np.ndarray,
+) -> None:
+    """IK + collision at the pre-grasp of the rows still ``ok``, seeded from their grasp
+    configuration; the open gripper must clear the object at its pose. Updates in place."""
+    rows = np.flatnonzero(status == OK)
+    if len(rows) == 0:
+        return
+    pre = offset_local_z(world_T_tcp, -params.pregrasp_m)
+    q, st = _solve(
+        robot,
+        arm,
+        pre,
+        q_grasp,
+        rows,
+        jaw_m={arm: open_jaw_m[rows]},
+        obj=obj,
+        world_T_obj=world_T_obj[rows],
+        attempts=params.ik_attempts,
+    )
+    q_pre[rows] = q
+    status[rows] = _relabel(st, PREGRASP_IK_FAIL, PREGRASP_COLLISION)
+
+
 @dataclass
 class TableFeasibility:
     status: np.ndarray  # (n,) '<U20'
@@ -108,22 +141,7 @@ def table_feasibility(
         attempts=params.ik_attempts,
     )
     status[rows], q_grasp[rows] = st, q
-    rows = np.flatnonzero(status == OK)
-    if len(rows):
-        pre = offset_local_z(world_T_tcp, -params.pregrasp_m)
-        q, st = _solve(
-            robot,
-            arm,
-            pre,
-            q_grasp,
-            rows,
-            jaw_m={arm: open_jaw_m[rows]},
-            obj=obj,
-            world_T_obj=world_T_obj[rows],
-            attempts=params.ik_attempts,
-        )
-        q_pre[rows] = q
-        status[rows] = _relabel(st, PREGRASP_IK_FAIL, PREGRASP_COLLISION)
+    _pregrasp(robot, arm, obj, world_T_obj, world_T_tcp, open_jaw_m, params, status, q_grasp, q_pre)
     rows = np.flatnonzero(status == OK)
     if len(rows):
         lift = offset_world_z(world_T_tcp, params.lift_m)
@@ -206,22 +224,7 @@ def handover_feasibility(
         attempts=params.ik_attempts,
     )
     status[:], q_grasp[:] = st, q
-    rows = np.flatnonzero(status == OK)
-    if len(rows):
-        pre = offset_local_z(world_T_tcp, -params.pregrasp_m)
-        q, st = _solve(
-            robot,
-            arm,
-            pre,
-            q_grasp,
-            rows,
-            jaw_m={arm: open_jaw_m[rows]},
-            obj=obj,
-            world_T_obj=world_T_obj[rows],
-            attempts=params.ik_attempts,
-        )
-        q_pre[rows] = q
-        status[rows] = _relabel(st, PREGRASP_IK_FAIL, PREGRASP_COLLISION)
+    _pregrasp(robot, arm, obj, world_T_obj, world_T_tcp, open_jaw_m, params, status, q_grasp, q_pre)
     bad = status != OK
     q_grasp[bad] = q_pre[bad] = np.nan
     return HandoverFeasibility(status, q_grasp, q_pre)
