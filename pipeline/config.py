@@ -210,6 +210,8 @@ class IkcdStageConfig:
     pregrasp_m: float = 0.05  # pre-grasp: back along the approach axis
     lift_m: float = 0.05  # lift: up in world z
     ik_attempts: int = 2  # IK solutions tried per target before a collision counts
+    ik_table_seeds: int = 3  # restarts from the nearest FK-table samples after the first try
+    ik_table_iters: int = 20  # iterations per restart (fewer, shorter than online IK's 8 x 40)
     grasps_per_chunk: int = 16  # unit of parallel work and of resuming
 
 
@@ -220,6 +222,42 @@ class HandoverStageConfig:
     approach_cone_deg: float | None = 60.0  # the paper's prefilter; null checks every grasp
     max_pairs_per_pose: int = 200  # best (left, right) grasp pairs checked per hand-over pose
     poses_per_chunk: int = 8  # unit of parallel work and of resuming
+
+
+@dataclass
+class GraphStageConfig:
+    """The ``graph`` stage and everything that searches its graph (``plan``, ``queries``)."""
+
+    # off reproduces the paper: only the arm that put the object down picks it up again
+    allow_cross_arm_table_regrasp: bool = False
+
+
+@dataclass
+class TaskConfig:
+    """One task of the ``plan`` stage. A pose is ``[placement_id, x, y, yaw]``: a stable
+    placement (``placements`` table) at (x, y) metres on the robot's table (world frame) with
+    yaw radians about the table normal; anywhere on the table, not only on the grid."""
+
+    init: list[float] | None = None
+    goal: list[float] | None = None
+    planner: str = "auto"  # single | dual | auto
+    condition: str | None = None  # ir-gr | il-gl | ir-gl | il-gr | null (any arms)
+
+
+@dataclass
+class QueriesStageConfig:
+    """The ``queries`` stage: ``scale.n_queries`` random tasks per robot x object."""
+
+    max_tries: int = 50  # samples per pose until one arm has a feasible grasp there
+    planners: list[str] = field(default_factory=lambda: ["single", "dual", "auto"])
+    conditions: list[str] = field(default_factory=lambda: ["ir-gr", "il-gl", "ir-gl", "il-gr"])
+
+
+@dataclass
+class ReportStageConfig:
+    """The ``report`` stage (reports/time_cost.md, success.md, figures, metrics.json)."""
+
+    dpi: int = 120
 
 
 @dataclass
@@ -242,6 +280,10 @@ class Config:
     poses: PosesStageConfig = field(default_factory=PosesStageConfig)
     ikcd: IkcdStageConfig = field(default_factory=IkcdStageConfig)
     handover: HandoverStageConfig = field(default_factory=HandoverStageConfig)
+    graph: GraphStageConfig = field(default_factory=GraphStageConfig)
+    task: TaskConfig = field(default_factory=TaskConfig)
+    queries: QueriesStageConfig = field(default_factory=QueriesStageConfig)
+    report: ReportStageConfig = field(default_factory=ReportStageConfig)
     extra: dict[str, Any] = field(default_factory=dict)
 
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.robot.collision import OK, STATUS_DTYPE
+from pipeline.robot.ik import IKParams
 from pipeline.robot.robot import Robot
 
 PREGRASP_IK_FAIL = "pregrasp_ik_fail"
@@ -31,6 +32,7 @@ class KeyPoseParams:
     pregrasp_m: float = 0.05  # back off along the approach axis
     lift_m: float = 0.05  # up in world z
     ik_attempts: int = 2  # IK solutions tried per target before a collision counts
+    ik: IKParams | None = None  # solver settings (None: the robot's defaults)
 
 
 def offset_local_z(world_T_tcp: np.ndarray, d: float) -> np.ndarray:
@@ -56,7 +58,8 @@ def _solve(
     **check: object,
 ) -> tuple[np.ndarray, np.ndarray]:
     """IK + collision for ``rows`` of ``targets``; returns (q (len(rows), dof), status)."""
-    q, status = robot.ik_free(arm, targets[rows], seed=seeds[rows], **check)
+    params = check.pop("params", None)
+    q, status = robot.ik_free(arm, targets[rows], seed=seeds[rows], params=params, **check)
     return q, status
 
 
@@ -87,7 +90,7 @@ def _pregrasp(
         jaw_m={arm: open_jaw_m[rows]},
         obj=obj,
         world_T_obj=world_T_obj[rows],
-        attempts=params.ik_attempts,
+        attempts=params.ik_attempts, params=params.ik,
     )
     q_pre[rows] = q
     status[rows] = _relabel(st, PREGRASP_IK_FAIL, PREGRASP_COLLISION)
@@ -138,7 +141,7 @@ def table_feasibility(
         jaw_m=jaw,
         obj=obj,
         world_T_obj=world_T_obj,
-        attempts=params.ik_attempts,
+        attempts=params.ik_attempts, params=params.ik,
     )
     status[rows], q_grasp[rows] = st, q
     _pregrasp(robot, arm, obj, world_T_obj, world_T_tcp, open_jaw_m, params, status, q_grasp, q_pre)
@@ -156,7 +159,7 @@ def table_feasibility(
             obj=obj,
             held_by=arm,
             tcp_T_obj=tcp_T_obj,
-            attempts=params.ik_attempts,
+            attempts=params.ik_attempts, params=params.ik,
         )
         q_lift[rows] = q
         status[rows] = _relabel(st, LIFT_IK_FAIL, LIFT_COLLISION)
@@ -221,7 +224,7 @@ def handover_feasibility(
         obj=obj,
         held_by=arm,
         tcp_T_obj=np.linalg.inv(obj_T_grasp),
-        attempts=params.ik_attempts,
+        attempts=params.ik_attempts, params=params.ik,
     )
     status[:], q_grasp[:] = st, q
     _pregrasp(robot, arm, obj, world_T_obj, world_T_tcp, open_jaw_m, params, status, q_grasp, q_pre)

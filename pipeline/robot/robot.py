@@ -48,7 +48,7 @@ class Robot:
         self.handover_box = handover_box
         self.ik_params = ik_params or IKParams()
         self.n_threads = n_threads
-        self._ik: dict[str, IKSolver] = {}
+        self._ik: dict[tuple[str, IKParams], IKSolver] = {}
         self._scene: CollisionScene | None = None
         self._reach = {a: _reach_bound(arm) for a, arm in model.arms.items()}
 
@@ -97,18 +97,25 @@ class Robot:
         """world_T_tcp: (n, 4, 4) float64, metres, for q_arm: (n, dof) rad ((dof,) -> (4, 4))."""
         return fk(self.arm(arm).chain, q_arm)
 
-    def ik_solver(self, arm: str) -> IKSolver:
-        if arm not in self._ik:
+    def ik_solver(self, arm: str, params: IKParams | None = None) -> IKSolver:
+        """The arm's solver for ``params`` (default: the robot's), built once per process."""
+        key = (arm, params or self.ik_params)
+        if key not in self._ik:
             a = self.arm(arm)
-            self._ik[arm] = IKSolver(a.chain, a.home, self.ik_params)
-        return self._ik[arm]
+            self._ik[key] = IKSolver(a.chain, a.home, key[1])
+        return self._ik[key]
 
     def ik(
-        self, arm: str, world_T_tcp: np.ndarray, seed: np.ndarray | None = None
+        self,
+        arm: str,
+        world_T_tcp: np.ndarray,
+        seed: np.ndarray | None = None,
+        params: IKParams | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Batched IK of one arm.
 
         world_T_tcp: (n, 4, 4) float64, metres. seed: (dof,) or (n, dof) rad (default home).
+        params: solver settings (default the robot's; batch stages pass fewer, shorter restarts).
         Returns q: (n, dof) float64 rad and status: (n,) '<U16', 'ok' | 'ik_fail' |
         'out_of_reach' (farther from the shoulder than the arm can stretch).
         Tolerances: IKParams.tol_m (0.1 mm) and tol_rad (1e-3 rad).
@@ -122,7 +129,7 @@ class Robot:
         a = self.arm(arm)
         s = a.home if seed is None else np.asarray(seed, dtype=np.float64)
         s_rows = np.broadcast_to(s, (len(T), a.dof))
-        q[near], ok[near] = self.ik_solver(arm).solve(T[near], s_rows[near])
+        q[near], ok[near] = self.ik_solver(arm, params).solve(T[near], s_rows[near])
         q[far] = s_rows[far]
         status = np.where(ok, OK, np.where(far, OUT_OF_REACH, IK_FAIL)).astype(STATUS_DTYPE)
         return q, status
@@ -135,6 +142,7 @@ class Robot:
         seed: np.ndarray | None = None,
         attempts: int = 4,
         rng_seed: int = 0,
+        params: IKParams | None = None,
         **check_kw: object,
     ) -> tuple[np.ndarray, np.ndarray]:
         """IK whose solutions are also collision-free, retrying colliding rows from new seeds.
@@ -150,14 +158,15 @@ class Robot:
         T = np.asarray(world_T_tcp, dtype=np.float64).reshape(-1, 4, 4)
         n = len(T)
         base = np.broadcast_to(self.q_home if base_q is None else base_q, (n, self.nq))
-        q, status = self.ik(arm, T, seed)
+        q, status = self.ik(arm, T, seed, params)
         solved = np.flatnonzero(status == OK)
         status[solved] = self._check_rows(arm, q, base, solved, n, check_kw)
         for k in range(1, attempts):
             redo = np.flatnonzero(np.isin(status, CATEGORIES))
             if len(redo) == 0:
                 break
-            q2, st2 = self.ik(arm, T[redo], self._retry_seeds(arm, T[redo], k, rng_seed))
+            seeds = self._retry_seeds(arm, T[redo], k, rng_seed)
+            q2, st2 = self.ik(arm, T[redo], seeds, params)
             got = redo[st2 == OK]
             if len(got) == 0:
                 continue

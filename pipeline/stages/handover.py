@@ -39,7 +39,7 @@ from pipeline.robot.collision import OK
 from pipeline.robot.gripper import Gripper, GripperObjectChecker, shape_sizes, tcp_T_shapes
 from pipeline.robots import load_robot
 from pipeline.stages.common import load_mesh_outputs, processed_dir, q_series, show_progress, timed
-from pipeline.stages.ikcd import fingerprint
+from pipeline.stages.ikcd import fingerprint, key_pose_params
 from pipeline.stages.poses import robot_gripper
 
 log = logging.getLogger(__name__)
@@ -75,18 +75,70 @@ def gripper_parts(
     return parts
 
 
+def gripper_aabbs(g: Gripper, obj_T_grasp: np.ndarray, jaw_m: np.ndarray) -> np.ndarray:
+    """Axis-aligned bounds of each grasp's five gripper boxes in the object frame: (k, 5, 2, 3)."""
+    half = shape_sizes(g) / 2.0  # (5, 3)
+    obj_T_shapes = obj_T_grasp[:, None] @ tcp_T_shapes(g, jaw_m)  # (k, 5, 4, 4)
+    extent = np.einsum("ksij,sj->ksi", np.abs(obj_T_shapes[..., :3, :3]), half)
+    centre = obj_T_shapes[..., :3, 3]
+    return np.stack([centre - extent, centre + extent], axis=2)
+
+
 def gripper_pair_clear(
     g: Gripper, obj_T_grasp: np.ndarray, jaw_m: np.ndarray, left: np.ndarray, right: np.ndarray
 ) -> np.ndarray:
     """Whether left grasp ``left[i]`` and right grasp ``right[i]`` can be held together: the two
-    grippers (closed to their jaw widths) do not collide. Coal, once per distinct pair."""
+    grippers (closed to their jaw widths) do not collide.
+
+    A broad phase on the boxes' bounds clears most pairs at once; coal decides the rest, once
+    per distinct pair.
+    """
+    box = gripper_aabbs(g, obj_T_grasp, jaw_m)  # (k, 5, 2, 3)
     out = np.ones(len(left), dtype=bool)
-    for gl in np.unique(left):
-        rows = np.flatnonzero(left == gl)
+    near = np.zeros(len(left), dtype=bool)
+    for lo in range(0, len(left), 65536):
+        a, b = box[left[lo : lo + 65536]], box[right[lo : lo + 65536]]
+        overlap = (a[:, :, None, 0] <= b[:, None, :, 1]) & (b[:, None, :, 0] <= a[:, :, None, 1])
+        near[lo : lo + 65536] = overlap.all(axis=-1).any(axis=(1, 2))
+    for gl in np.unique(left[near]):
+        rows = np.flatnonzero(near & (left == gl))
         checker = GripperObjectChecker(g, gripper_parts(g, obj_T_grasp[gl], float(jaw_m[gl])))
         gr = right[rows]
         out[rows] = ~checker.collides(obj_T_grasp[gr], jaw_m[gr])
     return out
+
+
+def _pair_rows(
+    lo: int, hi: int, seed: int, g: Gripper, obj_T_grasp: np.ndarray, jaw_m: np.ndarray
+) -> np.ndarray:
+    """Rows ``lo:hi`` of the upper triangle of the pair-clearance matrix: (hi - lo, k) bool."""
+    k = len(jaw_m)
+    left = np.repeat(np.arange(lo, hi), k)
+    right = np.tile(np.arange(k), hi - lo)
+    upper = right >= left
+    out = np.ones(len(left), dtype=bool)
+    out[upper] = gripper_pair_clear(g, obj_T_grasp, jaw_m, left[upper], right[upper])
+    return out.reshape(hi - lo, k)
+
+
+def pair_clearance(
+    g: Gripper, obj_T_grasp: np.ndarray, jaw_m: np.ndarray, cfg: Config
+) -> np.ndarray:
+    """(k, k) bool: grasps i (one hand) and j (the other) can be held together. Both hands carry
+    the same gripper, so the matrix is symmetric: only its upper triangle is computed."""
+    k = len(jaw_m)
+    if k == 0:
+        return np.zeros((0, 0), dtype=bool)
+    rows = map_chunks(
+        _pair_rows,
+        k,
+        compute=cfg.compute,
+        seed=cfg.seed,
+        args=(g, obj_T_grasp, jaw_m),
+        chunk_size=max(1, k // 8),
+    )
+    upper = np.triu(np.concatenate(rows))
+    return upper | upper.T
 
 
 @dataclass
@@ -234,7 +286,7 @@ def run(cfg: Config) -> None:
     mesh = load_mesh_outputs(cfg, obj)
     out_dir = processed_dir(cfg, "handover", robot_name, obj)
     hcfg = cfg.handover
-    params = KeyPoseParams(cfg.ikcd.pregrasp_m, cfg.ikcd.lift_m, cfg.ikcd.ik_attempts)
+    params = key_pose_params(cfg)
     with timed(cfg, "handover", robot_name, obj) as info:
         box = cfg.robot.handover_box
         positions = gp.lattice_positions(
@@ -255,9 +307,7 @@ def run(cfg: Config) -> None:
         )
         obj_T_grasp = grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4)
         jaw = grasps["jaw_width_m"].to_numpy()
-        k = len(jaw)
-        ll, rr = (a.ravel() for a in np.meshgrid(np.arange(k), np.arange(k), indexing="ij"))
-        pair_ok = gripper_pair_clear(gripper, obj_T_grasp, jaw, ll, rr).reshape(k, k)
+        pair_ok = pair_clearance(gripper, obj_T_grasp, jaw, cfg)
         spec = ChunkSpec(
             robot=cfg.robot,
             obj=obj,

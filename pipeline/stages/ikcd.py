@@ -24,6 +24,7 @@ from pipeline.config import Config, RobotConfig
 from pipeline.parallel import ResumableChunks, map_chunks
 from pipeline.planning.feasibility import KeyPoseParams, table_feasibility
 from pipeline.robot.gripper import Gripper
+from pipeline.robot.ik import IKParams
 from pipeline.robots import load_robot
 from pipeline.stages.common import (
     load_mesh_outputs,
@@ -71,6 +72,13 @@ class ChunkSpec:
     open_jaw_m: np.ndarray  # (n_grasps,)
     params: KeyPoseParams
     group_bounds: np.ndarray  # row offsets of each grasp's block
+
+
+def key_pose_params(cfg: Config) -> KeyPoseParams:
+    """Key-pose offsets and the batch IK settings of the feasibility stages."""
+    c = cfg.ikcd
+    ik = IKParams(n_table_seeds=c.ik_table_seeds, iters_table=c.ik_table_iters)
+    return KeyPoseParams(c.pregrasp_m, c.lift_m, c.ik_attempts, ik)
 
 
 def robot_with_object(robot_cfg: RobotConfig, obj: str, parts: list) -> object:
@@ -167,7 +175,7 @@ def run(cfg: Config) -> None:
     )
     mesh = load_mesh_outputs(cfg, obj)
     out_dir = processed_dir(cfg, "ikcd", robot_name, obj)
-    params = KeyPoseParams(cfg.ikcd.pregrasp_m, cfg.ikcd.lift_m, cfg.ikcd.ik_attempts)
+    params = key_pose_params(cfg)
     with timed(cfg, "ikcd", robot_name, obj) as info:
         cand = candidates(poses, placement_grasps)
         jaw = grasps["jaw_width_m"].to_numpy()
