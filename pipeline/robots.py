@@ -19,9 +19,8 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
-from omegaconf import OmegaConf
 
-from pipeline.config import CONF_DIR, GripperConfig, RobotConfig
+from pipeline.config import GripperConfig, RobotConfig, load_group
 from pipeline.errors import ConfigError, RobotModelError
 from pipeline.robot.collision import TableSpec
 from pipeline.robot.gripper import Gripper, flange_T_tcp
@@ -35,12 +34,7 @@ RAW_ROBOTS = Path("data/raw/robots")
 
 def gripper_config(name: str) -> GripperConfig:
     """``conf/gripper/<name>.yaml`` as a typed GripperConfig."""
-    path = CONF_DIR / "gripper" / f"{name}.yaml"
-    if not path.is_file():
-        valid = sorted(p.stem for p in (CONF_DIR / "gripper").glob("*.yaml"))
-        raise ConfigError(f"unknown gripper '{name}'; grippers are: {', '.join(valid)}")
-    merged = OmegaConf.merge(OmegaConf.structured(GripperConfig), OmegaConf.load(path))
-    out = OmegaConf.to_object(merged)
+    out = load_group("gripper", name, GripperConfig)
     assert isinstance(out, GripperConfig)
     return out
 

@@ -21,7 +21,7 @@ import trimesh  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection  # noqa: E402
 
 from pipeline import io  # noqa: E402
-from pipeline.config import Config, GripperConfig  # noqa: E402
+from pipeline.config import Config, GripperConfig, load_group  # noqa: E402
 from pipeline.errors import ConfigError  # noqa: E402
 from pipeline.robot.gripper import Gripper, shape_sizes, tcp_T_shapes  # noqa: E402
 from pipeline.stages.common import load_mesh_outputs, processed_dir  # noqa: E402
@@ -147,14 +147,7 @@ def _save(fig, path: Path, dpi: int) -> None:
 def _gripper_config(cfg: Config, name: str) -> GripperConfig:
     if cfg.gripper is not None and cfg.gripper.name == name:
         return cfg.gripper
-    from hydra import compose  # only when a gripper other than the composed one is drawn
-
-    composed = compose(config_name="config", overrides=[f"gripper={name}"])
-    from pipeline.runner import to_config
-
-    gripper = to_config(composed).gripper
-    assert gripper is not None
-    return gripper
+    return load_group("gripper", name, GripperConfig)  # type: ignore[no-any-return]
 
 
 def run(cfg: Config) -> None:
