@@ -146,3 +146,90 @@ stages:
       - conf/gripper/${item.robot.gripper}.yaml
     outs:
       - data/processed/handover/${item.robot.name}/${item.object}
+
+  graph:
+    matrix:
+      robot: ${robots}
+      object: ${dataset.objects}
+    cmd: python -m pipeline stage=graph robot=${item.robot.name} object=${item.object}
+    deps:
+      - data/processed/ikcd/${item.robot.name}/${item.object}
+      - data/processed/handover/${item.robot.name}/${item.object}
+      - data/processed/grasps/${item.robot.gripper}/${item.object}
+      - pipeline/stages/graph.py
+      - pipeline/stages/common.py
+      - pipeline/planning/graph.py
+      - pipeline/planning/graph_types.py
+      - pipeline/planning/contract.py
+      - pipeline/planning/search.py
+      - pipeline/io.py
+      - pipeline/schemas.py
+      - pipeline/config.py
+      - conf/config.yaml
+      - conf/stage/graph.yaml
+      - conf/robot/${item.robot.name}.yaml
+    outs:
+      - data/processed/graph/${item.robot.name}/${item.object}
+
+  queries:
+    matrix:
+      robot: ${robots}
+      object: ${dataset.objects}
+    cmd: python -m pipeline stage=queries robot=${item.robot.name} object=${item.object}
+    deps:
+      - data/processed/graph/${item.robot.name}/${item.object}
+      - data/processed/poses/${item.robot.name}/${item.object}
+      - data/processed/placements/${item.object}
+      - data/processed/grasps/${item.robot.gripper}/${item.object}
+      - data/processed/handover/${item.robot.name}/${item.object}
+      - data/processed/mesh/${item.object}
+      - data/raw/robots/${item.robot.name}
+      - pipeline/stages/queries.py
+      - pipeline/stages/plan.py
+      - pipeline/stages/graph.py
+      - pipeline/stages/common.py
+      - pipeline/planning
+      - pipeline/robot
+      - pipeline/robots.py
+      - pipeline/io.py
+      - pipeline/schemas.py
+      - pipeline/config.py
+      - conf/config.yaml
+      - conf/stage/queries.yaml
+      - conf/scale/default.yaml
+      - conf/robot/${item.robot.name}.yaml
+      - conf/gripper/${item.robot.gripper}.yaml
+    outs:
+      - data/processed/queries/${item.robot.name}/${item.object}
+
+  report:
+    cmd: python -m pipeline stage=report
+    deps:
+      - data/processed/queries
+      - reports/timings
+      - pipeline/stages/report.py
+      - pipeline/report
+      - pipeline/io.py
+      - pipeline/schemas.py
+      - pipeline/config.py
+      - conf/config.yaml
+      - conf/stage/report.yaml
+      - conf/robot
+    outs:
+      - reports/time_cost.md:
+          cache: false
+      - reports/time_cost.csv:
+          cache: false
+      - reports/success.md:
+          cache: false
+      - reports/figures/success.png:
+          cache: false
+      - reports/figures/online_time.png:
+          cache: false
+      - reports/figures/offline_time.png:
+          cache: false
+      - reports/figures/counts.png:
+          cache: false
+    metrics:
+      - reports/metrics.json:
+          cache: false

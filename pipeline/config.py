@@ -261,6 +261,45 @@ class ReportStageConfig:
 
 
 @dataclass
+class MotionConfig:
+    """Motion planning of plans (pipeline/planning/motion.py ``MotionParams``, same fields)."""
+
+    planner: str = "rrtconnect"  # rrtconnect (OMPL) | ddrrt (ours, as the paper)
+    resolution_rad: float = 0.02  # max joint step between checked states while searching
+    verify_resolution_rad: float = 0.005  # ... of the final paths (and of the validator)
+    verify_retries: int = 2
+    jaw_step_m: float = 0.002
+    time_limit_s: float = 2.0  # per joint-space segment
+    range_rad: float = 0.0  # RRTConnect range; 0: OMPL's default
+    shortcut: bool = True
+    shortcut_iters: int = 60
+    ddrrt_step_deg: float = 5.0
+    ddrrt_step_dual_deg: float = 20.0
+    ddrrt_max_iter: int = 5000
+    cartesian_step_m: float = 0.005
+    max_joint_step_rad: float = 0.15
+    return_home: bool = True
+    dual_arm_handover: bool = True
+    max_replans: int = 20
+
+
+@dataclass
+class RenderStageConfig:
+    """The ``render`` (keyframe strip PNG + GIF) and ``view`` (viser replay) stages."""
+
+    task_id: int = 0
+    planner: str = "auto"  # the graph planner of the trajectory (single | dual | auto)
+    condition: str | None = None  # null: the first condition with a trajectory
+    n_keyframes: int = 6
+    gif_frames: int = 48
+    fps: int = 12
+    dpi: int = 90
+    host: str = "127.0.0.1"
+    port: int = 8080
+    serve_s: float = 0.0  # view: seconds to serve; 0 until interrupted
+
+
+@dataclass
 class Config:
     stage: StageConfig = field(default_factory=StageConfig)
     object: ObjectConfig | None = None
@@ -284,6 +323,8 @@ class Config:
     task: TaskConfig = field(default_factory=TaskConfig)
     queries: QueriesStageConfig = field(default_factory=QueriesStageConfig)
     report: ReportStageConfig = field(default_factory=ReportStageConfig)
+    motion: MotionConfig = field(default_factory=MotionConfig)
+    render: RenderStageConfig = field(default_factory=RenderStageConfig)
     extra: dict[str, Any] = field(default_factory=dict)
 
 

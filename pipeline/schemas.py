@@ -228,6 +228,174 @@ HANDOVER_PAIRS = declare(
 )
 
 
+# --- graph ------------------------------------------------------------------------------------
+NODES = declare(
+    "nodes",
+    {
+        "node_id": ID,
+        "kind": pl.Int8,
+        "arm": pl.Int8,
+        "pose_id": ID,
+        "handover_id": ID,
+        "grasp_id": ID,
+        "q": Q,
+    },
+    key=("node_id",),
+    version=1,
+    doc="the compact super regrasp graph (auto planner): kind 0 grip(arm, pose, grasp), "
+    "1 hgrip(arm, handover, grasp), 2 rest hub, 3 hold(arm, grasp) hub; arm 0 right, 1 left, "
+    "-1 shared; ids -1 where not applicable; q: the arm configuration of grip/hgrip nodes (rad)",
+)
+
+EDGES = declare(
+    "edges",
+    {
+        "edge_id": ID,
+        "src": ID,
+        "dst": ID,
+        "kind": pl.Int8,
+        "base": pl.Float64,
+        "tie": pl.Float64,
+        "cost": pl.Float64,
+    },
+    key=("edge_id",),
+    version=1,
+    doc="undirected edges of the super graph: kind 0 table (grip-rest, 0.5), 1 transfer "
+    "(grip/hgrip-hold, 0), 2 hand-over (hgrip left-hgrip right, 1); cost = base + joint-travel "
+    "tie-break",
+)
+
+# --- plan / queries ---------------------------------------------------------------------------
+_STEP_COLUMNS: dict[str, pl.DataType] = {
+    "step": ID,
+    "kind": pl.String,
+    "arm": pl.String,
+    "grasp_id": ID,
+    "at": pl.String,
+    "pose_id": ID,
+    "handover_id": ID,
+    "next_arm": pl.String,
+    "next_grasp_id": ID,
+    "world_T_obj": POSE,
+}
+
+PLAN = declare(
+    "plan",
+    dict(_STEP_COLUMNS),
+    key=("step",),
+    version=1,
+    doc="one plan, step by step: kind pick | transfer | regrasp-on-table | hand-over | place; "
+    "at initial | goal | table (pose_id) | handover (handover_id); next_arm/next_grasp_id the "
+    "new grasp of a regrasp or hand-over; world_T_obj the object pose at the step",
+)
+
+TASKS = declare(
+    "tasks",
+    {
+        "task_id": ID,
+        "init_placement": ID,
+        "init_x": pl.Float64,
+        "init_y": pl.Float64,
+        "init_yaw": pl.Float64,
+        "goal_placement": ID,
+        "goal_x": pl.Float64,
+        "goal_y": pl.Float64,
+        "goal_yaw": pl.Float64,
+        "init_world_T_obj": POSE,
+        "goal_world_T_obj": POSE,
+        "init_tries": pl.Int32,
+        "goal_tries": pl.Int32,
+        "init_grips_right": pl.Int32,
+        "init_grips_left": pl.Int32,
+        "goal_grips_right": pl.Int32,
+        "goal_grips_left": pl.Int32,
+    },
+    key=("task_id",),
+    version=1,
+    doc="seeded random tasks: a stable placement at (x, y) m and yaw rad on the table for the "
+    "initial and the goal pose, resampled (tries) until an arm has a feasible grasp there; "
+    "*_grips_*: feasible grasps per arm (the partial graphs G_i, G_g)",
+)
+
+RESULTS = declare(
+    "results",
+    {
+        "task_id": ID,
+        "planner": pl.String,
+        "condition": pl.String,
+        "success": pl.Boolean,
+        "n_regrasp": pl.Int32,
+        "n_handover": pl.Int32,
+        "arms_used": pl.String,
+        "path_cost": pl.Float64,
+        "failure": pl.String,
+    },
+    key=("task_id", "planner", "condition"),
+    version=1,
+    doc="per task, planner (single | dual | auto) and condition (ir-gr, il-gl, ir-gl, il-gr; "
+    "`any` = the auto planner's own choice of arms): the plan's counts, arms (right, left, "
+    "right+left) and cost, or the failure (not_applicable, no_start_grasp, no_goal_grasp, "
+    "disconnected)",
+)
+
+PLANS = declare(
+    "plans",
+    {"task_id": ID, "planner": pl.String, "condition": pl.String, **_STEP_COLUMNS},
+    key=("task_id", "planner", "condition", "step"),
+    version=1,
+    doc="the steps of every successful plan of `results` (columns of `plan`)",
+)
+
+ONLINE_TIMINGS = declare(
+    "online_timings",
+    {
+        "task_id": ID,
+        "ikcd_init_s": pl.Float64,
+        "ikcd_goal_s": pl.Float64,
+        "sg_s": pl.Float64,
+        "search_s": pl.Float64,
+        "online_s": pl.Float64,
+        "n_init_grips": pl.Int32,
+        "n_goal_grips": pl.Int32,
+        "n_paths": pl.Int32,
+    },
+    key=("task_id",),
+    version=1,
+    doc="reports/timings/queries: per task the online cost of Table I (wall s): IK,CD(G_i), "
+    "IK,CD(G_g), SG (connecting them to the super graph), search (auto planner, any arms); "
+    "n_paths: (initial grasp, goal grasp) pairs joined by a fewest-count path",
+)
+
+
+# --- motion -----------------------------------------------------------------------------------
+TRAJECTORIES = declare(
+    "trajectories",
+    {
+        "task_id": ID,
+        "planner": pl.String,
+        "condition": pl.String,
+        "segment": ID,
+        "index": ID,
+        "step": ID,
+        "kind": pl.String,
+        "arm": pl.String,
+        "attached": pl.String,
+        "q": FLOAT_LIST,
+        "jaw_right_m": pl.Float64,
+        "jaw_left_m": pl.Float64,
+        "grasp_right": ID,
+        "grasp_left": ID,
+        "world_T_obj": POSE,
+    },
+    key=("task_id", "planner", "condition", "segment", "index"),
+    version=1,
+    doc="validated motion of every plan, one row per waypoint (straight joint-space lines "
+    "between rows): segment kind transit | transfer | handover | approach | retreat | lift | "
+    "descend | grasp | release | preshape, moving arm (right | left | both | none), attached "
+    "(holder: right | left | both | none), q the full robot configuration (rad), jaw widths "
+    "(m), held grasp ids (-1 none), world_T_obj the object pose",
+)
+
 def markdown_catalogue() -> str:
     """The README's table catalogue, generated from :data:`TABLES` (a test keeps them equal)."""
     lines = ["| table | key | columns | what |", "|---|---|---|---|"]

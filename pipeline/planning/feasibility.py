@@ -90,7 +90,8 @@ def _pregrasp(
         jaw_m={arm: open_jaw_m[rows]},
         obj=obj,
         world_T_obj=world_T_obj[rows],
-        attempts=params.ik_attempts, params=params.ik,
+        attempts=params.ik_attempts,
+        params=params.ik,
     )
     q_pre[rows] = q
     status[rows] = _relabel(st, PREGRASP_IK_FAIL, PREGRASP_COLLISION)
@@ -141,7 +142,8 @@ def table_feasibility(
         jaw_m=jaw,
         obj=obj,
         world_T_obj=world_T_obj,
-        attempts=params.ik_attempts, params=params.ik,
+        attempts=params.ik_attempts,
+        params=params.ik,
     )
     status[rows], q_grasp[rows] = st, q
     _pregrasp(robot, arm, obj, world_T_obj, world_T_tcp, open_jaw_m, params, status, q_grasp, q_pre)
@@ -159,7 +161,8 @@ def table_feasibility(
             obj=obj,
             held_by=arm,
             tcp_T_obj=tcp_T_obj,
-            attempts=params.ik_attempts, params=params.ik,
+            attempts=params.ik_attempts,
+            params=params.ik,
         )
         q_lift[rows] = q
         status[rows] = _relabel(st, LIFT_IK_FAIL, LIFT_COLLISION)
@@ -224,7 +227,8 @@ def handover_feasibility(
         obj=obj,
         held_by=arm,
         tcp_T_obj=np.linalg.inv(obj_T_grasp),
-        attempts=params.ik_attempts, params=params.ik,
+        attempts=params.ik_attempts,
+        params=params.ik,
     )
     status[:], q_grasp[:] = st, q
     _pregrasp(robot, arm, obj, world_T_obj, world_T_tcp, open_jaw_m, params, status, q_grasp, q_pre)

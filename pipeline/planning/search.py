@@ -163,6 +163,15 @@ def query_edges(graph: SuperGraph, query: Query, partial_regrasp: bool | None = 
     return QueryEdges(eid, src, dst, kind, cost)
 
 
+def query_csr(
+    search_graph: SearchGraph, query: Query, partial_regrasp: bool | None = None
+) -> sp.csr_array:
+    """The search graph's CSR (contracted ids) with ``query``'s connections written in, as
+    :func:`plan` searches it; for callers that run their own searches (e.g. counting paths)."""
+    qe = query_edges(search_graph.graph, query, partial_regrasp)
+    return search_graph.csr(_query_costs(search_graph, qe))
+
+
 def plan(
     search_graph: SearchGraph,
     query: Query,

@@ -1,1 +1,1 @@
-"""report."""
+"""Tables and figures of the reports (pure: frames in, strings and figures out)."""

@@ -44,5 +44,21 @@ STAGES: dict[str, StageSpec] = {
     "handover": StageSpec(
         "pipeline.stages.handover", ("robot", "object"), "hand-over poses, grasps and pairs"
     ),
+    "graph": StageSpec(
+        "pipeline.stages.graph", ("robot", "object"), "the super regrasp graph (nodes, edges)"
+    ),
+    "plan": StageSpec(
+        "pipeline.stages.plan", ("robot", "object"), "plan one task (task.init, task.goal)"
+    ),
+    "queries": StageSpec(
+        "pipeline.stages.queries", ("robot", "object"), "random tasks x planners x conditions"
+    ),
+    "report": StageSpec("pipeline.stages.report", (), "Tables I and II, figures, metrics"),
+    "render": StageSpec(
+        "pipeline.stages.render", ("robot", "object"), "keyframe strip PNG + GIF of a plan"
+    ),
+    "view": StageSpec(
+        "pipeline.stages.view", ("robot", "object"), "interactive 3-D replay of a plan (viser)"
+    ),
     "show": StageSpec("pipeline.stages.show", ("object",), "PNG of an object's grasps/placements"),
 }

@@ -1,0 +1,277 @@
+"""Table I (time cost) and Table II (success of the planners) from the pipeline's frames (pure).
+
+Inputs, one row per item, ``robot`` and ``object`` columns added by the caller:
+
+- ``online``: the ``online_timings`` tables (per task: ikcd_init_s, ikcd_goal_s, sg_s, search_s,
+  online_s, n_paths);
+- ``offline``: one row per robot x object x column (``gp_s`` grasp planning, ``pp_s`` stable
+  placements, ``ikcd_gx_s`` poses + ikcd, ``ikcd_go_s`` hand-over, ``graph_s`` the graph stage)
+  with ``wall_s``;
+- ``results``: the ``results`` tables.
+"""
+
+from __future__ import annotations
+
+import math
+
+import polars as pl
+
+from pipeline.report.paper import TABLE_I, TABLE_II
+
+ONLINE = ("ikcd_init_s", "ikcd_goal_s", "sg_s", "search_s", "online_s")
+OFFLINE = ("gp_s", "pp_s", "ikcd_gx_s", "ikcd_go_s", "graph_s")
+PLANNERS = ("single", "dual", "auto")
+CONDITIONS = ("ir-gr", "il-gl", "ir-gl", "il-gr")
+PLANNER_TITLES = {"single": "Sgl-arm planner", "dual": "Dual-arm planner", "auto": "Auto planner"}
+ALL = "all"
+
+
+def time_cost(online: pl.DataFrame, offline: pl.DataFrame, dofs: dict[str, int]) -> pl.DataFrame:
+    """Our Table I: one row per robot x object, then one per robot (object ``all``).
+
+    Online columns are medians over tasks (wall s), ``n_paths`` a mean, ``tasks`` a count;
+    offline columns are the stage wall times (a robot's row: the mean over its objects) and
+    ``offline_s`` their sum.
+    """
+    keys = ["robot", "object"]
+    on = _online_by(online, keys)
+    off = _offline_wide(offline)
+    per = off.join(on, on=keys, how="full", coalesce=True) if off.height else on
+    if not per.height:
+        return pl.DataFrame(schema={"robot": pl.String, "object": pl.String})
+    per = _with_offline_total(per)
+    robot_on = _online_by(online, ["robot"]).with_columns(pl.lit(ALL).alias("object"))
+    robot_off = per.group_by("robot").agg([pl.col(c).mean() for c in (*OFFLINE, "offline_s")])
+    robot = robot_off.join(robot_on, on="robot", how="full", coalesce=True).with_columns(
+        pl.lit(ALL).alias("object")
+    )
+    out = pl.concat([per, robot.select(per.columns)], how="vertical_relaxed")
+    out = out.with_columns(pl.col("robot").replace_strict(dofs, default=None).alias("dofs"))
+    order = ["robot", "object", "dofs", *ONLINE, "n_paths", "tasks", *OFFLINE, "offline_s"]
+    return out.select(order).sort(["robot", pl.col("object") == ALL, "object"])
+
+
+def _online_by(online: pl.DataFrame, keys: list[str]) -> pl.DataFrame:
+    schema = {k: pl.String for k in keys}
+    if not online.height:
+        return pl.DataFrame(
+            schema={
+                **schema,
+                **dict.fromkeys(ONLINE, pl.Float64),
+                "n_paths": pl.Float64,
+                "tasks": pl.UInt32,
+            }
+        )
+    return online.group_by(keys).agg(
+        *[pl.col(c).median() for c in ONLINE],
+        pl.col("n_paths").mean(),
+        pl.len().alias("tasks"),
+    )
+
+
+def _offline_wide(offline: pl.DataFrame) -> pl.DataFrame:
+    if not offline.height:
+        return pl.DataFrame(schema={"robot": pl.String, "object": pl.String})
+    wide = offline.pivot(
+        on="column", index=["robot", "object"], values="wall_s", aggregate_function="sum"
+    )
+    return wide.with_columns(
+        [pl.lit(None, pl.Float64).alias(c) for c in OFFLINE if c not in wide.columns]
+    )
+
+
+def _with_offline_total(df: pl.DataFrame) -> pl.DataFrame:
+    for c in OFFLINE:
+        if c not in df.columns:
+            df = df.with_columns(pl.lit(None, pl.Float64).alias(c))
+    return df.with_columns(pl.sum_horizontal([pl.col(c) for c in OFFLINE]).alias("offline_s"))
+
+
+def _fmt(v: object, digits: int = 2) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "–"
+    if isinstance(v, int):
+        return str(v)
+    return f"{float(v):.{digits}f}"  # type: ignore[arg-type]
+
+
+TIME_HEADER = (
+    "| robot | objects | DoFs | IK,CD(G_i) | IK,CD(G_g) | SG | search | t | gp | pp | "
+    "IK,CD(G_x) | hp | IK,CD(G_o) | graph | t | # paths |"
+)
+
+
+def time_cost_markdown(table: pl.DataFrame, missing: list[str]) -> str:
+    """reports/time_cost.md: Table I per robot with the paper's row beside ours, then per object."""
+    lines = [
+        "# Time cost (the paper's Table I)",
+        "",
+        "Online columns: medians over the `queries` tasks of the wall time per task (s): "
+        "IK,CD(G_i) and IK,CD(G_g) the online IK + collision of the initial and goal pose's "
+        "grasps, SG connecting them to the super graph, search the Dijkstra search; t their sum "
+        "(the paper's t has no separate search column). Offline columns: stage wall times (s) "
+        "from `reports/timings/`: gp `grasps`, pp `placements`, IK,CD(G_x) `poses` + `ikcd`, "
+        "IK,CD(G_o) `handover` (our hand-over planning, hp, is part of it), graph `graph` (not in "
+        "the paper); a robot's row is the mean over its objects. # paths: mean number of "
+        "(initial grasp, goal grasp) pairs joined by a path with the fewest regrasps + "
+        "hand-overs (the paper does not define its count). Paper: Intel Xeon 2.8 GHz, "
+        "Python 2.7; ours: this machine.",
+        "",
+        TIME_HEADER,
+        "|" + "---|" * 16,
+    ]
+    for row in table.filter(pl.col("object") == ALL).iter_rows(named=True):
+        lines.append(_time_row(f"{row['robot']} (ours)", _objects(table, row["robot"]), row))
+        paper = TABLE_I.get(row["robot"])
+        if paper:
+            lines.append(_paper_row(row["robot"], paper))
+    lines += ["", "## Per robot and object", "", TIME_HEADER, "|" + "---|" * 16]
+    for row in table.filter(pl.col("object") != ALL).iter_rows(named=True):
+        lines.append(_time_row(row["robot"], row["object"], row))
+    lines += ["", _missing_note(missing)]
+    return "\n".join(lines) + "\n"
+
+
+def _objects(table: pl.DataFrame, robot: str) -> str:
+    objs = table.filter((pl.col("robot") == robot) & (pl.col("object") != ALL))["object"]
+    return ", ".join(objs.to_list())
+
+
+def _time_row(robot: str, objects: str, r: dict[str, object]) -> str:
+    cells = [robot, objects, _fmt(r["dofs"])]
+    cells += [_fmt(r[c], 4) for c in ONLINE]
+    cells += [_fmt(r["gp_s"]), _fmt(r["pp_s"]), _fmt(r["ikcd_gx_s"]), "(in G_o)"]
+    cells += [_fmt(r["ikcd_go_s"]), _fmt(r["graph_s"]), _fmt(r["offline_s"])]
+    cells.append(_fmt(r["n_paths"], 1))
+    return "| " + " | ".join(cells) + " |"
+
+
+def _paper_row(robot: str, p: dict[str, float]) -> str:
+    cells = [f"{robot} (paper)", "", str(int(p["dofs"]))]
+    cells += [_fmt(p["ikcd_init_s"]), _fmt(p["ikcd_goal_s"]), _fmt(p["sg_s"]), "–"]
+    cells += [_fmt(p["online_s"]), _fmt(p["gp_s"]), _fmt(p["pp_s"]), _fmt(p["ikcd_gx_s"])]
+    cells += [_fmt(p["hp_s"]), _fmt(p["ikcd_go_s"]), "–", _fmt(p["offline_s"])]
+    cells.append(_fmt(p["n_paths"]))
+    return "| " + " | ".join(cells) + " |"
+
+
+def _missing_note(missing: list[str]) -> str:
+    if not missing:
+        return "Every robot x object of the dataset has results."
+    return "Not available (no `queries` results): " + ", ".join(missing) + "."
+
+
+def time_cost_csv(table: pl.DataFrame) -> pl.DataFrame:
+    """Our rows (source ``ours``) and the paper's (``paper``, object ``all``), one frame."""
+    ours = table.with_columns(pl.lit("ours").alias("source"))
+    paper_rows = [
+        {"source": "paper", "robot": r, "object": ALL, **{k: float(v) for k, v in p.items()}}
+        for r, p in TABLE_I.items()
+    ]
+    paper = pl.DataFrame(paper_rows).with_columns(pl.col("dofs").cast(pl.Int64))
+    return pl.concat([ours, paper], how="diagonal_relaxed").select(
+        ["source", *[c for c in ours.columns if c != "source"]]
+        + [c for c in paper.columns if c not in ours.columns]
+    )
+
+
+# --- Table II ---------------------------------------------------------------------------------
+
+
+def success(results: pl.DataFrame) -> pl.DataFrame:
+    """Successes per scope (``robot/object`` and ``pooled``), condition and planner.
+
+    Columns: scope, condition, planner, successes, tasks, applicable (False: the paper's ×).
+    Rows of condition ``any`` (the auto planner's own choice) are left out.
+    """
+    df = results.filter(pl.col("condition").is_in(CONDITIONS)).with_columns(
+        (pl.col("failure").fill_null("") != "not_applicable").alias("applicable"),
+        (pl.col("robot") + "/" + pl.col("object")).alias("scope"),
+    )
+    aggs = [
+        pl.col("success").sum().cast(pl.Int64).alias("successes"),
+        pl.len().cast(pl.Int64).alias("tasks"),
+        pl.col("applicable").any().alias("applicable"),
+    ]
+    per = df.group_by("scope", "condition", "planner").agg(aggs)
+    pooled = (
+        df.group_by("condition", "planner").agg(aggs).with_columns(pl.lit("pooled").alias("scope"))
+    )
+    out = pl.concat([per, pooled.select(per.columns)])
+    return out.sort(["scope", "condition", "planner"])
+
+
+def _cell(row: dict[str, object] | None) -> str:
+    if row is None:
+        return "–"
+    if not row["applicable"]:
+        return "×"
+    return f"{row['successes']}/{row['tasks']}"
+
+
+def _paper_cell(v: tuple[int, int] | None) -> str:
+    return "×" if v is None else f"{v[0]}/{v[1]}"
+
+
+def success_markdown(table: pl.DataFrame, missing: list[str]) -> str:
+    """reports/success.md: Table II pooled (paper beside), then per robot and object."""
+    lines = [
+        "# Success of the planners (the paper's Table II)",
+        "",
+        "Successes / tasks of the `queries` stage; × = not applicable (the single-arm planner "
+        "cannot start with one arm and end with the other). The paper's columns: 10 random "
+        "tasks over its five objects.",
+        "",
+        "## Pooled over every robot and object",
+        "",
+    ]
+    lines += _success_block(table.filter(pl.col("scope") == "pooled"), with_paper=True)
+    scopes = sorted(s for s in table["scope"].unique().to_list() if s != "pooled")
+    for scope in scopes:
+        lines += ["", f"## {scope}", ""]
+        lines += _success_block(table.filter(pl.col("scope") == scope), with_paper=False)
+    lines += ["", _missing_note(missing)]
+    return "\n".join(lines) + "\n"
+
+
+def _success_block(t: pl.DataFrame, with_paper: bool) -> list[str]:
+    cells = {(r["condition"], r["planner"]): r for r in t.iter_rows(named=True)}
+    head = [""] + [PLANNER_TITLES[p] for p in PLANNERS]
+    if with_paper:
+        head += [f"{PLANNER_TITLES[p]} (paper)" for p in PLANNERS]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for c in CONDITIONS:
+        row = [c] + [_cell(cells.get((c, p))) for p in PLANNERS]
+        if with_paper:
+            row += [_paper_cell(TABLE_II[c][p]) for p in PLANNERS]
+        lines.append("| " + " | ".join(row) + " |")
+    caps = {"regrasp": ("○", "×", "○"), "handover": ("×", "○", "○")}
+    for name, marks in caps.items():
+        row = [name, *marks] + (list(marks) if with_paper else [])
+        lines.append("| " + " | ".join(row) + " |")
+    return lines
+
+
+def metrics(results: pl.DataFrame, online: pl.DataFrame, table: pl.DataFrame) -> dict:
+    """reports/metrics.json (DVC metrics): pooled success rates, median online time."""
+    pooled = table.filter((pl.col("scope") == "pooled") & pl.col("applicable"))
+    by_planner = pooled.group_by("planner").agg(pl.col("successes").sum(), pl.col("tasks").sum())
+    out: dict[str, object] = {
+        "tasks": int(results.select(pl.struct("robot", "object", "task_id").n_unique()).item())
+        if results.height
+        else 0,
+        "success_rate": {
+            r["planner"]: round(r["successes"] / r["tasks"], 4)
+            for r in by_planner.sort("planner").iter_rows(named=True)
+            if r["tasks"]
+        },
+        "success_rate_by_condition": {
+            f"{r['planner']}/{r['condition']}": round(r["successes"] / r["tasks"], 4)
+            for r in pooled.sort("planner", "condition").iter_rows(named=True)
+            if r["tasks"]
+        },
+    }
+    for c in ONLINE:
+        med = online[c].median() if online.height else None
+        out[f"median_{c}"] = round(float(med), 5) if med is not None else None  # type: ignore[arg-type]
+    return out

@@ -1,0 +1,36 @@
+"""notebooks/analysis.ipynb runs top to bottom on the smoke dataset's outputs."""
+
+from __future__ import annotations
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+from tests.conftest import ROOT
+from tests.test_graph_stage import ensure_queries
+
+
+@pytest.fixture(scope="module")
+def smoke_outputs(smoke_data):
+    tmp, _ = smoke_data
+    ensure_queries(tmp)
+    return tmp
+
+
+def test_notebook_executes_and_draws_the_figures(smoke_outputs, monkeypatch):
+    monkeypatch.setenv("PIPELINE_PROCESSED", str(smoke_outputs / "processed"))
+    monkeypatch.setenv("PIPELINE_REPORTS", str(smoke_outputs / "reports"))
+    nb = nbformat.read(ROOT / "notebooks" / "analysis.ipynb", as_version=4)
+    client = NotebookClient(
+        nb,
+        timeout=180,
+        kernel_name="python3",
+        resources={"metadata": {"path": str(ROOT / "notebooks")}},
+    )
+    client.execute()
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
+    assert not [o for o in outputs if o.output_type == "error"]
+    images = [o for o in outputs if "image/png" in o.get("data", {})]
+    assert len(images) == 4  # success, online, offline, counts
+    text = "".join(o.get("text", "") for o in outputs if o.output_type == "stream")
+    assert str(smoke_outputs / "processed") in text and "5 tasks over 1 robot x object" in text
