@@ -79,8 +79,10 @@ def clean(mesh: trimesh.Trimesh, sliver_fraction: float) -> tuple[trimesh.Trimes
             "dropped %d stray bodies below %.3g of the largest", (~keep).sum(), sliver_fraction
         )
     kept = [b for b, k in zip(bodies, keep, strict=True) if k]
-    m = trimesh.util.concatenate(kept) if len(kept) > 1 else kept[0]
-    m = trimesh.Trimesh(m.vertices, m.faces, process=True)
+    vertices = np.vstack([b.vertices for b in kept])
+    offsets = np.cumsum([0] + [len(b.vertices) for b in kept[:-1]])
+    faces = np.vstack([b.faces + o for b, o in zip(kept, offsets, strict=True)])
+    m = trimesh.Trimesh(vertices, faces, process=True)
     trimesh.repair.fix_winding(m)
     trimesh.repair.fix_normals(m, multibody=True)
     report = CleanReport(len(bodies), int((~keep).sum()), False, bool(m.is_watertight))

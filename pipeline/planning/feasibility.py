@@ -13,6 +13,7 @@ along the approach); ``lift = Trans(0, 0, d_lift) @ grasp`` (straight up in the 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -55,12 +56,17 @@ def _solve(
     targets: np.ndarray,
     seeds: np.ndarray,
     rows: np.ndarray,
-    **check: object,
+    attempts: int,
+    params: IKParams | None,
+    **check: Any,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """IK + collision for ``rows`` of ``targets``; returns (q (len(rows), dof), status)."""
-    params = check.pop("params", None)
-    q, status = robot.ik_free(arm, targets[rows], seed=seeds[rows], params=params, **check)
-    return q, status
+    """IK + collision for ``rows`` of ``targets``; returns (q (len(rows), dof), status).
+
+    ``check``: :meth:`Robot.check` arguments for those rows (jaw_m, obj, world_T_obj, ...).
+    """
+    return robot.ik_free(
+        arm, targets[rows], seed=seeds[rows], attempts=attempts, params=params, **check
+    )
 
 
 def _pregrasp(
