@@ -1,0 +1,461 @@
+"""Collision-free motion for the segments of a plan, and the paper's Alg. 1 (pure).
+
+* :class:`SegmentChecker`: validity of a segment's moving-arm joints, on the batched
+  ``robot.check`` (the other arm fixed; the object resting at its pose, or attached to its
+  holding TCP). A motion is checked at a resolution (max joint step, rad); all its states go
+  into one ``check`` call.
+* :func:`plan_segment`: joint-space segments with OMPL ``RRTConnect`` (``planner="rrtconnect"``,
+  a batched motion validator) or our dynamic-domain RRT-Connect (``"ddrrt"``), both in
+  :mod:`pipeline.planning.ddrrt`, then :func:`shortcut` and a dense verification; Cartesian
+  segments as straight TCP lines (IK along the line, collision and joint-continuity checks);
+  events (grasp / release / preshape) as a check of the jaw moving.
+* :func:`plan_motion`: every segment of a plan (:func:`pipeline.planning.segments.expand`) and
+  the :class:`~pipeline.planning.validate.Trajectory`, or the first blocked segment and the
+  graph edges to remove. :func:`plan_with_replanning`: Alg. 1 around it.
+
+Deterministic for a seed: each segment reseeds OMPL's RNG and a numpy generator from
+``(seed, segment index)``, so a segment's result does not depend on the ones before it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import Counter
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+from pipeline.planning.ddrrt import DDRRTParams, ddrrt_connect, rrt_connect
+from pipeline.planning.segments import KeyStep, Segment, build_trajectory, expand
+from pipeline.planning.validate import Trajectory
+from pipeline.robot.robot import Robot
+
+PLANNERS = ("rrtconnect", "ddrrt")
+
+
+@dataclass(frozen=True)
+class MotionParams:
+    """Motion planning parameters (the ``motion:`` config section has the same fields)."""
+
+    planner: str = "rrtconnect"  # rrtconnect | ddrrt
+    resolution_rad: float = 0.02  # max joint step between checked states while searching
+    verify_resolution_rad: float = 0.005  # ... of the final paths (validate at this or coarser)
+    verify_retries: int = 2  # searches again when a path fails verification
+    jaw_step_m: float = 0.002  # jaw states checked at a grasp / release
+    time_limit_s: float = 2.0  # per joint-space segment
+    range_rad: float = 0.0  # RRTConnect extension length; 0: OMPL's default (20 % of extent)
+    shortcut: bool = True
+    shortcut_iters: int = 60
+    ddrrt_step_deg: float = 5.0  # one arm (the authors' value)
+    ddrrt_step_dual_deg: float = 20.0  # both arms
+    ddrrt_max_iter: int = 5000
+    cartesian_step_m: float = 0.005  # IK points along straight TCP lines
+    max_joint_step_rad: float = 0.15  # joint continuity between consecutive Cartesian points
+    return_home: bool = True  # the last arm goes back to its start posture
+    dual_arm_handover: bool = True  # giver's carry and receiver's reach planned together
+    max_replans: int = 20  # Alg. 1: blocked-edge removals per task
+
+
+class SegmentChecker:
+    """Validity of the moving arms' joints ``x`` (n, d) for one segment (d: their dofs, in the
+    segment's arm order); every other joint stays at ``seg.q_start``."""
+
+    def __init__(self, robot: Robot, obj: str | None, seg: Segment, resolution_rad: float):
+        self.robot, self.seg, self.res = robot, seg, resolution_rad
+        idx = [np.asarray(robot.arm(a).q_idx) for a in seg.arms]
+        self.idx = np.concatenate(idx) if idx else np.zeros(0, dtype=np.int64)
+        self.lower = np.concatenate([robot.arm(a).lower for a in seg.arms]) if idx else self.idx
+        self.upper = np.concatenate([robot.arm(a).upper for a in seg.arms]) if idx else self.idx
+        names = robot.arm_names
+        self.kw: dict[str, Any] = {"jaw_m": dict(zip(names, seg.jaw_m, strict=True))}
+        holders = seg.holders(names)
+        if obj is not None and holders:
+            h = holders[0]
+            self.kw.update(
+                obj=obj,
+                held_by=h,
+                tcp_T_obj=seg.tcp_T_obj[names.index(h)],
+                object_vs_table=seg.object_vs_table,
+            )
+        elif obj is not None:
+            self.kw.update(obj=obj, world_T_obj=seg.world_T_obj)
+        self.n_checked = 0
+
+    def full(self, x: np.ndarray) -> np.ndarray:
+        """(n, nq) robot configurations for moving-arm joints x (n, d)."""
+        x = np.asarray(x, dtype=np.float64)
+        x = x.reshape(len(x) if x.ndim == 2 else -1, len(self.idx))
+        q = np.repeat(self.seg.q_start[None], len(x), axis=0)
+        q[:, self.idx] = x
+        return q
+
+    def status(self, x: np.ndarray) -> np.ndarray:
+        """(n,) 'ok' or the collision category."""
+        q = self.full(x)
+        self.n_checked += len(q)
+        return self.robot.check(q, **self.kw)
+
+    def valid(self, x: np.ndarray) -> np.ndarray:
+        return self.status(x) == "ok"
+
+    def states(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """(k, d) states after a up to b on the straight line, max joint step <= resolution."""
+        k = max(1, int(np.ceil(np.max(np.abs(b - a), initial=0.0) / self.res)))
+        t = np.arange(1, k + 1)[:, None] / k
+        return a + t * (b - a)
+
+    def free_until(self, a: np.ndarray, b: np.ndarray) -> float:
+        """Largest checked fraction t of a -> b whose states are all valid (1.0: b reached);
+        checks in growing chunks to stop early at an obstacle."""
+        s = self.states(a, b)
+        lo, size = 0, 8
+        while lo < len(s):
+            ok = self.valid(s[lo : lo + size])
+            if not ok.all():
+                return (lo + int(np.argmin(ok))) / len(s)
+            lo, size = lo + size, size * 2
+        return 1.0
+
+    def motion_ok(self, a: np.ndarray, b: np.ndarray) -> bool:
+        return bool(self.valid(self.states(a, b)).all())
+
+    def path_status(self, path: np.ndarray) -> str:
+        """'ok' or the first collision category along a polyline (m, d), in one batch."""
+        parts = [path[:1]] + [self.states(a, b) for a, b in zip(path[:-1], path[1:], strict=True)]
+        st = self.status(np.concatenate(parts))
+        bad = np.flatnonzero(st != "ok")
+        return "ok" if not len(bad) else str(st[bad[0]])
+
+
+@dataclass
+class SegmentResult:
+    """path: (m, nq) rad waypoints from q_start to q_goal (None on failure)."""
+
+    ok: bool
+    path: np.ndarray | None
+    planner: str
+    time_s: float
+    cause: str | None = None
+    n_checked: int = 0
+
+
+def segment_seed(seed: int, k: int) -> int:
+    """A positive 31-bit seed for segment k (OMPL treats 0 as 'no seed')."""
+    return int(np.random.SeedSequence([seed, k]).generate_state(1)[0] % (2**31 - 1)) + 1
+
+
+def plan_segment(
+    robot: Robot,
+    obj: str | None,
+    seg: Segment,
+    params: MotionParams,
+    seed: int = 1,
+    before: Segment | None = None,
+) -> SegmentResult:
+    """Plan one segment. ``before``: the previous segment (events check the state between).
+
+    Joint-space paths are searched with motions checked at ``resolution_rad``, shortcut, then
+    verified at ``verify_resolution_rad`` (a shortcut's cut points fall between the states
+    checked before); a path failing verification is searched again with the next seed, the
+    last attempt at the verification resolution.
+    """
+    t0 = time.perf_counter()
+    if seg.event:
+        return _event(robot, obj, seg, before, params, t0)
+    check = SegmentChecker(robot, obj, seg, params.verify_resolution_rad)
+    a, b = seg.q_start[check.idx], seg.q_goal[check.idx]
+    for name, x in (("start", a), ("goal", b)):
+        if np.any(x < check.lower - 1e-9) or np.any(x > check.upper + 1e-9):
+            return SegmentResult(False, None, "-", time.perf_counter() - t0, f"{name}_limits")
+        st = str(check.status(x[None])[0])
+        if st != "ok":
+            return _fail(check, t0, f"{name}_collision:{st}")
+    if seg.cartesian:
+        x, cause = cartesian_path(robot, seg, check, params)
+        return _done(check, t0, x, "cartesian", cause)
+    cause = "no_path"
+    for attempt in range(params.verify_retries + 1):
+        last = attempt == params.verify_retries
+        check.res = params.verify_resolution_rad if last else params.resolution_rad
+        if check.motion_ok(a, b):
+            x, name = np.stack([a, b]), "direct"
+        else:
+            rng = np.random.default_rng([seed, attempt])
+            x, name = _joint_path(check, a, b, params, seed + attempt, rng), params.planner
+            if x is None:
+                return _fail(check, t0, "no_path", name)
+            if params.shortcut:
+                x = shortcut(x, check, rng, params.shortcut_iters)
+        check.res = params.verify_resolution_rad
+        st = check.path_status(x)
+        if st == "ok":
+            return _done(check, t0, x, name, None)
+        cause = f"verify_collision:{st}"
+    return _fail(check, t0, cause, params.planner)
+
+
+def _done(
+    check: SegmentChecker, t0: float, x: np.ndarray | None, name: str, cause: str | None
+) -> SegmentResult:
+    if x is None:
+        return _fail(check, t0, cause or "no_path", name)
+    return SegmentResult(True, check.full(x), name, time.perf_counter() - t0, None, check.n_checked)
+
+
+def _event(
+    robot: Robot,
+    obj: str | None,
+    seg: Segment,
+    before: Segment | None,
+    params: MotionParams,
+    t0: float,
+) -> SegmentResult:
+    """A grasp / release / preshape: the jaw moves from its width before to after (states
+    every ``jaw_step_m``) with the object held by the arms holding in both states."""
+    check = SegmentChecker(robot, obj, _event_state(seg, before), params.verify_resolution_rad)
+    j0 = np.asarray(before.jaw_m if before is not None else seg.jaw_m, dtype=np.float64)
+    j1 = np.asarray(seg.jaw_m, dtype=np.float64)
+    k = max(1, int(np.ceil(np.max(np.abs(j1 - j0)) / params.jaw_step_m)))
+    jaws = j0 + (np.arange(1, k + 1)[:, None] / k) * (j1 - j0)
+    check.kw["jaw_m"] = {a: jaws[:, i] for i, a in enumerate(robot.arm_names)}
+    st = check.status(np.zeros((k, 0)))
+    bad = np.flatnonzero(st != "ok")
+    path = np.stack([seg.q_start, seg.q_goal])
+    cause = None if not len(bad) else f"event_collision:{st[bad[0]]}"
+    return SegmentResult(not len(bad), path, "event", time.perf_counter() - t0, cause, k)
+
+
+def _fail(check: SegmentChecker, t0: float, cause: str, name: str = "-") -> SegmentResult:
+    return SegmentResult(False, None, name, time.perf_counter() - t0, cause, check.n_checked)
+
+
+def _event_state(seg: Segment, before: Segment | None) -> Segment:
+    """The event's new jaw with the holders both states share (fewer holders: the stricter
+    object check), at the event configuration."""
+    prev = before.grasp if before is not None else seg.grasp
+    grasp = tuple(g if p >= 0 else -1 for g, p in zip(seg.grasp, prev, strict=True))
+    prev_tcp = before.tcp_T_obj if before is not None else seg.tcp_T_obj
+    tcp = tuple(t if g >= 0 else None for t, g in zip(prev_tcp, grasp, strict=True))
+    return replace(seg, arms=(), grasp=grasp, tcp_T_obj=tcp)
+
+
+def _joint_path(
+    check: SegmentChecker,
+    a: np.ndarray,
+    b: np.ndarray,
+    params: MotionParams,
+    seed: int,
+    rng: np.random.Generator,
+) -> np.ndarray | None:
+    if params.planner == "ddrrt":
+        step = params.ddrrt_step_dual_deg if len(check.seg.arms) > 1 else params.ddrrt_step_deg
+        p = DDRRTParams(step_rad=float(np.deg2rad(step)), max_iter=params.ddrrt_max_iter)
+        path, _ = ddrrt_connect(
+            a, b, check.lower, check.upper, check.free_until, rng, p, params.time_limit_s
+        )
+        return path
+    if params.planner == "rrtconnect":
+        return rrt_connect(
+            a,
+            b,
+            check.lower,
+            check.upper,
+            check.valid,
+            check.motion_ok,
+            params.time_limit_s,
+            params.range_rad,
+            seed,
+        )
+    raise ValueError(f"unknown motion planner '{params.planner}'; planners are: {PLANNERS}")
+
+
+def shortcut(
+    path: np.ndarray, check: SegmentChecker, rng: np.random.Generator, iters: int
+) -> np.ndarray:
+    """Random shortcuts of a valid path (m, d): alternately between two random vertices and
+    between two random points along the path; each tried line is checked in one batch."""
+    path = np.asarray(path, dtype=np.float64)
+    for it in range(iters):
+        if len(path) <= 2:
+            break
+        if it % 2 == 0:
+            i, j = np.sort(rng.choice(len(path), 2, replace=False))
+            if j - i > 1 and check.motion_ok(path[i], path[j]):
+                path = np.vstack([path[: i + 1], path[j:]])
+            continue
+        cum = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))]
+        s1, s2 = np.sort(rng.uniform(0.0, cum[-1], 2))
+        i1, i2 = (int(np.searchsorted(cum, s, side="right")) - 1 for s in (s1, s2))
+        i2 = min(i2, len(path) - 2)
+        if i1 >= i2:
+            continue
+        p1, p2 = (_along(path, cum, i, s) for i, s in ((i1, s1), (i2, s2)))
+        parts = [check.states(path[i1], p1), check.states(p1, p2), check.states(p2, path[i2 + 1])]
+        if check.valid(np.vstack(parts)).all():  # the cut motions are checked as new ones
+            path = np.vstack([path[: i1 + 1], p1, p2, path[i2 + 1 :]])
+    return path
+
+
+def _along(path: np.ndarray, cum: np.ndarray, i: int, s: float) -> np.ndarray:
+    seg = max(cum[i + 1] - cum[i], 1e-12)
+    return path[i] + (s - cum[i]) / seg * (path[i + 1] - path[i])
+
+
+def cartesian_path(
+    robot: Robot, seg: Segment, check: SegmentChecker, params: MotionParams
+) -> tuple[np.ndarray | None, str | None]:
+    """Joint path (m, dof) of a straight TCP line from FK(q_start) to FK(q_goal) (position
+    linear, orientation slerp) for the segment's one moving arm; (None, cause) on failure.
+
+    IK of all points at once, seeded on the joint-space line; where that fails or jumps, again
+    point by point seeded from the previous one. Then the whole path is collision-checked.
+    """
+    (arm,) = seg.arms
+    idx = check.idx
+    qa, qb = seg.q_start[idx], seg.q_goal[idx]
+    Ta, Tb = robot.fk(arm, qa), robot.fk(arm, qb)
+    dist = float(np.linalg.norm(Tb[:3, 3] - Ta[:3, 3]))
+    n = max(1, int(np.ceil(dist / params.cartesian_step_m)))
+    t = np.linspace(0.0, 1.0, n + 1)
+    rots = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([Ta[:3, :3], Tb[:3, :3]])))(t)
+    T = np.repeat(np.eye(4)[None], n + 1, axis=0)
+    T[:, :3, :3] = rots.as_matrix()
+    T[:, :3, 3] = Ta[:3, 3] + t[:, None] * (Tb[:3, 3] - Ta[:3, 3])
+    q = np.empty((n + 1, len(idx)))
+    q[0], q[-1] = qa, qb
+    if n > 1:
+        q[1:-1], st = robot.ik(arm, T[1:-1], seed=qa + t[1:-1, None] * (qb - qa))
+        if np.any(st != "ok") or _jump(q) > params.max_joint_step_rad:
+            for i in range(1, n):
+                q[i : i + 1], st1 = robot.ik(arm, T[i : i + 1], seed=q[i - 1])
+                if st1[0] != "ok":
+                    return None, "cartesian_ik_fail"
+    if _jump(q) > params.max_joint_step_rad:
+        return None, "cartesian_discontinuity"
+    st_path = check.path_status(q)
+    return (q, None) if st_path == "ok" else (None, f"cartesian_collision:{st_path}")
+
+
+def _jump(q: np.ndarray) -> float:
+    return float(np.abs(np.diff(q, axis=0)).max(initial=0.0))
+
+
+@dataclass
+class SegmentReport:
+    segment: int
+    kind: str
+    step: int
+    arms: tuple[str, ...]
+    planner: str
+    ok: bool
+    time_s: float
+    cause: str | None
+    n_waypoints: int
+
+
+@dataclass
+class MotionResult:
+    """A whole plan's motion: the trajectory, or the first blocked segment and its edges."""
+
+    success: bool
+    trajectory: Trajectory | None
+    segments: list[Segment]
+    reports: list[SegmentReport] = field(default_factory=list)
+    blocked: int = -1  # index of the blocked segment
+    blocked_edges: tuple[int, ...] = ()
+    cause: str | None = None
+    time_s: float = 0.0
+
+
+def plan_motion(
+    robot: Robot,
+    obj: str | None,
+    steps: Sequence[KeyStep],
+    params: MotionParams,
+    q_start: np.ndarray | None = None,
+    seed: int = 0,
+) -> MotionResult:
+    """Expand a plan into segments and plan them in order; stops at the first blocked one.
+
+    robot: ``obj`` registered (add_object). q_start: (nq,) rad (default home).
+    """
+    t0 = time.perf_counter()
+    segs = expand(robot, steps, q_start, None, params.return_home, params.dual_arm_handover)
+    paths, reports = [], []
+    for k, seg in enumerate(segs):
+        before = segs[k - 1] if k else None
+        res = plan_segment(robot, obj, seg, params, segment_seed(seed, k), before)
+        n = 0 if res.path is None else len(res.path)
+        reports.append(
+            SegmentReport(
+                k, seg.kind, seg.step, seg.arms, res.planner, res.ok, res.time_s, res.cause, n
+            )
+        )
+        if not res.ok:
+            elapsed = time.perf_counter() - t0
+            return MotionResult(False, None, segs, reports, k, seg.edges, res.cause, elapsed)
+        assert res.path is not None
+        paths.append(res.path)
+    traj = build_trajectory(robot, segs, paths)
+    return MotionResult(True, traj, segs, reports, time_s=time.perf_counter() - t0)
+
+
+@dataclass
+class ReplanOutcome:
+    """Alg. 1's result: the plan whose motion was found (or why none), replans and blocked
+    edges by cause. failure: 'no_path' (the search found no other path), 'unblockable' (a
+    blocked segment had no edge to remove), 'max_replans'."""
+
+    success: bool
+    plan: Any
+    motion: MotionResult | None
+    n_replans: int
+    blocked: list[tuple[tuple[int, ...], str, str]]  # (edges, segment kind, cause)
+    causes: dict[str, int]
+    failure: str | None
+    motion_s: float
+
+
+def plan_with_replanning(
+    plan: Any,
+    motion_of: Callable[[Any], MotionResult],
+    replan: Callable[[tuple[int, ...]], Any | None],
+    max_replans: int = 20,
+) -> ReplanOutcome:
+    """The paper's Alg. 1: plan motion for ``plan``; while blocked, remove the blocked edges
+    and search again.
+
+    motion_of(plan) -> MotionResult (e.g. ``plan_motion`` on ``key_steps(plan.steps, ...)``);
+    replan(edges) -> the next plan, or None if no path remains -- with
+    :func:`pipeline.planning.search.replan` the caller keeps the pruned graph::
+
+        sg = [search_graph]
+        def replan_fn(edges):
+            sg[0], res = search.replan(sg[0], query, list(edges), condition)
+            return res if res.success else None
+    """
+    blocked: list[tuple[tuple[int, ...], str, str]] = []
+    causes: Counter[str] = Counter()
+    total = 0.0
+    n = 0
+    while True:
+        res = motion_of(plan)
+        total += res.time_s
+        if res.success:
+            return ReplanOutcome(True, plan, res, n, blocked, dict(causes), None, total)
+        kind = res.segments[res.blocked].kind if res.blocked >= 0 else "-"
+        cause = res.cause or "unknown"
+        blocked.append((res.blocked_edges, kind, cause))
+        causes[cause] += 1
+        if not res.blocked_edges:
+            return ReplanOutcome(False, plan, res, n, blocked, dict(causes), "unblockable", total)
+        if n >= max_replans:
+            return ReplanOutcome(False, plan, res, n, blocked, dict(causes), "max_replans", total)
+        nxt = replan(res.blocked_edges)
+        n += 1
+        if nxt is None:
+            return ReplanOutcome(False, plan, res, n, blocked, dict(causes), "no_path", total)
+        plan = nxt

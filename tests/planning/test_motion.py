@@ -1,0 +1,373 @@
+"""Motion planning: planners around an obstacle, Cartesian moves, plan expansion, Alg. 1.
+
+Scenes are built from the Nextage model and a box ("block") registered as the object, with
+grasps and key configurations from the feasibility module, so no pipeline data is needed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import fields, replace
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+from pipeline.config import MotionConfig
+from pipeline.planning.feasibility import KeyPoseParams, handover_feasibility, table_feasibility
+from pipeline.planning.motion import (
+    MotionParams,
+    MotionResult,
+    SegmentChecker,
+    plan_motion,
+    plan_segment,
+    plan_with_replanning,
+)
+from pipeline.planning.segments import Grip, KeyStep, Segment, build_trajectory, expand, key_steps
+from pipeline.planning.steps import Step
+from pipeline.planning.validate import validate
+from pipeline.robots import load_robot
+from tests.conftest import make_config
+
+BLOCK = (0.04, 0.04, 0.12)  # box object, metres
+FAST = MotionParams(time_limit_s=5.0)
+
+
+@lru_cache(maxsize=1)
+def scene():
+    """(robot, block mesh): Nextage with the block registered as object 'block'."""
+    import tempfile
+
+    cfg = make_config(Path(tempfile.mkdtemp()), ["robot=nextage"])
+    assert cfg.robot is not None
+    robot = load_robot(cfg.robot)
+    mesh = trimesh.creation.box(extents=BLOCK)
+    robot.add_object("block", [(mesh.vertices, mesh.faces)])
+    return robot, mesh
+
+
+def on_table(x: float, y: float, yaw: float = 0.0) -> np.ndarray:
+    robot, _ = scene()
+    T = np.eye(4)
+    c, s = np.cos(yaw), np.sin(yaw)
+    T[:3, :3] = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
+    T[:3, 3] = (x, y, robot.table.height_m + BLOCK[2] / 2)
+    return T
+
+
+def grasp_table() -> np.ndarray:
+    """(8, 4, 4) obj_T_grasp: 4 top-down grasps (yaw 0..270 deg), 2 side grasps from -y (low)
+    and 2 from +y (high), closing along the object x axis."""
+    out = []
+    for yaw in np.deg2rad([0, 90, 180, 270]):
+        c, s = np.cos(yaw), np.sin(yaw)
+        T = np.eye(4)
+        T[:3, :3] = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ np.diag([1.0, -1.0, -1.0])
+        T[:3, 3] = (0, 0, BLOCK[2] / 2 - 0.02)
+        out.append(T)
+    for side, z in ((1.0, -0.035), (-1.0, 0.035)):  # approach +y (from -y) low, -y high
+        for flip in (1.0, -1.0):
+            T = np.eye(4)
+            zax = np.array([0.0, side, 0.0])
+            yax = np.array([flip, 0.0, 0.0])
+            T[:3, :3] = np.column_stack([np.cross(yax, zax), yax, zax])
+            T[:3, 3] = (0, 0, z)
+            out.append(T)
+    return np.array(out)
+
+
+JAW = BLOCK[0] + 0.004
+KEY = KeyPoseParams(0.05, 0.05, 2)
+
+
+def table_grips(arm: str, world_T_obj: np.ndarray) -> dict[int, Grip]:
+    robot, _ = scene()
+    G = grasp_table()
+    n = len(G)
+    f = table_feasibility(
+        robot,
+        arm,
+        "block",
+        np.repeat(world_T_obj[None], n, 0),
+        G,
+        np.full(n, JAW),
+        np.full(n, JAW + 0.004),
+        KEY,
+    )
+    return {
+        int(g): Grip(
+            arm,
+            int(g),
+            world_T_obj,
+            G[g],
+            JAW,
+            JAW + 0.004,
+            f.q_grasp[g],
+            f.q_pregrasp[g],
+            f.q_lift[g],
+        )
+        for g in np.flatnonzero(f.status == "ok")
+    }
+
+
+def air_grips(arm: str, world_T_obj: np.ndarray) -> dict[int, Grip]:
+    robot, _ = scene()
+    G = grasp_table()
+    n = len(G)
+    f = handover_feasibility(
+        robot,
+        arm,
+        "block",
+        np.repeat(world_T_obj[None], n, 0),
+        G,
+        np.full(n, JAW),
+        np.full(n, JAW + 0.004),
+        KEY,
+    )
+    return {
+        int(g): Grip(
+            arm, int(g), world_T_obj, G[g], JAW, JAW + 0.004, f.q_grasp[g], f.q_pregrasp[g], None
+        )
+        for g in np.flatnonzero(f.status == "ok")
+    }
+
+
+def pick_place_plan(arm: str = "right") -> tuple[list[KeyStep], np.ndarray, np.ndarray]:
+    """pick at A, carry to B, place: (steps, world_T_A, world_T_B)."""
+    y = -0.12 if arm == "right" else 0.12
+    a, b = on_table(0.30, y), on_table(0.40, y / 3, yaw=0.4)
+    ga, gb = table_grips(arm, a), table_grips(arm, b)
+    g = sorted(set(ga) & set(gb))[0]
+    return (
+        [
+            KeyStep("pick", ga[g], (10,)),
+            KeyStep("transfer", gb[g], (11,)),
+            KeyStep("place", gb[g], (12,)),
+        ],
+        a,
+        b,
+    )
+
+
+def handover_plan() -> tuple[list[KeyStep], np.ndarray, np.ndarray]:
+    """right picks at A, hands over to the left in the air, left places at B."""
+    robot, _ = scene()
+    a, b = on_table(0.30, -0.12), on_table(0.32, 0.12)
+    h = np.eye(4)
+    h[:3, 3] = (0.42, 0.0, 0.22)
+    pa, hr, hl, pb = (
+        table_grips("right", a),
+        air_grips("right", h),
+        air_grips("left", h),
+        table_grips("left", b),
+    )
+    for g1 in sorted(set(pa) & set(hr)):
+        for g2 in sorted(set(hl) & set(pb)):
+            held = {
+                "obj": "block",
+                "held_by": "right",
+                "tcp_T_obj": np.linalg.inv(hr[g1].obj_T_grasp),
+            }
+            q = robot.full_q(
+                {
+                    "right": np.stack([hr[g1].q_grasp] * 2),
+                    "left": np.stack([hl[g2].q_pregrasp, hl[g2].q_grasp]),
+                }
+            )
+            if np.all(robot.check(q, jaw_m={"right": JAW, "left": JAW + 0.004}, **held) == "ok"):
+                break
+        else:
+            continue
+        break
+    return (
+        [
+            KeyStep("pick", pa[g1], (1,)),
+            KeyStep("transfer", hr[g1], (2,)),
+            KeyStep("hand-over", hl[g2], (3,)),
+            KeyStep("transfer", pb[g2], (4,)),
+            KeyStep("place", pb[g2], (5,)),
+        ],
+        a,
+        b,
+    )
+
+
+def check_valid(traj, init=None, goal=None):
+    robot, mesh = scene()
+    G = grasp_table()
+    v = validate(robot, "block", traj, {"right": G, "left": G}, mesh.vertices, None, init, goal)
+    assert v.ok, v.reasons
+    return v
+
+
+def over_block_segment() -> Segment:
+    """The right TCP low over the table on either side of a tall block standing between."""
+    robot, _ = scene()
+    top = robot.table.height_m
+    T = [np.eye(4), np.eye(4)]
+    for k, y in enumerate((-0.16, 0.06)):
+        T[k][:3, :3] = [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]
+        T[k][:3, 3] = (0.30, y, top + 0.05)
+    qa, sa = robot.ik("right", T[0][None])
+    qb, sb = robot.ik("right", T[1][None], seed=qa)
+    assert sa[0] == "ok" and sb[0] == "ok"
+    block = on_table(0.30, -0.05)
+    q0, q1 = robot.full_q({"right": qa[0]})[0], robot.full_q({"right": qb[0]})[0]
+    return Segment("transit", 0, ("right",), q0, q1, (0.085, 0.085), (-1, -1), (None, None), block)
+
+
+@pytest.mark.parametrize("planner", ["rrtconnect", "ddrrt"])
+def test_planner_goes_around_the_object(planner):
+    robot, _ = scene()
+    seg = over_block_segment()
+    check = SegmentChecker(robot, "block", seg, 0.005)
+    assert check.path_status(np.stack([seg.q_start, seg.q_goal])[:, check.idx]) != "ok"
+    res = plan_segment(robot, "block", seg, replace(FAST, planner=planner), seed=3)
+    assert res.ok and res.planner == planner, res.cause
+    assert np.allclose(res.path[0], seg.q_start) and np.allclose(res.path[-1], seg.q_goal)
+    assert len(res.path) > 2
+    assert check.path_status(res.path[:, check.idx]) == "ok"
+    check_valid(build_trajectory(robot, [seg], [res.path]), seg.world_T_obj, seg.world_T_obj)
+
+
+@pytest.mark.parametrize("planner", ["rrtconnect", "ddrrt"])
+def test_same_seed_same_path(planner):
+    robot, _ = scene()
+    seg = over_block_segment()
+    p = replace(FAST, planner=planner)
+    a, b, c = (plan_segment(robot, "block", seg, p, seed=s).path for s in (5, 5, 6))
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_blocked_goal_reports_its_cause():
+    robot, _ = scene()
+    seg = over_block_segment()
+    inside = replace(seg, world_T_obj=robot.fk("right", seg.q_goal[robot.arm("right").q_idx]))
+    res = plan_segment(robot, "block", inside, FAST)
+    assert not res.ok and res.cause == "goal_collision:object_collision"
+
+
+def test_cartesian_approach_is_a_straight_tcp_line():
+    robot, _ = scene()
+    steps, a, _ = pick_place_plan()
+    segs = expand(robot, steps)
+    approach = next(s for s in segs if s.kind == "approach")
+    res = plan_segment(robot, "block", approach, FAST)
+    assert res.ok and res.planner == "cartesian"
+    tcp = robot.fk("right", res.path[:, robot.arm("right").q_idx])[:, :3, 3]
+    line = tcp[-1] - tcp[0]
+    off = np.cross(tcp - tcp[0], line / np.linalg.norm(line))
+    assert np.abs(off).max() < 1e-3 and np.linalg.norm(line) == pytest.approx(0.05, abs=1e-3)
+
+
+def test_expand_pick_transfer_place():
+    robot, _ = scene()
+    steps, _, _ = pick_place_plan()
+    kinds = [s.kind for s in expand(robot, steps)]
+    assert kinds == [
+        "transit",
+        "approach",
+        "grasp",
+        "lift",
+        "transfer",
+        "descend",
+        "release",
+        "retreat",
+        "transit",
+    ]
+    segs = expand(robot, steps)
+    assert segs[0].edges == (10,) and segs[-1].edges == (12,)
+    assert segs[4].grasp[robot.arm_names.index("right")] == steps[0].grip.grasp_id
+
+
+def test_expand_rejects_a_broken_chain():
+    robot, _ = scene()
+    steps, _, _ = pick_place_plan()
+    with pytest.raises(ValueError, match="transfer by left"):
+        expand(robot, [steps[0], replace(steps[1], grip=replace(steps[1].grip, arm="left"))])
+
+
+def test_pick_transfer_place_plans_and_validates():
+    robot, _ = scene()
+    steps, a, b = pick_place_plan("left")
+    for planner in ("rrtconnect", "ddrrt"):
+        res = plan_motion(robot, "block", steps, replace(FAST, planner=planner), seed=1)
+        assert res.success, (res.cause, res.reports)
+        check_valid(res.trajectory, a, b)
+
+
+def test_handover_plan_moves_both_arms_and_validates():
+    robot, _ = scene()
+    steps, a, b = handover_plan()
+    res = plan_motion(robot, "block", steps, FAST, seed=2)
+    assert res.success, (res.cause, [r for r in res.reports if not r.ok])
+    kinds = [s.kind for s in res.segments]
+    assert "handover" in kinds and kinds.count("grasp") == 2 and kinds.count("release") == 2
+    hand = res.segments[kinds.index("handover")]
+    assert hand.arms == ("left", "right") or hand.arms == ("right", "left")
+    assert "both" in set(res.trajectory.attached)
+    check_valid(res.trajectory, a, b)
+
+
+def test_key_steps_blocking_edges():
+    steps = [
+        Step("pick", 0, 3, "initial"),
+        Step("transfer", 0, 3, "table", 7, edges=(40, 41)),
+        Step("regrasp-on-table", 0, 3, "table", 7, -1, 1, 9, edges=(42, 43)),
+        Step("transfer", 1, 9, "goal", edges=(44, 45)),
+        Step("place", 1, 9, "goal"),
+    ]
+    seen = []
+
+    def grip_of(arm, grasp, at, pose, handover):
+        seen.append((arm, grasp, at, pose))
+        return Grip(arm, grasp, np.eye(4), np.eye(4), 0.04, 0.044, np.zeros(6), np.zeros(6))
+
+    ks = key_steps(steps, grip_of)
+    assert [k.edges for k in ks] == [(40,), (40, 41), (42, 43), (44, 45), (45,)]
+    assert seen[2] == ("left", 9, "table", 7) and seen[0] == ("right", 3, "initial", -1)
+
+
+def test_alg1_removes_blocked_edges_until_a_motion_is_found():
+    calls = []
+
+    def motion_of(plan):
+        seg = Segment(
+            "transit",
+            0,
+            ("right",),
+            np.zeros(12),
+            np.zeros(12),
+            (0.0, 0.0),
+            (-1, -1),
+            (None, None),
+            np.eye(4),
+            edges=(plan,),
+        )
+        ok = plan == 3
+        return MotionResult(
+            ok,
+            None,
+            [seg],
+            blocked=-1 if ok else 0,
+            blocked_edges=() if ok else (plan,),
+            cause=None if ok else "no_path",
+            time_s=0.5,
+        )
+
+    def replan(edges):
+        calls.append(edges)
+        return edges[0] + 1
+
+    out = plan_with_replanning(1, motion_of, replan)
+    assert out.success and out.plan == 3 and out.n_replans == 2
+    assert calls == [(1,), (2,)] and out.causes == {"no_path": 2} and out.motion_s == 1.5
+    out = plan_with_replanning(1, motion_of, lambda e: None)
+    assert not out.success and out.failure == "no_path" and out.n_replans == 1
+
+
+def test_motion_config_matches_params():
+    assert [f.name for f in fields(MotionConfig)] == [f.name for f in fields(MotionParams)]
+    assert MotionParams(**vars(MotionConfig())) == MotionParams()
