@@ -182,6 +182,7 @@ stages:
       - data/processed/placements/${item.object}
       - data/processed/grasps/${item.robot.gripper}/${item.object}
       - data/processed/handover/${item.robot.name}/${item.object}
+      - data/processed/ikcd/${item.robot.name}/${item.object}
       - data/processed/mesh/${item.object}
       - data/raw/robots/${item.robot.name}
       - pipeline/stages/queries.py

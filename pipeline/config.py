@@ -249,6 +249,7 @@ class QueriesStageConfig:
     """The ``queries`` stage: ``scale.n_queries`` random tasks per robot x object."""
 
     max_tries: int = 50  # samples per pose until one arm has a feasible grasp there
+    motion: bool = True  # plan and validate the motion of the auto planner's plan (Alg. 1)
     planners: list[str] = field(default_factory=lambda: ["single", "dual", "auto"])
     conditions: list[str] = field(default_factory=lambda: ["ir-gr", "il-gl", "ir-gl", "il-gr"])
 

@@ -329,13 +329,17 @@ RESULTS = declare(
         "arms_used": pl.String,
         "path_cost": pl.Float64,
         "failure": pl.String,
+        "motion_success": pl.Boolean,
+        "n_replans": pl.Int32,
+        "motion_s": pl.Float64,
     },
     key=("task_id", "planner", "condition"),
-    version=1,
+    version=2,
     doc="per task, planner (single | dual | auto) and condition (ir-gr, il-gl, ir-gl, il-gr; "
     "`any` = the auto planner's own choice of arms): the plan's counts, arms (right, left, "
     "right+left) and cost, or the failure (not_applicable, no_start_grasp, no_goal_grasp, "
-    "disconnected)",
+    "disconnected, motion: ...); motion_success, n_replans, motion_s for the rows whose motion "
+    "was planned (auto / any): their success needs a validated trajectory",
 )
 
 PLANS = declare(
@@ -358,9 +362,10 @@ ONLINE_TIMINGS = declare(
         "n_init_grips": pl.Int32,
         "n_goal_grips": pl.Int32,
         "n_paths": pl.Int32,
+        "motion_s": pl.Float64,
     },
     key=("task_id",),
-    version=1,
+    version=2,
     doc="reports/timings/queries: per task the online cost of Table I (wall s): IK,CD(G_i), "
     "IK,CD(G_g), SG (connecting them to the super graph), search (auto planner, any arms); "
     "n_paths: (initial grasp, goal grasp) pairs joined by a fewest-count path",

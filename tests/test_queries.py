@@ -112,3 +112,44 @@ def test_online_timings_per_task(queries):
     assert (timings["n_init_grips"] > 0).all() and (timings["n_paths"] >= 0).all()
     grips = tasks["init_grips_right"] + tasks["init_grips_left"]
     assert timings["n_init_grips"].to_list() == grips.to_list()
+
+
+def test_auto_plans_have_validated_trajectories(queries):
+    from pipeline.planning.validate import trajectory_from_frame, validate
+    from pipeline.robots import load_robot
+    from pipeline.stages.common import load_mesh_outputs
+
+    cfg, tasks, results, _, _ = queries
+    auto = results.filter(pl.col("condition") == "any")
+    assert auto.height == tasks.height
+    assert auto["motion_success"].is_not_null().all() and (auto["n_replans"] >= 0).all()
+    assert (auto["success"] == auto["motion_success"]).all()  # solved = motion validated
+    assert auto["motion_success"].sum() >= 1
+    others = results.filter(pl.col("condition") != "any")
+    assert others["motion_success"].is_null().all()
+    d = processed_dir(cfg, "queries", "nextage", "ttube")
+    traj = io.read_table(d / "trajectories.parquet", "trajectories")
+    solved = auto.filter(pl.col("success"))["task_id"].to_list()
+    assert sorted(traj["task_id"].unique().to_list()) == sorted(solved)
+    # an independent re-validation of one stored trajectory
+    robot = load_robot(cfg.robot)
+    mesh = load_mesh_outputs(cfg, "ttube")
+    robot.add_object("ttube", mesh.parts)
+    grasps = io.read_table(
+        processed_dir(cfg, "grasps", "robotiq85", "ttube") / "grasps.parquet", "grasps"
+    )
+    obj_T_grasp = grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4)
+    one = traj.filter(pl.col("task_id") == solved[0])
+    t = trajectory_from_frame(one, robot.arm_names)
+    task = tasks.filter(pl.col("task_id") == solved[0])
+    check = validate(
+        robot,
+        "ttube",
+        t,
+        {a: obj_T_grasp for a in robot.arm_names},
+        np.asarray(mesh.mesh.vertices),
+        None,
+        task["init_world_T_obj"].to_numpy().reshape(4, 4),
+        task["goal_world_T_obj"].to_numpy().reshape(4, 4),
+    )
+    assert check.ok, check.reasons

@@ -107,6 +107,8 @@ class PartialGraph:
     q: FloatArray
     statuses: dict[str, dict[str, int]] = field(default_factory=dict)
     elapsed_s: float = 0.0
+    q_pregrasp: FloatArray | None = None  # (n, dof) rad, for motion planning
+    q_lift: FloatArray | None = None  # (n, dof) rad
 
     def __len__(self) -> int:
         return len(self.arm)
@@ -117,7 +119,16 @@ class PartialGraph:
     def only_arm(self, arm: int) -> PartialGraph:
         """The same partial graph with the other arm's grasps removed."""
         keep = self.arm == arm
-        return replace(self, arm=self.arm[keep], grasp=self.grasp[keep], q=self.q[keep])
+        pre = None if self.q_pregrasp is None else self.q_pregrasp[keep]
+        lift = None if self.q_lift is None else self.q_lift[keep]
+        return replace(
+            self,
+            arm=self.arm[keep],
+            grasp=self.grasp[keep],
+            q=self.q[keep],
+            q_pregrasp=pre,
+            q_lift=lift,
+        )
 
 
 def partial_graph(
@@ -132,7 +143,7 @@ def partial_graph(
     world_T_obj = obj.world_T_obj(pose)
     grasps = np.flatnonzero(obj.accessible[pose.placement_id])
     n = len(grasps)
-    arm_parts, grasp_parts, q_parts = [], [], []
+    arm_parts, grasp_parts, q_parts, pre_parts, lift_parts = [], [], [], [], []
     statuses: dict[str, dict[str, int]] = {}
     for name in arms:
         res = table_feasibility(
@@ -149,6 +160,8 @@ def partial_graph(
         arm_parts.append(np.full(int(ok.sum()), arm_codes([name])[0]))
         grasp_parts.append(grasps[ok])
         q_parts.append(res.q_grasp[ok])
+        pre_parts.append(res.q_pregrasp[ok])
+        lift_parts.append(res.q_lift[ok])
         values, counts = np.unique(res.status, return_counts=True)
         statuses[name] = {str(v): int(c) for v, c in zip(values, counts, strict=True)}
     dof = max((q.shape[1] for q in q_parts), default=0)
@@ -160,6 +173,8 @@ def partial_graph(
         q=np.concatenate(q_parts) if q_parts else np.zeros((0, dof)),
         statuses=statuses,
         elapsed_s=time.perf_counter() - t0,
+        q_pregrasp=np.concatenate(pre_parts) if pre_parts else np.zeros((0, dof)),
+        q_lift=np.concatenate(lift_parts) if lift_parts else np.zeros((0, dof)),
     )
 
 

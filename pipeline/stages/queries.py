@@ -4,7 +4,14 @@ Writes ``data/processed/queries/<robot>/<object>/``: ``tasks.parquet`` (``scale.
 tasks), ``results.parquet`` (task x planner x condition; plus ``auto`` with condition ``any``,
 the planner's own choice of arms), ``plans.parquet`` (the steps of every successful plan), and
 ``reports/timings/queries/<robot>/<object>.parquet`` (table ``online_timings``: per task
-IK,CD(G_i), IK,CD(G_g), SG, search of the ``auto``/``any`` plan, and ``# paths``).
+IK,CD(G_i), IK,CD(G_g), SG, search of the ``auto``/``any`` plan, ``# paths`` and motion time),
+and ``trajectories.parquet``: the validated motion of every ``auto``/``any`` plan.
+
+Motion (``queries.motion``, on by default): the ``auto``/``any`` plan of each task is expanded
+into key configurations and planned with ``motion.planner``; a blocked segment removes its graph
+edge and the search runs again (the paper's Alg. 1). That row counts as a success only when the
+trajectory passes the independent validator; the other planner x condition rows are graph
+plans, as in the paper's Table II.
 
 A task pose is a uniformly random placement, a uniform (x, y) on the table inset by
 ``poses.table_margin_m`` and a uniform yaw in [0, 2 pi), drawn from
@@ -26,6 +33,7 @@ import polars as pl
 from pipeline import io, schemas
 from pipeline.config import Config
 from pipeline.planning.graph import ARM_NAMES
+from pipeline.planning.motion import MotionParams
 from pipeline.planning.online import (
     PartialGraph,
     TaskPlan,
@@ -36,7 +44,16 @@ from pipeline.planning.online import (
     solve,
     step_poses,
 )
-from pipeline.stages.common import processed_dir, rng, show_progress, timed, timing_path
+from pipeline.planning.task_motion import ArmGrips, GripIndex, TaskMotion, plan_task_motion
+from pipeline.planning.validate import trajectory_frame
+from pipeline.stages.common import (
+    load_mesh_outputs,
+    processed_dir,
+    rng,
+    show_progress,
+    timed,
+    timing_path,
+)
 from pipeline.stages.plan import OnlineInputs, load_online, steps_frame, table_bounds
 
 log = logging.getLogger(__name__)
@@ -77,6 +94,13 @@ class TaskOutcome:
     plans: list[TaskPlan]
     timed_plan: TaskPlan
     n_paths: int
+    motion: TaskMotion | None = None
+
+    def timed_success(self) -> bool:
+        """The auto/any plan succeeds: searched, and its motion validated when planned."""
+        if self.motion is None:
+            return self.timed_plan.success
+        return self.timed_plan.success and self.motion.success
 
 
 def solve_task(
@@ -94,6 +118,36 @@ def solve_task(
     return plans, timed_plan, count_paths(inputs.graphs["auto"], query)
 
 
+def grip_index(cfg: Config, inputs: OnlineInputs) -> GripIndex:
+    """Configurations of the offline grips (``ikcd``, ``handover_grasps``) for motion planning."""
+    assert cfg.robot is not None and cfg.object is not None
+    robot, obj = cfg.robot.name, cfg.object.name
+    ikcd = io.read_table(processed_dir(cfg, "ikcd", robot, obj) / "ikcd.parquet", "ikcd")
+    hg = io.read_table(
+        processed_dir(cfg, "handover", robot, obj) / "handover_grasps.parquet", "handover_grasps"
+    )
+    k = len(inputs.obj.jaw_m)
+    out: dict[str, dict[str, ArmGrips]] = {"table": {}, "handover": {}}
+    for arm in inputs.robot.arm_names:
+        dof = inputs.robot.arm(arm).dof
+        for kind, df, place in (("table", ikcd, "pose_id"), ("handover", hg, "handover_id")):
+            rows = df.filter((pl.col("arm") == arm) & (pl.col("status") == "ok"))
+
+            def q(col: str, rows: pl.DataFrame = rows, dof: int = dof) -> np.ndarray:
+                return rows[col].list.to_array(dof).to_numpy().reshape(-1, dof)
+
+            lift = q("q_lift") if kind == "table" else None
+            out[kind][arm] = ArmGrips.build(
+                rows[place].to_numpy(),
+                rows["grasp_id"].to_numpy(),
+                k,
+                q("q_grasp"),
+                q("q_pregrasp"),
+                lift,
+            )
+    return GripIndex(out["table"], out["handover"], inputs.pose_T, inputs.handover_T)
+
+
 def compute(cfg: Config, inputs: OnlineInputs) -> list[TaskOutcome]:
     assert cfg.robot is not None and cfg.object is not None
     gen = rng(cfg, "queries", cfg.robot.name, cfg.object.name)
@@ -104,13 +158,33 @@ def compute(cfg: Config, inputs: OnlineInputs) -> list[TaskOutcome]:
         from tqdm import tqdm
 
         tasks = tqdm(tasks, desc=f"queries {cfg.robot.name}/{cfg.object.name}")
-    for _ in tasks:
+    motion = None
+    if cfg.queries.motion:
+        index = grip_index(cfg, inputs)
+        params = MotionParams(**vars(cfg.motion))
+        vertices = np.asarray(load_mesh_outputs(cfg, cfg.object.name).mesh.vertices)
+    for i in tasks:
         gi, ti = sample_feasible(gen, inputs, margin, tries)
         gg, tg = sample_feasible(gen, inputs, margin, tries)
         plans, timed_plan, n_paths = solve_task(
             inputs, gi, gg, list(cfg.queries.planners), list(cfg.queries.conditions)
         )
-        outcomes.append(TaskOutcome(gi, gg, ti, tg, plans, timed_plan, n_paths))
+        if cfg.queries.motion and timed_plan.success:
+            motion = plan_task_motion(
+                inputs.robot,
+                inputs.obj,
+                inputs.graphs["auto"],
+                index,
+                gi,
+                gg,
+                timed_plan.result,
+                params,
+                vertices,
+                seed=cfg.seed * 100_003 + int(i),
+            )
+        else:
+            motion = None
+        outcomes.append(TaskOutcome(gi, gg, ti, tg, plans, timed_plan, n_paths, motion))
     return outcomes
 
 
@@ -136,42 +210,75 @@ def tasks_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
     )
 
 
-def _all_plans(o: TaskOutcome) -> list[TaskPlan]:
-    return [*o.plans, o.timed_plan]
+def _all_plans(o: TaskOutcome) -> list[tuple[TaskPlan, bool]]:
+    """(plan, is the timed auto/any plan) for every result row of a task."""
+    return [*((p, False) for p in o.plans), (o.timed_plan, True)]
+
+
+def _final(o: TaskOutcome, tp: TaskPlan, timed: bool) -> tuple[Any, bool, str | None]:
+    """The row's plan result (after Alg. 1's replans), success and failure."""
+    r = tp.result
+    if not timed or o.motion is None:
+        return r, r.success, None if r.success else r.failure
+    out = o.motion.outcome
+    final = out.plan if out.success else r
+    if o.motion.success:
+        return final, True, None
+    if not out.success:
+        return r, False, f"motion: {out.failure}"
+    reasons = o.motion.validation.reasons if o.motion.validation else ["not validated"]
+    return r, False, f"motion: invalid trajectory ({reasons[0]})"
 
 
 def results_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
     rows = []
     for i, o in enumerate(outcomes):
-        for tp in _all_plans(o):
-            r = tp.result
+        for tp, is_timed in _all_plans(o):
+            r, ok, failure = _final(o, tp, is_timed)
+            m = o.motion.outcome if (is_timed and o.motion is not None) else None
             rows.append(
                 {
                     "task_id": i,
                     "planner": tp.planner,
                     "condition": tp.condition or ANY,
-                    "success": r.success,
-                    "n_regrasp": r.n_regrasp if r.success else None,
-                    "n_handover": r.n_handover if r.success else None,
-                    "arms_used": "+".join(ARM_NAMES[a] for a in r.arms_used) if r.success else None,
-                    "path_cost": r.path_cost if r.success else None,
-                    "failure": None if r.success else r.failure,
+                    "success": ok,
+                    "n_regrasp": r.n_regrasp if ok else None,
+                    "n_handover": r.n_handover if ok else None,
+                    "arms_used": "+".join(ARM_NAMES[a] for a in r.arms_used) if ok else None,
+                    "path_cost": r.path_cost if ok else None,
+                    "failure": failure,
+                    "motion_success": None if m is None else bool(o.motion and o.motion.success),
+                    "n_replans": None if m is None else m.n_replans,
+                    "motion_s": None if m is None else m.motion_s,
                 }
             )
     return pl.DataFrame(rows, schema=schemas.RESULTS.columns)
 
 
+def trajectories_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
+    frames = []
+    for i, o in enumerate(outcomes):
+        if o.motion is not None and o.motion.success:
+            motion = o.motion.outcome.motion
+            assert motion is not None and motion.trajectory is not None
+            frames.append(trajectory_frame(motion.trajectory, i, "auto", ANY))
+    if not frames:
+        return pl.DataFrame(schema=schemas.TRAJECTORIES.columns)
+    return pl.concat(frames)
+
+
 def plans_frame(outcomes: list[TaskOutcome], inputs: OnlineInputs) -> pl.DataFrame:
     frames = []
     for i, o in enumerate(outcomes):
-        for tp in _all_plans(o):
-            if not tp.success:
+        for tp, is_timed in _all_plans(o):
+            r, ok, _ = _final(o, tp, is_timed)
+            if not ok:
                 continue
             poses = step_poses(
-                tp.steps, o.init.world_T_obj, o.goal.world_T_obj, inputs.pose_T, inputs.handover_T
+                r.steps, o.init.world_T_obj, o.goal.world_T_obj, inputs.pose_T, inputs.handover_T
             )
             frames.append(
-                steps_frame(tp.steps, poses).with_columns(
+                steps_frame(r.steps, poses).with_columns(
                     pl.lit(i, dtype=pl.Int32).alias("task_id"),
                     pl.lit(tp.planner).alias("planner"),
                     pl.lit(tp.condition or ANY).alias("condition"),
@@ -190,6 +297,7 @@ def timings_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
             "n_init_grips": len(o.init),
             "n_goal_grips": len(o.goal),
             "n_paths": o.n_paths,
+            "motion_s": o.motion.outcome.motion_s if o.motion is not None else None,
         }
         for i, o in enumerate(outcomes)
     ]
@@ -210,11 +318,27 @@ def run(cfg: Config) -> None:
             o.table(tasks_frame(outcomes), "tasks", out / "tasks.parquet", meta)
             o.table(results, "results", out / "results.parquet", meta)
             o.table(plans_frame(outcomes, inputs), "plans", out / "plans.parquet", meta)
+            o.table(
+                trajectories_frame(outcomes), "trajectories", out / "trajectories.parquet", meta
+            )
             tpath = timing_path(cfg, "queries", robot, obj).with_suffix(".parquet")
             o.table(timings, "online_timings", tpath, meta)
         rates = success_rates(results)
         median = float(timings["online_s"].median() or 0.0) if timings.height else 0.0
-        info.update(tasks=len(outcomes), success=rates, median_online_s=median)
+        motions = [o.motion for o in outcomes if o.motion is not None]
+        info.update(
+            tasks=len(outcomes),
+            success=rates,
+            median_online_s=median,
+            motion_success=sum(m.success for m in motions),
+            motion_planned=len(motions),
+            median_motion_s=float(np.median([m.outcome.motion_s for m in motions]))
+            if motions
+            else None,
+            replans_per_task=float(np.mean([m.outcome.n_replans for m in motions]))
+            if motions
+            else None,
+        )
     infeasible = sum(1 for o in outcomes if not len(o.init) or not len(o.goal))
     if infeasible:
         log.warning(

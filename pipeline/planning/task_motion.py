@@ -1,0 +1,166 @@
+"""Motion for a searched plan: key configurations of every grip, Alg. 1, validation (pure).
+
+The grips a plan visits come from three places: the online partial graphs at the initial and
+goal poses, ``ikcd`` (table poses) and ``handover_grasps`` (hand-over poses). :class:`GripIndex`
+looks their configurations up by (place, grasp) with sorted keys and ``searchsorted``, so the
+hand-over table's million rows need no Python dictionary.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.planning import search
+from pipeline.planning.motion import MotionParams, ReplanOutcome, plan_motion, plan_with_replanning
+from pipeline.planning.online import ObjectGrasps, PartialGraph, make_query
+from pipeline.planning.search import PlanResult, SearchGraph
+from pipeline.planning.segments import Grip, key_steps
+from pipeline.planning.validate import Validation, validate
+from pipeline.robot.robot import Robot
+
+
+@dataclass(frozen=True)
+class ArmGrips:
+    """Feasible grips of one arm: sorted keys ``place * n_grasps + grasp`` and their q rows."""
+
+    keys: np.ndarray  # (n,) int64, sorted
+    q_grasp: np.ndarray  # (n, dof) rad
+    q_pregrasp: np.ndarray
+    q_lift: np.ndarray | None  # None at hand-over poses
+
+    @staticmethod
+    def build(
+        place: np.ndarray,
+        grasp: np.ndarray,
+        n_grasps: int,
+        q_grasp: np.ndarray,
+        q_pregrasp: np.ndarray,
+        q_lift: np.ndarray | None,
+    ) -> ArmGrips:
+        keys = place.astype(np.int64) * n_grasps + grasp.astype(np.int64)
+        order = np.argsort(keys, kind="stable")
+        lift = None if q_lift is None else q_lift[order]
+        return ArmGrips(keys[order], q_grasp[order], q_pregrasp[order], lift)
+
+    def row(self, place: int, grasp: int, n_grasps: int) -> int:
+        key = place * n_grasps + grasp
+        i = int(np.searchsorted(self.keys, key))
+        if i >= len(self.keys) or self.keys[i] != key:
+            raise KeyError(f"no feasible grip at place {place} with grasp {grasp}")
+        return i
+
+
+@dataclass(frozen=True)
+class GripIndex:
+    """Every offline grip's configurations, per arm name, at table and hand-over poses."""
+
+    table: dict[str, ArmGrips]
+    handover: dict[str, ArmGrips]
+    pose_T: np.ndarray  # (n_poses, 4, 4) world_T_obj of table poses
+    handover_T: np.ndarray  # (n_handover, 4, 4)
+
+
+def grip_lookup(
+    index: GripIndex, obj: ObjectGrasps, init: PartialGraph, goal: PartialGraph
+) -> Callable[[str, int, str, int, int], Grip]:
+    """``grip_of(arm, grasp_id, at, pose_id, handover_id) -> Grip`` for :func:`key_steps`."""
+    k = len(obj.jaw_m)
+
+    def partial(g: PartialGraph, arm: str, grasp: int) -> Grip:
+        code = 0 if arm == "right" else 1
+        hit = np.flatnonzero((g.arm == code) & (g.grasp == grasp))
+        if len(hit) == 0 or g.q_pregrasp is None or g.q_lift is None:
+            raise KeyError(f"grasp {grasp} of the {arm} arm is not in the partial graph")
+        i = int(hit[0])
+        return _grip(arm, grasp, g.world_T_obj, g.q[i], g.q_pregrasp[i], g.q_lift[i])
+
+    def _grip(
+        arm: str,
+        grasp: int,
+        world_T_obj: np.ndarray,
+        qg: np.ndarray,
+        qp: np.ndarray,
+        ql: np.ndarray | None,
+    ) -> Grip:
+        return Grip(
+            arm,
+            grasp,
+            world_T_obj,
+            obj.obj_T_grasp[grasp],
+            float(obj.jaw_m[grasp]),
+            float(obj.open_jaw_m[grasp]),
+            qg,
+            qp,
+            ql,
+        )
+
+    def grip_of(arm: str, grasp: int, at: str, pose_id: int, handover_id: int) -> Grip:
+        if at == "initial":
+            return partial(init, arm, grasp)
+        if at == "goal":
+            return partial(goal, arm, grasp)
+        if at == "table":
+            a = index.table[arm]
+            i = a.row(pose_id, grasp, k)
+            assert a.q_lift is not None
+            return _grip(
+                arm, grasp, index.pose_T[pose_id], a.q_grasp[i], a.q_pregrasp[i], a.q_lift[i]
+            )
+        a = index.handover[arm]
+        i = a.row(handover_id, grasp, k)
+        return _grip(arm, grasp, index.handover_T[handover_id], a.q_grasp[i], a.q_pregrasp[i], None)
+
+    return grip_of
+
+
+@dataclass
+class TaskMotion:
+    outcome: ReplanOutcome
+    validation: Validation | None
+
+    @property
+    def success(self) -> bool:
+        return self.outcome.success and self.validation is not None and self.validation.ok
+
+
+def plan_task_motion(
+    robot: Robot,
+    obj: ObjectGrasps,
+    graph: SearchGraph,
+    index: GripIndex,
+    init: PartialGraph,
+    goal: PartialGraph,
+    first: PlanResult,
+    params: MotionParams,
+    object_vertices: np.ndarray,
+    seed: int,
+) -> TaskMotion:
+    """Alg. 1 on a searched plan (condition: any arms), then the independent validator."""
+    query = make_query(init, goal)
+    grip_of = grip_lookup(index, obj, init, goal)
+    pruned = [graph]
+
+    def motion_of(result: PlanResult):  # noqa: ANN202 - MotionResult
+        return plan_motion(robot, obj.name, key_steps(result.steps, grip_of), params, seed=seed)
+
+    def replan(edges: tuple[int, ...]) -> PlanResult | None:
+        pruned[0], res = search.replan(pruned[0], query, list(edges), None)
+        return res if res.success else None
+
+    outcome = plan_with_replanning(first, motion_of, replan, params.max_replans)
+    validation = None
+    if outcome.success and outcome.motion is not None and outcome.motion.trajectory is not None:
+        validation = validate(
+            robot,
+            obj.name,
+            outcome.motion.trajectory,
+            {arm: obj.obj_T_grasp for arm in robot.arm_names},
+            object_vertices,
+            obj.table_T_obj,
+            init.world_T_obj,
+            goal.world_T_obj,
+        )
+    return TaskMotion(outcome, validation)
