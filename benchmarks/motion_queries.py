@@ -1,0 +1,97 @@
+"""Motion planning on real plans (the queries stage's auto plans) -> reports/benchmarks/motion.json.
+
+``python benchmarks/motion_queries.py`` runs ``queries`` for nextage x ttube (default scale, from
+the outputs of ``dvc repro`` in data/processed) once per motion planner (OMPL RRTConnect and our
+DD-RRT) on the same tasks, into a scratch folder, and records per planner the median motion time
+of a full plan (all segments, with Alg. 1's replans), the rate of tasks whose trajectory
+validated, and replans per task. The synthetic-segment numbers of ``benchmarks/motion.py`` are
+kept under ``synthetic``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import polars as pl
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "reports/benchmarks/motion.json"
+UPSTREAM = ("mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph")
+
+
+def run(robot: str, obj: str, planner: str, tasks: int, tmp: Path) -> dict:
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pipeline",
+            "stage=queries",
+            f"robot={robot}",
+            f"object={obj}",
+            f"motion.planner={planner}",
+            f"scale.n_queries={tasks}",
+            "progress=false",
+            f"paths.processed={tmp}/processed",
+            f"paths.reports={tmp}/reports",
+        ],
+        cwd=ROOT,
+        check=True,
+        stdout=subprocess.DEVNULL,
+    )
+    res = pl.read_parquet(tmp / f"processed/queries/{robot}/{obj}/results.parquet")
+    auto = res.filter(pl.col("condition") == "any")
+    planned = auto.filter(pl.col("motion_success").is_not_null())
+    return {
+        "tasks": auto.height,
+        "searched": int(planned.height),
+        "median_motion_s": round(float(planned["motion_s"].median() or 0.0), 4),
+        "p90_motion_s": round(float(planned["motion_s"].quantile(0.9) or 0.0), 4),
+        "success_rate": round(float(planned["motion_success"].mean() or 0.0), 4),
+        "replans_per_task": round(float(planned["n_replans"].mean() or 0.0), 4),
+        "failures": {
+            str(k): int(v)
+            for k, v in planned.filter(~pl.col("motion_success"))["failure"]
+            .value_counts()
+            .iter_rows()
+        },
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--robot", default="nextage")
+    ap.add_argument("--object", default="ttube")
+    ap.add_argument("--tasks", type=int, default=40)
+    args = ap.parse_args()
+    key = f"{args.robot}/{args.object}"
+    data = json.loads(OUT.read_text()) if OUT.exists() else {}
+    entry = data.get(key, {})
+    synthetic = entry.pop("synthetic", None) or {k: v for k, v in entry.items()}
+    out: dict = {"synthetic": synthetic, "source": "queries stage, auto plans, default scale"}
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        for s in UPSTREAM:
+            src = ROOT / "data/processed" / s
+            if s in ("mesh", "placements"):
+                shutil.copytree(src / args.object, tmp / "processed" / s / args.object)
+            elif s == "grasps":
+                shutil.copytree(src, tmp / "processed" / s)
+            else:
+                shutil.copytree(
+                    src / args.robot / args.object, tmp / "processed" / s / args.robot / args.object
+                )
+        for planner in ("rrtconnect", "ddrrt"):
+            out[planner] = run(args.robot, args.object, planner, args.tasks, tmp)
+            print(planner, json.dumps(out[planner]), flush=True)
+    data[key] = out
+    OUT.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+if __name__ == "__main__":
+    main()
