@@ -203,10 +203,27 @@ stages:
     outs:
       - data/processed/queries/${item.robot.name}/${item.object}
 
+  render:
+    matrix:
+      robot: ${robots}
+    cmd: python -m pipeline stage=render robot=${item.robot.name} object=ttube
+    deps:
+      - data/processed/queries/${item.robot.name}/ttube
+      - pipeline/stages/render.py
+      - pipeline/report/scene.py
+      - conf/robot/${item.robot.name}.yaml
+      - conf/stage/render.yaml
+    outs:
+      - reports/figures/plans/${item.robot.name}_ttube_example.png:
+          cache: false
+      - reports/figures/plans/${item.robot.name}_ttube_example.gif:
+          cache: false
+
   report:
     cmd: python -m pipeline stage=report
     deps:
       - data/processed/queries
+      - reports/figures/plans
       - reports/timings
       - pipeline/stages/report.py
       - pipeline/report

@@ -288,7 +288,7 @@ class MotionConfig:
 class RenderStageConfig:
     """The ``render`` (keyframe strip PNG + GIF) and ``view`` (viser replay) stages."""
 
-    task_id: int = 0
+    task_id: int | None = None  # null: an example (the first plan with a hand-over)
     planner: str = "auto"  # the graph planner of the trajectory (single | dual | auto)
     condition: str | None = None  # null: the first condition with a trajectory
     n_keyframes: int = 6

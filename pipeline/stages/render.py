@@ -55,14 +55,15 @@ def load_plan(cfg: Config) -> PlanView:
     r, obj, sel = cfg.robot.name, cfg.object.name, cfg.render
     d = processed_dir(cfg, "queries", r, obj)
     df = io.read_table(d / "trajectories.parquet", "trajectories")
-    mine = df.filter((pl.col("task_id") == sel.task_id) & (pl.col("planner") == sel.planner))
+    task_id = sel.task_id if sel.task_id is not None else example_task(df, sel.planner)
+    mine = df.filter((pl.col("task_id") == task_id) & (pl.col("planner") == sel.planner))
     if sel.condition is not None:
         mine = mine.filter(pl.col("condition") == sel.condition)
     if mine.is_empty():
         have = df.select("task_id", "planner", "condition").unique().sort(pl.all()).rows()
         listed = ", ".join(f"{t}/{p}/{c}" for t, p, c in have[:20]) or "none"
         raise InputError(
-            f"{d / 'trajectories.parquet'}: no trajectory for task {sel.task_id}, planner "
+            f"{d / 'trajectories.parquet'}: no trajectory for task {task_id}, planner "
             f"'{sel.planner}', condition '{sel.condition or 'any'}'; (task/planner/condition) "
             f"with one: {listed}"
         )
@@ -73,13 +74,34 @@ def load_plan(cfg: Config) -> PlanView:
     init, goal = traj.world_T_obj[0], traj.world_T_obj[-1]
     tasks = d / "tasks.parquet"
     if tasks.exists():
-        row = io.read_table(tasks, "tasks").filter(pl.col("task_id") == sel.task_id)
+        row = io.read_table(tasks, "tasks").filter(pl.col("task_id") == task_id)
         if len(row):
             init = np.asarray(row["init_world_T_obj"].to_list()[0], dtype=np.float64)
             goal = np.asarray(row["goal_world_T_obj"].to_list()[0], dtype=np.float64)
     model = SceneModel(robot, load_mesh_outputs(cfg, obj).mesh)
-    label = f"{r}_{obj}_task{sel.task_id}_{sel.planner}_{condition}"
+    label = (
+        f"{r}_{obj}_task{task_id}_{sel.planner}_{condition}"
+        if sel.task_id is not None
+        else f"{r}_{obj}_example"
+    )
     return PlanView(robot, model, traj, init, goal, label)
+
+
+def example_task(df: pl.DataFrame, planner: str) -> int:
+    """The task to show when none is named: the first whose plan has a hand-over, else the
+    first with the most steps (-1 when there is no trajectory at all)."""
+    mine = df.filter(pl.col("planner") == planner)
+    if mine.is_empty():
+        return -1
+    per_task = (
+        mine.group_by("task_id")
+        .agg(
+            (pl.col("kind") == "handover").any().alias("handover"),
+            pl.col("step").max().alias("steps"),
+        )
+        .sort(["handover", "steps", "task_id"], descending=[True, True, False])
+    )
+    return int(per_task["task_id"][0])
 
 
 def keyframe_rows(traj: Trajectory, n: int) -> np.ndarray:
@@ -160,7 +182,7 @@ def compute(view: PlanView, out_dir: Path, n_keyframes: int, n_frames: int, fps:
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
     key = (cfg.robot.name, cfg.object.name)
-    with timed(cfg, "render", *key, task_id=cfg.render.task_id) as info:
+    with timed(cfg, "render", *key, task_id=cfg.render.task_id or -1) as info:
         view = load_plan(cfg)
         out = Path(cfg.paths.reports, "figures", "plans")
         p = cfg.render

@@ -111,10 +111,24 @@ def build(inputs: ReportInputs, dpi: int = 120) -> dict[str, object]:
     }
 
 
+def plan_strips(reports: Path) -> str:
+    """A Markdown section showing the keyframe strips of ``render`` (example plans), if any."""
+    strips = sorted((reports / "figures" / "plans").glob("*_example.png"))
+    if not strips:
+        return ""
+    lines = ["", "## Example plans (`render`)", ""]
+    for png in strips:
+        name = png.stem.removesuffix("_example").replace("_", " x ")
+        rel = png.relative_to(reports).as_posix()
+        lines += [f"**{name}** ([animation]({rel[:-4]}.gif))", "", f"![{name}]({rel})", ""]
+    return "\n".join(lines)
+
+
 def run(cfg: Config) -> None:
     processed, reports = Path(cfg.paths.processed), Path(cfg.paths.reports)
     inputs = load_inputs(processed, reports, list(cfg.dataset.robots), list(cfg.dataset.objects))
     files = build(inputs, cfg.report.dpi)
+    files["success.md"] = str(files["success.md"]) + plan_strips(reports)
     (reports / "figures").mkdir(parents=True, exist_ok=True)
     with io.OutputSet() as out:
         for rel, content in files.items():
