@@ -60,5 +60,8 @@ STAGES: dict[str, StageSpec] = {
     "view": StageSpec(
         "pipeline.stages.view", ("robot", "object"), "interactive 3-D replay of a plan (viser)"
     ),
+    "show_robot": StageSpec(
+        "pipeline.stages.show_robot", ("robot",), "PNG of a robot at home with its table"
+    ),
     "show": StageSpec("pipeline.stages.show", ("object",), "PNG of an object's grasps/placements"),
 }
