@@ -92,35 +92,17 @@ class Inputs:
         return T @ self.placements[rng.integers(len(self.placements))]
 
     def table_grips(self, arm: str, world_T_obj: np.ndarray) -> dict[int, Grip]:
-        n = len(self.G)
-        f = table_feasibility(
-            self.robot,
-            arm,
-            self.obj,
-            np.repeat(world_T_obj[None], n, 0),
-            self.G,
-            self.jaw,
-            self.open,
-            self.key,
-        )
-        return {
-            int(g): Grip(
-                arm,
-                int(g),
-                world_T_obj,
-                self.G[g],
-                float(self.jaw[g]),
-                float(self.open[g]),
-                f.q_grasp[g],
-                f.q_pregrasp[g],
-                f.q_lift[g],
-            )
-            for g in np.flatnonzero(f.status == "ok")
-        }
+        return self._grips(table_feasibility, arm, world_T_obj, on_table=True)
 
     def air_grips(self, arm: str, world_T_obj: np.ndarray) -> dict[int, Grip]:
+        return self._grips(handover_feasibility, arm, world_T_obj, on_table=False)
+
+    def _grips(
+        self, feasibility, arm: str, world_T_obj: np.ndarray, on_table: bool
+    ) -> dict[int, Grip]:
+        """Feasible grips of every grasp at one pose (table: with the lift configuration)."""
         n = len(self.G)
-        f = handover_feasibility(
+        f = feasibility(
             self.robot,
             arm,
             self.obj,
@@ -140,7 +122,7 @@ class Inputs:
                 float(self.open[g]),
                 f.q_grasp[g],
                 f.q_pregrasp[g],
-                None,
+                f.q_lift[g] if on_table else None,
             )
             for g in np.flatnonzero(f.status == "ok")
         }

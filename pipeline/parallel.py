@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import json
 import logging
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
@@ -155,3 +156,14 @@ class ResumableChunks:
     def save(self, index: int, result: dict[str, np.ndarray]) -> None:
         with io.atomic_path(self._path(index)) as tmp, open(tmp, "wb") as fh:
             np.savez(fh, **result)
+
+
+def fingerprint(*parts: object) -> str:
+    """A short hash of a run's inputs (arrays by bytes, the rest as JSON): names its chunks."""
+    h = hashlib.sha256()
+    for p in parts:
+        if isinstance(p, np.ndarray):
+            h.update(np.ascontiguousarray(p).tobytes())
+        else:
+            h.update(json.dumps(p, sort_keys=True, default=str).encode())
+    return h.hexdigest()[:16]

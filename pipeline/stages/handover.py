@@ -27,7 +27,7 @@ import polars as pl
 from pipeline import io, schemas
 from pipeline.config import Config, RobotConfig
 from pipeline.geometry import poses as gp
-from pipeline.parallel import ResumableChunks, map_chunks
+from pipeline.parallel import ResumableChunks, fingerprint, map_chunks
 from pipeline.planning.feasibility import (
     APPROACH_CONE,
     KeyPoseParams,
@@ -39,7 +39,7 @@ from pipeline.robot.collision import OK
 from pipeline.robot.gripper import Gripper, GripperObjectChecker, shape_sizes, tcp_T_shapes
 from pipeline.robots import load_robot
 from pipeline.stages.common import load_mesh_outputs, processed_dir, q_series, show_progress, timed
-from pipeline.stages.ikcd import fingerprint, key_pose_params
+from pipeline.stages.ikcd import key_pose_params, robot_with_object
 from pipeline.stages.poses import robot_gripper
 
 log = logging.getLogger(__name__)
@@ -158,8 +158,7 @@ class ChunkSpec:
 
 def solve_chunk(lo: int, hi: int, seed: int, spec: ChunkSpec) -> dict[str, np.ndarray]:
     """Hand-over poses ``lo:hi``: per-arm grasp feasibility and the pairs."""
-    robot = load_robot(spec.robot)
-    robot.add_object(spec.obj, spec.parts)
+    robot = robot_with_object(spec.robot, spec.obj, spec.parts)
     k = len(spec.obj_T_grasp)
     h_ids = np.repeat(np.arange(lo, hi), k)
     g_ids = np.tile(np.arange(k), hi - lo)

@@ -10,8 +10,6 @@ chunks are kept under ``.partial/`` so a killed run resumes where it stopped.
 
 from __future__ import annotations
 
-import hashlib
-import json
 import logging
 import shutil
 from dataclasses import asdict, dataclass
@@ -21,10 +19,11 @@ import polars as pl
 
 from pipeline import io, schemas
 from pipeline.config import Config, RobotConfig
-from pipeline.parallel import ResumableChunks, map_chunks
+from pipeline.parallel import ResumableChunks, fingerprint, map_chunks
 from pipeline.planning.feasibility import KeyPoseParams, table_feasibility
 from pipeline.robot.gripper import Gripper
 from pipeline.robot.ik import IKParams
+from pipeline.robot.robot import Robot
 from pipeline.robots import load_robot
 from pipeline.stages.common import (
     load_mesh_outputs,
@@ -81,7 +80,10 @@ def key_pose_params(cfg: Config) -> KeyPoseParams:
     return KeyPoseParams(c.pregrasp_m, c.lift_m, c.ik_attempts, ik)
 
 
-def robot_with_object(robot_cfg: RobotConfig, obj: str, parts: list) -> object:
+def robot_with_object(
+    robot_cfg: RobotConfig, obj: str, parts: list[tuple[np.ndarray, np.ndarray]]
+) -> Robot:
+    """The process's cached robot with the object registered for collision checks."""
     robot = load_robot(robot_cfg)
     robot.add_object(obj, parts)
     return robot
@@ -92,25 +94,26 @@ def solve_chunk(lo: int, hi: int, seed: int, spec: ChunkSpec) -> dict[str, np.nd
     robot = robot_with_object(spec.robot, spec.obj, spec.parts)
     r0, r1 = spec.group_bounds[lo], spec.group_bounds[hi]
     pose_id, grasp_id = spec.pose_id[r0:r1], spec.grasp_id[r0:r1]
-    n, dof = len(pose_id), robot.arm(spec.arm).dof  # type: ignore[attr-defined]
+    n, dof = len(pose_id), robot.arm(spec.arm).dof
     status = np.empty(n, dtype="<U20")
     qs = {k: np.full((n, dof), np.nan) for k in ("q_grasp", "q_pregrasp", "q_lift")}
-    seeds = np.broadcast_to(robot.arm(spec.arm).home, (n, dof)).copy()  # type: ignore[attr-defined]
+    seeds = np.broadcast_to(robot.arm(spec.arm).home, (n, dof)).copy()
     wave = spec.wave[pose_id]
-    # a row's predecessor: the same grasp and pose family at the previous wave (cell)
-    key = spec.family[pose_id] * (int(grasp_id.max(initial=0)) + 1) + grasp_id
-    last: dict[int, np.ndarray] = {}
+    # a row's predecessor: the same grasp and pose family (placement, yaw) at an earlier wave
+    # (table cell); each family x grasp group holds one row per wave
+    key = spec.family[pose_id].astype(np.int64) * (int(grasp_id.max(initial=0)) + 1) + grasp_id
+    _, group = np.unique(key, return_inverse=True)
+    last_q = np.zeros((int(group.max(initial=-1)) + 1, dof))
+    have = np.zeros(len(last_q), dtype=bool)
     for w in np.unique(wave):
         rows = np.flatnonzero(wave == w)
-        prev = [last.get(int(k)) for k in key[rows]]
-        for i, p in zip(rows, prev, strict=True):
-            if p is not None:
-                seeds[i] = p
+        warm = rows[have[group[rows]]]
+        seeds[warm] = last_q[group[warm]]
         res = table_feasibility(
             robot,
             spec.arm,
             spec.obj,
-            spec.world_T_obj[pose_id[rows]],  # type: ignore[arg-type]
+            spec.world_T_obj[pose_id[rows]],
             spec.obj_T_grasp[grasp_id[rows]],
             spec.jaw_m[grasp_id[rows]],
             spec.open_jaw_m[grasp_id[rows]],
@@ -120,8 +123,9 @@ def solve_chunk(lo: int, hi: int, seed: int, spec: ChunkSpec) -> dict[str, np.nd
         status[rows] = res.status
         for k in qs:
             qs[k][rows] = getattr(res, k)
-        for i in rows[res.status == "ok"]:
-            last[int(key[i])] = qs["q_grasp"][i]
+        solved = rows[res.status == "ok"]
+        last_q[group[solved]] = qs["q_grasp"][solved]
+        have[group[solved]] = True
     return {"pose_id": pose_id, "grasp_id": grasp_id, "status": status, **qs}
 
 
@@ -150,16 +154,6 @@ def group_bounds(grasp_id: np.ndarray) -> np.ndarray:
     """Row offsets where each grasp's block starts (rows sorted by grasp), plus the end."""
     starts = np.flatnonzero(np.r_[True, grasp_id[1:] != grasp_id[:-1]]) if len(grasp_id) else []
     return np.r_[starts, len(grasp_id)].astype(np.int64)
-
-
-def fingerprint(*parts: object) -> str:
-    h = hashlib.sha256()
-    for p in parts:
-        if isinstance(p, np.ndarray):
-            h.update(np.ascontiguousarray(p).tobytes())
-        else:
-            h.update(json.dumps(p, sort_keys=True, default=str).encode())
-    return h.hexdigest()[:16]
 
 
 def run(cfg: Config) -> None:
