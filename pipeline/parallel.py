@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
-from joblib import Parallel, delayed, parallel_config
+from joblib import Parallel, delayed, effective_n_jobs, parallel_config
 from tqdm.auto import tqdm
 
 from pipeline import io
@@ -31,6 +31,9 @@ from pipeline.errors import ConfigError
 log = logging.getLogger(__name__)
 T = TypeVar("T")
 BACKENDS = ("loky", "dask", "ray", "sequential")
+# Backends whose joblib integration cannot stream results one by one, and the wave size there.
+WAVE_BACKENDS = ("ray",)
+WAVE_PER_WORKER = 4
 
 
 def chunk_bounds(n_items: int, chunk_size: int) -> list[tuple[int, int]]:
@@ -120,11 +123,11 @@ def map_chunks(
             results[i] = done
     bar = tqdm(total=len(bounds), desc=desc, disable=not progress, initial=len(bounds) - len(todo))
     with bar, backend(compute) as n_jobs:
-        calls = (delayed(fn)(*bounds[i], chunk_seed(seed, i), *args) for i in todo)
+        calls = [delayed(fn)(*bounds[i], chunk_seed(seed, i), *args) for i in todo]
         if n_jobs == 1:
             outputs: Iterator[T] = (f(*a, **kw) for f, a, kw in calls)
         else:
-            outputs = Parallel(n_jobs=n_jobs, return_as="generator")(calls)
+            outputs = _stream(calls, n_jobs, waves=compute.backend in WAVE_BACKENDS)
         for i, out in zip(todo, outputs, strict=True):
             results[i] = out
             if on_result is not None:
@@ -132,6 +135,21 @@ def map_chunks(
             bar.update(1)
     log.debug("%s: %d chunks (%d computed)", desc, len(bounds), len(todo))
     return results  # type: ignore[return-value]  # every slot is filled above
+
+
+def _stream(calls: list[Any], n_jobs: int, *, waves: bool) -> Iterator[Any]:
+    """Results of ``calls`` in order, each as soon as it (or its wave) is done.
+
+    joblib streams results from loky and dask; its ray backend cannot (``return_as="generator"``
+    is refused), so there the calls run in waves of a few per worker, and finished chunks still
+    reach ``on_result`` long before the end.
+    """
+    if not waves:
+        yield from Parallel(n_jobs=n_jobs, return_as="generator")(calls)
+        return
+    size = WAVE_PER_WORKER * max(1, effective_n_jobs(n_jobs))
+    for lo in range(0, len(calls), size):
+        yield from Parallel(n_jobs=n_jobs)(calls[lo : lo + size])
 
 
 class ResumableChunks:
