@@ -53,7 +53,7 @@ class TableSchema:
                     f"{source}: column '{col}' of table '{self.name}' has dtype "
                     f"{df.schema[col]}, expected {dtype}"
                 )
-        if self.key and df.select(self.key).is_duplicated().any():
+        if self.key and df.select(self.key).unique().height != df.height:
             raise TableError(f"{source}: duplicate primary key {self.key} in table '{self.name}'")
         return df.select(list(self.columns))
 
