@@ -148,8 +148,9 @@ def _stream(calls: list[Any], n_jobs: int, *, waves: bool) -> Iterator[Any]:
         yield from Parallel(n_jobs=n_jobs, return_as="generator")(calls)
         return
     size = WAVE_PER_WORKER * max(1, effective_n_jobs(n_jobs))
-    for lo in range(0, len(calls), size):
-        yield from Parallel(n_jobs=n_jobs)(calls[lo : lo + size])
+    with Parallel(n_jobs=n_jobs) as parallel:  # one pool (one set of workers) for every wave
+        for lo in range(0, len(calls), size):
+            yield from parallel(calls[lo : lo + size])
 
 
 class ResumableChunks:
