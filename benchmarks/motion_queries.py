@@ -46,7 +46,10 @@ def run(robot: str, obj: str, planner: str, tasks: int, tmp: Path) -> dict:
     )
     res = pl.read_parquet(tmp / f"processed/queries/{robot}/{obj}/results.parquet")
     auto = res.filter(pl.col("condition") == "any")
-    planned = auto.filter(pl.col("motion_success").is_not_null())
+    times = pl.read_parquet(tmp / f"reports/timings/queries/{robot}/{obj}.parquet")
+    planned = auto.filter(pl.col("motion_success").is_not_null()).join(
+        times.select("task_id", "motion_s"), on="task_id"
+    )
     return {
         "tasks": auto.height,
         "searched": int(planned.height),

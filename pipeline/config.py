@@ -270,7 +270,10 @@ class MotionConfig:
     verify_resolution_rad: float = 0.005  # ... of the final paths (and of the validator)
     verify_retries: int = 2
     jaw_step_m: float = 0.002
-    time_limit_s: float = 2.0  # per joint-space segment
+    # RRTConnect stops after this many motion checks per joint-space segment (deterministic;
+    # a search that succeeds needs at most a few hundred), or at time_limit_s, a safety net
+    max_motion_checks: int = 1000
+    time_limit_s: float = 10.0  # per joint-space segment
     range_rad: float = 0.0  # RRTConnect range; 0: OMPL's default
     shortcut: bool = True
     shortcut_iters: int = 60

@@ -331,15 +331,15 @@ RESULTS = declare(
         "failure": pl.String,
         "motion_success": pl.Boolean,
         "n_replans": pl.Int32,
-        "motion_s": pl.Float64,
     },
     key=("task_id", "planner", "condition"),
-    version=2,
+    version=3,
     doc="per task, planner (single | dual | auto) and condition (ir-gr, il-gl, ir-gl, il-gr; "
     "`any` = the auto planner's own choice of arms): the plan's counts, arms (right, left, "
     "right+left) and cost, or the failure (not_applicable, no_start_grasp, no_goal_grasp, "
-    "disconnected, motion: ...); motion_success, n_replans, motion_s for the rows whose motion "
-    "was planned (auto / any): their success needs a validated trajectory",
+    "disconnected, motion: ...); motion_success and n_replans for the rows whose motion was "
+    "planned (auto / any): their success needs a validated trajectory. Times are in "
+    "`online_timings`, so that rebuilds give byte-identical results",
 )
 
 PLANS = declare(

@@ -18,12 +18,15 @@ The defaults follow the original authors' planner: step 5 deg (L2 in joint space
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+log = logging.getLogger(__name__)
 
 FreeUntil = Callable[[np.ndarray, np.ndarray], float]
 """``free_until(a, b) -> t``: the largest t in [0, 1] such that the straight motion from a to
@@ -176,12 +179,15 @@ def rrt_connect(
     time_limit_s: float,
     range_rad: float = 0.0,
     seed: int = 1,
+    max_checks: int = 0,
 ) -> np.ndarray | None:
     """OMPL RRTConnect from start to goal ((d,) rad) in the box [lower, upper]; (m, d) or None.
 
     valid(x (n, d)) -> (n,) bool checks states (OMPL's ``isValid``, one at a time);
     motion_ok(a, b) checks a whole motion in one batch (a custom OMPL MotionValidator).
-    OMPL's RNG is reseeded first, so the result depends only on the inputs and ``seed``.
+    OMPL's RNG is reseeded first. The search stops after ``max_checks`` motion checks (0: no
+    budget) or ``time_limit_s``, whichever comes first: with a budget that is reached first, the
+    result depends only on the inputs and ``seed``, not on how busy the machine is.
     """
     from ompl import base as ob
     from ompl import geometric as og
@@ -196,7 +202,13 @@ def rrt_connect(
     space.setBounds(bounds)
     si = ob.SpaceInformation(space)
     si.setStateValidityChecker(lambda s: bool(valid(_vec(s, d))[0]))
-    mv = _motion_validator(si, motion_ok, d)
+    checks = [0]
+
+    def counted(a: np.ndarray, b: np.ndarray) -> bool:
+        checks[0] += 1
+        return motion_ok(a, b)
+
+    mv = _motion_validator(si, counted, d)
     si.setMotionValidator(mv)
     si.setup()
     s0, s1 = si.allocState(), si.allocState()
@@ -209,8 +221,18 @@ def rrt_connect(
         planner.setRange(range_rad)
     planner.setProblemDefinition(pdef)
     planner.setup()
-    planner.solve(float(time_limit_s))
+    stop = ob.timedPlannerTerminationCondition(float(time_limit_s))
+    if max_checks > 0:
+        budget = ob.PlannerTerminationCondition(lambda: checks[0] >= max_checks)
+        stop = ob.plannerOrTerminationCondition(stop, budget)
+    t0 = time.perf_counter()
+    planner.solve(stop)
     if not pdef.hasExactSolution():
+        log.debug(
+            "RRTConnect: no path after %d motion checks in %.2f s",
+            checks[0],
+            time.perf_counter() - t0,
+        )
         return None
     path = np.array([_vec(s, d)[0] for s in pdef.getSolutionPath().getStates()])
     path[0], path[-1] = start, goal

@@ -45,7 +45,10 @@ class MotionParams:
     verify_resolution_rad: float = 0.005  # ... of the final paths (validate at this or coarser)
     verify_retries: int = 2  # searches again when a path fails verification
     jaw_step_m: float = 0.002  # jaw states checked at a grasp / release
-    time_limit_s: float = 2.0  # per joint-space segment
+    # RRTConnect stops after this many motion checks per joint-space segment (deterministic;
+    # a search that succeeds needs at most a few hundred), or at time_limit_s, a safety net
+    max_motion_checks: int = 1000
+    time_limit_s: float = 10.0  # per joint-space segment
     range_rad: float = 0.0  # RRTConnect extension length; 0: OMPL's default (20 % of extent)
     shortcut: bool = True
     shortcut_iters: int = 60
@@ -268,6 +271,7 @@ def _joint_path(
             params.time_limit_s,
             params.range_rad,
             seed,
+            params.max_motion_checks,
         )
     raise ValueError(f"unknown motion planner '{params.planner}'; planners are: {PLANNERS}")
 

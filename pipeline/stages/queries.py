@@ -249,7 +249,6 @@ def results_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
                     "failure": failure,
                     "motion_success": None if m is None else bool(o.motion and o.motion.success),
                     "n_replans": None if m is None else m.n_replans,
-                    "motion_s": None if m is None else m.motion_s,
                 }
             )
     return pl.DataFrame(rows, schema=schemas.RESULTS.columns)

@@ -371,3 +371,44 @@ def test_alg1_removes_blocked_edges_until_a_motion_is_found():
 def test_motion_config_matches_params():
     assert [f.name for f in fields(MotionConfig)] == [f.name for f in fields(MotionParams)]
     assert MotionParams(**vars(MotionConfig())) == MotionParams()
+
+
+def _walled_rrt(max_checks: int, time_limit_s: float) -> tuple[np.ndarray | None, int, float]:
+    """RRTConnect in the unit square with a wall at x = 0.5 that has no gap: no path exists."""
+    import time
+
+    from pipeline.planning.ddrrt import rrt_connect
+
+    calls = [0]
+
+    def valid(x: np.ndarray) -> np.ndarray:
+        return np.abs(x[:, 0] - 0.5) > 0.05
+
+    def motion_ok(a: np.ndarray, b: np.ndarray) -> bool:
+        calls[0] += 1
+        ts = np.linspace(0.0, 1.0, 50)[:, None]
+        return bool(valid(a + ts * (b - a)).all())
+
+    lo, hi = np.zeros(2), np.ones(2)
+    t0 = time.perf_counter()
+    path = rrt_connect(
+        np.array([0.1, 0.5]),
+        np.array([0.9, 0.5]),
+        lo,
+        hi,
+        valid,
+        motion_ok,
+        time_limit_s,
+        seed=3,
+        max_checks=max_checks,
+    )
+    return path, calls[0], time.perf_counter() - t0
+
+
+def test_rrtconnect_stops_at_its_motion_check_budget_not_the_clock():
+    path, calls, wall = _walled_rrt(max_checks=200, time_limit_s=30.0)
+    assert path is None
+    assert 200 <= calls <= 205  # the budget, give or take the checks of the last iteration
+    assert wall < 10.0  # far from the 30 s clock
+    again = _walled_rrt(max_checks=200, time_limit_s=30.0)
+    assert again[1] == calls  # the same work on a second run: independent of machine load
