@@ -41,8 +41,10 @@ def test_typed_override_fails_with_hydra_message():
 
 def test_hydra_writes_nothing_into_repo(tmp_path):
     before = {p.name for p in ROOT.iterdir()}
-    r = run_cli("stage=make_objects", "object=ttube", tmp_path=tmp_path)
+    stl = tmp_path / "ttube.stl"  # not data/raw/objects: a test must not rewrite committed inputs
+    r = run_cli("stage=make_objects", "object=ttube", f"object.path={stl}", tmp_path=tmp_path)
     assert r.returncode == 0, r.stderr
     after = {p.name for p in ROOT.iterdir()}
     assert after - before == set()
     assert not (ROOT / "outputs").exists() and not (ROOT / ".hydra").exists()
+    assert stl.stat().st_size > 0

@@ -118,15 +118,23 @@ def _box(x: tuple[float, float], y: tuple[float, float], z: tuple[float, float])
     return Manifold.cube(size).translate((x[0], y[0], z[0]))
 
 
+def _cylinder(height: float, radius: float) -> Manifold:
+    """Cylinder along +z from z = 0 with ``CIRCLE_SEGMENTS`` sides, mm.
+
+    manifold3d 4 takes the segment count as ``quality`` (it was ``circular_segments`` in 2.x and
+    3.x); the polygon is the same, so the generated STLs are unchanged.
+    """
+    return Manifold.cylinder(height, radius, quality=CIRCLE_SEGMENTS)
+
+
 def _zcyl(diameter: float, z: tuple[float, float], x: float = 0.0, y: float = 0.0) -> Manifold:
     """Cylinder along z with the given diameter (mm) over the z range (min, max), mm."""
-    cyl = Manifold.cylinder(z[1] - z[0], diameter / 2.0, circular_segments=CIRCLE_SEGMENTS)
-    return cyl.translate((x, y, z[0]))
+    return _cylinder(z[1] - z[0], diameter / 2.0).translate((x, y, z[0]))
 
 
 def _ycyl(diameter: float, y: tuple[float, float], x: float = 0.0, z: float = 0.0) -> Manifold:
     """Cylinder along y with the given diameter (mm) over the y range (min, max), mm."""
-    cyl = Manifold.cylinder(y[1] - y[0], diameter / 2.0, circular_segments=CIRCLE_SEGMENTS)
+    cyl = _cylinder(y[1] - y[0], diameter / 2.0)
     # rotating +90 deg about x maps +z onto -y, so the cylinder then spans y in [-h, 0]
     return cyl.rotate((90.0, 0.0, 0.0)).translate((x, y[1], z))
 
