@@ -105,7 +105,7 @@ stages:
       - data/raw/robots/${item.robot.name}
       - pipeline/stages/ikcd.py
       - pipeline/stages/common.py
-      - pipeline/planning/feasibility.py
+      - pipeline/feasibility/grips.py
       - pipeline/robot
       - pipeline/robots.py
       - pipeline/parallel.py
@@ -131,7 +131,7 @@ stages:
       - pipeline/stages/handover.py
       - pipeline/stages/ikcd.py
       - pipeline/stages/common.py
-      - pipeline/planning/feasibility.py
+      - pipeline/feasibility/grips.py
       - pipeline/geometry/poses.py
       - pipeline/robot
       - pipeline/robots.py
@@ -158,10 +158,10 @@ stages:
       - data/processed/grasps/${item.robot.gripper}/${item.object}
       - pipeline/stages/graph.py
       - pipeline/stages/common.py
-      - pipeline/planning/graph.py
-      - pipeline/planning/graph_types.py
-      - pipeline/planning/contract.py
-      - pipeline/planning/search.py
+      - pipeline/regrasp/super_graph.py
+      - pipeline/regrasp/kinds.py
+      - pipeline/regrasp/contract.py
+      - pipeline/regrasp/search.py
       - pipeline/io.py
       - pipeline/schemas.py
       - pipeline/config.py
@@ -189,7 +189,9 @@ stages:
       - pipeline/stages/plan.py
       - pipeline/stages/graph.py
       - pipeline/stages/common.py
-      - pipeline/planning
+      - pipeline/regrasp
+      - pipeline/motion
+      - pipeline/feasibility
       - pipeline/robot
       - pipeline/robots.py
       - pipeline/io.py

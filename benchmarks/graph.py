@@ -27,9 +27,8 @@ import numpy as np
 import scipy
 from scipy.sparse.csgraph import dijkstra
 
-from pipeline.planning.contract import contract
-from pipeline.planning.graph import GraphConfig, Grips, HandoverPairs, build_super_graph
-from pipeline.planning.search import (
+from pipeline.regrasp.contract import contract
+from pipeline.regrasp.search import (
     Query,
     augmented_csr,
     build_search_graphs,
@@ -37,6 +36,7 @@ from pipeline.planning.search import (
     plan_with,
     query_edges,
 )
+from pipeline.regrasp.super_graph import GraphConfig, Grips, HandoverPairs, build_super_graph
 
 ROOT = Path(__file__).resolve().parent.parent
 CONDITIONS = ("ir-gr", "il-gl", "ir-gl", "il-gr")

@@ -5,11 +5,11 @@
 Until the ``queries`` stage writes real plans this measures *synthetic* ones, built like the
 queries stage will build them but without the graph search: random stable placements of the
 object at random positions and yaws on the robot's table, the grasps feasible there from
-:func:`pipeline.planning.feasibility.table_feasibility` (and ``handover_feasibility`` at random
+:func:`pipeline.feasibility.grips.table_feasibility` (and ``handover_feasibility`` at random
 hand-over poses), chained into three plan shapes in turn -- ``transfer`` (pick, carry, place
 with one arm), ``regrasp`` (put down at a middle pose, grasp again with the other grasp or arm)
 and ``handover`` (right picks, hands over to the left, left places). Each plan is expanded,
-planned (:func:`pipeline.planning.motion.plan_motion`) and validated; ``median_motion_s`` is the
+planned (:func:`pipeline.motion.planner.plan_motion`) and validated; ``median_motion_s`` is the
 full-plan wall time, ``success_rate`` the fraction planned *and* validated. There is no graph, so
 no replanning (``replans_per_task`` 0). ``segments`` also plans random pairs of collision-free
 right-arm configurations with the object on the table (one joint-space segment each).
@@ -36,14 +36,14 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from pipeline import io  # noqa: E402
-from pipeline.planning.feasibility import (  # noqa: E402
+from pipeline.feasibility.grips import (  # noqa: E402
     KeyPoseParams,
     handover_feasibility,
     table_feasibility,
 )
-from pipeline.planning.motion import PLANNERS, MotionParams, SegmentChecker, plan_motion  # noqa: E402
-from pipeline.planning.segments import Grip, KeyStep, Segment  # noqa: E402
-from pipeline.planning.validate import validate  # noqa: E402
+from pipeline.motion.planner import PLANNERS, MotionParams, SegmentChecker, plan_motion  # noqa: E402
+from pipeline.motion.segments import Grip, KeyStep, Segment  # noqa: E402
+from pipeline.motion.validate import validate  # noqa: E402
 from pipeline.robots import load_robot  # noqa: E402
 from pipeline.stages.common import load_mesh_outputs, processed_dir  # noqa: E402
 
@@ -223,7 +223,7 @@ def random_segment(inp: Inputs, rng: np.random.Generator) -> Segment:
 
 
 def run(robot: str, obj: str, n_plans: int, n_segments: int, seed: int) -> dict[str, Any]:
-    from pipeline.planning.motion import plan_segment, segment_seed
+    from pipeline.motion.planner import plan_segment, segment_seed
 
     inp = Inputs(robot, obj)
     rng = np.random.default_rng(seed)

@@ -7,7 +7,7 @@ For every robot/object pair: load the graph and the online inputs as the ``plan`
 (timed once as ``load_s``), draw ``--tasks`` random tasks exactly like the ``queries`` stage
 (same seed and sampler: a feasible stable placement at a random position and yaw, initial then
 goal), and time each task's online cost with the ``auto`` planner and no arm condition:
-IK,CD(G_i) + IK,CD(G_g) + SG + search (``pipeline.planning.online``). Rejected samples (no
+IK,CD(G_i) + IK,CD(G_g) + SG + search (``pipeline.regrasp.partial``). Rejected samples (no
 feasible grasp) are not timed. Merges ``{"<robot>/<object>": {"median_online_s": ...,
 "median_search_s": ..., "tasks": ...}}`` into ``--out``. Wall seconds on this machine, one
 process, tasks one after another. Targets (issue 6): median online <= 0.5 s and search <= 50 ms
@@ -28,7 +28,7 @@ import numpy as np
 from hydra import compose, initialize_config_dir
 
 from pipeline.config import CONF_DIR, register_configs
-from pipeline.planning.online import solve
+from pipeline.regrasp.partial import solve
 from pipeline.runner import to_config
 from pipeline.stages.common import rng
 from pipeline.stages.plan import load_online

@@ -263,7 +263,7 @@ class ReportStageConfig:
 
 @dataclass
 class MotionConfig:
-    """Motion planning of plans (pipeline/planning/motion.py ``MotionParams``, same fields)."""
+    """Motion planning of plans (pipeline/motion/planner.py ``MotionParams``, same fields)."""
 
     planner: str = "rrtconnect"  # rrtconnect (OMPL) | ddrrt (ours, as the paper)
     resolution_rad: float = 0.02  # max joint step between checked states while searching

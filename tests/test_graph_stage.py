@@ -15,7 +15,7 @@ import pytest
 
 from pipeline import io
 from pipeline.config import Config
-from pipeline.planning.graph import EdgeKind, NodeKind
+from pipeline.regrasp.super_graph import EdgeKind, NodeKind
 from pipeline.stages.common import processed_dir, timing_path
 from pipeline.stages.graph import compute, load_search_graphs, ok_grips, ok_pairs
 from tests.conftest import make_config, run_stage

@@ -11,7 +11,7 @@ from pipeline.config import GripperConfig, load_group
 from pipeline.robot.gripper import Gripper
 from pipeline.robots import load_robot
 from pipeline.stages.common import processed_dir
-from pipeline.stages.handover import gripper_pair_clear
+from pipeline.feasibility.handover import gripper_pair_clear
 from tests.conftest import run_stage
 
 

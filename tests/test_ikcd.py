@@ -15,7 +15,7 @@ import polars as pl
 import pytest
 
 from pipeline import io
-from pipeline.planning.feasibility import offset_local_z, offset_world_z
+from pipeline.feasibility.grips import offset_local_z, offset_world_z
 from pipeline.robots import load_robot
 from pipeline.stages.common import load_mesh_outputs, processed_dir
 from tests.conftest import ROOT, run_stage

@@ -9,14 +9,14 @@ import pytest
 
 from pipeline import io
 from pipeline.geometry.poses import table_cells
-from pipeline.planning.graph import LEFT, RIGHT, Grips
-from pipeline.planning.online import PartialGraph, TaskPose, partial_graph, solve
-from pipeline.planning.search import (
+from pipeline.regrasp.partial import PartialGraph, TaskPose, partial_graph, solve
+from pipeline.regrasp.search import (
     DISCONNECTED,
     NO_START_GRASP,
     NOT_APPLICABLE,
     build_search_graphs,
 )
+from pipeline.regrasp.super_graph import LEFT, RIGHT, Grips
 from pipeline.stages.common import processed_dir
 from pipeline.stages.plan import load_online
 from tests.conftest import make_config, run_cli

@@ -115,7 +115,7 @@ def test_online_timings_per_task(queries):
 
 
 def test_auto_plans_have_validated_trajectories(queries):
-    from pipeline.planning.validate import trajectory_from_frame, validate
+    from pipeline.motion.validate import trajectory_from_frame, validate
     from pipeline.robots import load_robot
     from pipeline.stages.common import load_mesh_outputs
 

@@ -15,9 +15,9 @@ import pytest
 from PIL import Image
 
 from pipeline import io
-from pipeline.planning.motion import MotionParams, plan_segment
-from pipeline.planning.segments import Segment, build_trajectory
-from pipeline.planning.validate import trajectory_frame
+from pipeline.motion.planner import MotionParams, plan_segment
+from pipeline.motion.segments import Segment, build_trajectory
+from pipeline.motion.validate import trajectory_frame
 from pipeline.robots import load_robot
 from pipeline.stages.common import load_mesh_outputs, processed_dir
 from pipeline.stages.render import keyframe_rows, load_plan

@@ -15,7 +15,7 @@ import coal
 import numpy as np
 import trimesh
 
-from pipeline.planning.validate import Trajectory
+from pipeline.motion.validate import Trajectory
 from pipeline.robot.robot import Robot
 
 COLOURS = {

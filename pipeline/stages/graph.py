@@ -3,7 +3,7 @@
 Reads ``ikcd/<robot>/<object>`` (feasible table grips), ``handover/<robot>/<object>`` (feasible
 hand-over grips and collision-free pairs) and ``grasps/<gripper>/<object>`` (the number of
 grasps); writes ``data/processed/graph/<robot>/<object>/nodes.parquet`` and ``edges.parquet``:
-the ``auto`` planner's super graph (:func:`pipeline.planning.graph.build_super_graph`), whose
+the ``auto`` planner's super graph (:func:`pipeline.regrasp.super_graph.build_super_graph`), whose
 grip and hgrip nodes carry their arm configuration ``q``.
 
 Loading for search (:func:`load_search_graphs`) rebuilds the search graphs of every planner
@@ -25,8 +25,10 @@ import polars as pl
 from pipeline import io, schemas
 from pipeline.config import Config
 from pipeline.errors import ConfigError, TableError
-from pipeline.planning.contract import SearchGraph
-from pipeline.planning.graph import (
+from pipeline.regrasp.contract import SearchGraph
+from pipeline.regrasp.kinds import prepare_inputs
+from pipeline.regrasp.search import build_search_graphs
+from pipeline.regrasp.super_graph import (
     EdgeKind,
     GraphConfig,
     Grips,
@@ -36,8 +38,6 @@ from pipeline.planning.graph import (
     arm_codes,
     build_super_graph,
 )
-from pipeline.planning.graph_types import prepare_inputs
-from pipeline.planning.search import build_search_graphs
 from pipeline.stages.common import processed_dir, q_series, timed
 from pipeline.stages.poses import robot_gripper
 

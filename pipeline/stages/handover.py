@@ -26,99 +26,22 @@ import polars as pl
 
 from pipeline import io, schemas
 from pipeline.config import Config, RobotConfig
+from pipeline.feasibility.handover import (
+    ARMS,
+    HandoverSpec,
+    pair_clearance_rows,
+    solve_poses,
+)
 from pipeline.geometry import poses as gp
 from pipeline.parallel import ResumableChunks, fingerprint, map_chunks
-from pipeline.planning.feasibility import (
-    APPROACH_CONE,
-    KeyPoseParams,
-    approach_in_cone,
-    handover_feasibility,
-    pair_arm_status,
-)
 from pipeline.robot.collision import OK
-from pipeline.robot.gripper import Gripper, GripperObjectChecker, shape_sizes, tcp_T_shapes
+from pipeline.robot.gripper import Gripper
 from pipeline.robots import load_robot
 from pipeline.stages.common import load_mesh_outputs, processed_dir, q_series, show_progress, timed
 from pipeline.stages.ikcd import key_pose_params, robot_with_object
 from pipeline.stages.poses import robot_gripper
 
 log = logging.getLogger(__name__)
-ARMS = ("right", "left")
-
-
-def gripper_parts(
-    g: Gripper, obj_T_tcp: np.ndarray, jaw_m: float
-) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The gripper's five boxes at ``obj_T_tcp`` as convex parts (vertices, faces), object frame."""
-    signs = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1], indexing="ij")).reshape(3, 8).T
-    hull_faces = np.array(
-        [
-            [0, 1, 3],
-            [0, 3, 2],
-            [4, 6, 7],
-            [4, 7, 5],
-            [0, 4, 5],
-            [0, 5, 1],
-            [2, 3, 7],
-            [2, 7, 6],
-            [0, 2, 6],
-            [0, 6, 4],
-            [1, 5, 7],
-            [1, 7, 3],
-        ]
-    )
-    parts = []
-    for size, tcp_T_shape in zip(shape_sizes(g), tcp_T_shapes(g, jaw_m), strict=True):
-        obj_T_shape = obj_T_tcp @ tcp_T_shape
-        corners = size / 2.0 * signs
-        parts.append((corners @ obj_T_shape[:3, :3].T + obj_T_shape[:3, 3], hull_faces))
-    return parts
-
-
-def gripper_aabbs(g: Gripper, obj_T_grasp: np.ndarray, jaw_m: np.ndarray) -> np.ndarray:
-    """Axis-aligned bounds of each grasp's five gripper boxes in the object frame: (k, 5, 2, 3)."""
-    half = shape_sizes(g) / 2.0  # (5, 3)
-    obj_T_shapes = obj_T_grasp[:, None] @ tcp_T_shapes(g, jaw_m)  # (k, 5, 4, 4)
-    extent = np.einsum("ksij,sj->ksi", np.abs(obj_T_shapes[..., :3, :3]), half)
-    centre = obj_T_shapes[..., :3, 3]
-    return np.stack([centre - extent, centre + extent], axis=2)
-
-
-def gripper_pair_clear(
-    g: Gripper, obj_T_grasp: np.ndarray, jaw_m: np.ndarray, left: np.ndarray, right: np.ndarray
-) -> np.ndarray:
-    """Whether left grasp ``left[i]`` and right grasp ``right[i]`` can be held together: the two
-    grippers (closed to their jaw widths) do not collide.
-
-    A broad phase on the boxes' bounds clears most pairs at once; coal decides the rest, once
-    per distinct pair.
-    """
-    box = gripper_aabbs(g, obj_T_grasp, jaw_m)  # (k, 5, 2, 3)
-    out = np.ones(len(left), dtype=bool)
-    near = np.zeros(len(left), dtype=bool)
-    for lo in range(0, len(left), 65536):
-        a, b = box[left[lo : lo + 65536]], box[right[lo : lo + 65536]]
-        overlap = (a[:, :, None, 0] <= b[:, None, :, 1]) & (b[:, None, :, 0] <= a[:, :, None, 1])
-        near[lo : lo + 65536] = overlap.all(axis=-1).any(axis=(1, 2))
-    for gl in np.unique(left[near]):
-        rows = np.flatnonzero(near & (left == gl))
-        checker = GripperObjectChecker(g, gripper_parts(g, obj_T_grasp[gl], float(jaw_m[gl])))
-        gr = right[rows]
-        out[rows] = ~checker.collides(obj_T_grasp[gr], jaw_m[gr])
-    return out
-
-
-def _pair_rows(
-    lo: int, hi: int, seed: int, g: Gripper, obj_T_grasp: np.ndarray, jaw_m: np.ndarray
-) -> np.ndarray:
-    """Rows ``lo:hi`` of the upper triangle of the pair-clearance matrix: (hi - lo, k) bool."""
-    k = len(jaw_m)
-    left = np.repeat(np.arange(lo, hi), k)
-    right = np.tile(np.arange(k), hi - lo)
-    upper = right >= left
-    out = np.ones(len(left), dtype=bool)
-    out[upper] = gripper_pair_clear(g, obj_T_grasp, jaw_m, left[upper], right[upper])
-    return out.reshape(hi - lo, k)
 
 
 def pair_clearance(
@@ -130,7 +53,7 @@ def pair_clearance(
     if k == 0:
         return np.zeros((0, 0), dtype=bool)
     rows = map_chunks(
-        _pair_rows,
+        pair_clearance_rows,
         k,
         compute=cfg.compute,
         seed=cfg.seed,
@@ -143,94 +66,18 @@ def pair_clearance(
 
 @dataclass
 class ChunkSpec:
+    """A worker's inputs: the robot and object by value, the arrays in ``handover``."""
+
     robot: RobotConfig
     obj: str
     parts: list[tuple[np.ndarray, np.ndarray]]
-    world_T_obj: np.ndarray  # (h, 4, 4)
-    obj_T_grasp: np.ndarray  # (k, 4, 4)
-    jaw_m: np.ndarray  # (k,)
-    open_jaw_m: np.ndarray  # (k,)
-    pair_ok: np.ndarray  # (k, k) bool: [left grasp, right grasp] grippers clear each other
-    params: KeyPoseParams
-    cone_deg: float | None
-    max_pairs_per_pose: int
+    handover: HandoverSpec
 
 
 def solve_chunk(lo: int, hi: int, seed: int, spec: ChunkSpec) -> dict[str, np.ndarray]:
     """Hand-over poses ``lo:hi``: per-arm grasp feasibility and the pairs."""
     robot = robot_with_object(spec.robot, spec.obj, spec.parts)
-    k = len(spec.obj_T_grasp)
-    h_ids = np.repeat(np.arange(lo, hi), k)
-    g_ids = np.tile(np.arange(k), hi - lo)
-    out: dict[str, np.ndarray] = {"handover_id": h_ids, "grasp_id": g_ids}
-    for arm in ARMS:
-        dof = robot.arm(arm).dof
-        status = np.full(len(h_ids), OK, dtype="<U20")
-        q = {c: np.full((len(h_ids), dof), np.nan) for c in ("q_grasp", "q_pregrasp")}
-        world_T_obj, obj_T_grasp = spec.world_T_obj[h_ids], spec.obj_T_grasp[g_ids]
-        rows = np.arange(len(h_ids))
-        if spec.cone_deg is not None:
-            inside = approach_in_cone(world_T_obj @ obj_T_grasp, arm, spec.cone_deg)
-            status[~inside] = APPROACH_CONE
-            rows = np.flatnonzero(inside)
-        if len(rows):
-            res = handover_feasibility(
-                robot,
-                arm,
-                spec.obj,
-                world_T_obj[rows],
-                obj_T_grasp[rows],
-                spec.jaw_m[g_ids[rows]],
-                spec.open_jaw_m[g_ids[rows]],
-                spec.params,
-            )
-            status[rows], q["q_grasp"][rows], q["q_pregrasp"][rows] = (
-                res.status,
-                res.q_grasp,
-                res.q_pregrasp,
-            )
-        out[f"{arm}_status"] = status
-        for c, v in q.items():
-            out[f"{arm}_{c}"] = v
-    out.update(_pairs(robot, spec, lo, hi, out))
-    return out
-
-
-def _pairs(
-    robot, spec: ChunkSpec, lo: int, hi: int, rows: dict[str, np.ndarray]
-) -> dict[str, np.ndarray]:
-    """Candidate pairs per pose: both grasps feasible, grippers clear; then arm collisions."""
-    k = len(spec.obj_T_grasp)
-    ok_r = (rows["right_status"] == OK).reshape(hi - lo, k)
-    ok_l = (rows["left_status"] == OK).reshape(hi - lo, k)
-    h_list, l_list, r_list = [], [], []
-    for i in range(hi - lo):
-        gl, gr = np.flatnonzero(ok_l[i]), np.flatnonzero(ok_r[i])
-        ll, rr = np.meshgrid(gl, gr, indexing="ij")
-        ll, rr = ll.ravel(), rr.ravel()
-        if len(ll) > spec.max_pairs_per_pose:  # grasps are sorted best first: keep the best pairs
-            keep = np.argsort(ll + rr, kind="stable")[: spec.max_pairs_per_pose]
-            ll, rr = ll[keep], rr[keep]
-        h_list.append(np.full(len(ll), lo + i))
-        l_list.append(ll)
-        r_list.append(rr)
-    h = np.concatenate(h_list).astype(np.int64) if h_list else np.zeros(0, np.int64)
-    left = np.concatenate(l_list).astype(np.int64) if l_list else np.zeros(0, np.int64)
-    right = np.concatenate(r_list).astype(np.int64) if r_list else np.zeros(0, np.int64)
-    status = np.where(spec.pair_ok[left, right], OK, "gripper_collision").astype("<U20")
-    todo = np.flatnonzero(status == OK)
-    if len(todo):
-        idx_l = (h[todo] - lo) * k + left[todo]
-        idx_r = (h[todo] - lo) * k + right[todo]
-        st = pair_arm_status(
-            robot,
-            rows["left_q_grasp"][idx_l],
-            rows["right_q_grasp"][idx_r],
-            spec.jaw_m[left[todo]],
-            spec.jaw_m[right[todo]],
-        )
-        status[todo] = np.where(st == OK, OK, "arm_collision")
-    return {"pair_handover_id": h, "pair_left": left, "pair_right": right, "pair_status": status}
+    return solve_poses(robot, spec.obj, spec.handover, lo, hi)
 
 
 def _concat(parts: list[dict[str, np.ndarray]], key: str) -> np.ndarray:
@@ -307,10 +154,7 @@ def run(cfg: Config) -> None:
         obj_T_grasp = grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4)
         jaw = grasps["jaw_width_m"].to_numpy()
         pair_ok = pair_clearance(gripper, obj_T_grasp, jaw, cfg)
-        spec = ChunkSpec(
-            robot=cfg.robot,
-            obj=obj,
-            parts=mesh.parts,
+        spec = HandoverSpec(
             world_T_obj=hp.world_T_obj,
             obj_T_grasp=obj_T_grasp,
             jaw_m=jaw,
@@ -335,7 +179,7 @@ def run(cfg: Config) -> None:
             len(hp.position_id),
             compute=cfg.compute,
             seed=cfg.seed,
-            args=(spec,),
+            args=(ChunkSpec(cfg.robot, obj, mesh.parts, spec),),
             desc=f"handover {robot_name}/{obj}",
             progress=show_progress(cfg),
             chunk_size=hcfg.poses_per_chunk,

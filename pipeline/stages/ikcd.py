@@ -19,8 +19,9 @@ import polars as pl
 
 from pipeline import io, schemas
 from pipeline.config import Config, RobotConfig
+from pipeline.feasibility.grips import KeyPoseParams
+from pipeline.feasibility.waves import table_feasibility_in_waves
 from pipeline.parallel import ResumableChunks, fingerprint, map_chunks
-from pipeline.planning.feasibility import KeyPoseParams, table_feasibility
 from pipeline.robot.gripper import Gripper
 from pipeline.robot.ik import IKParams
 from pipeline.robot.robot import Robot
@@ -94,39 +95,27 @@ def solve_chunk(lo: int, hi: int, seed: int, spec: ChunkSpec) -> dict[str, np.nd
     robot = robot_with_object(spec.robot, spec.obj, spec.parts)
     r0, r1 = spec.group_bounds[lo], spec.group_bounds[hi]
     pose_id, grasp_id = spec.pose_id[r0:r1], spec.grasp_id[r0:r1]
-    n, dof = len(pose_id), robot.arm(spec.arm).dof
-    status = np.empty(n, dtype="<U20")
-    qs = {k: np.full((n, dof), np.nan) for k in ("q_grasp", "q_pregrasp", "q_lift")}
-    seeds = np.broadcast_to(robot.arm(spec.arm).home, (n, dof)).copy()
-    wave = spec.wave[pose_id]
-    # a row's predecessor: the same grasp and pose family (placement, yaw) at an earlier wave
-    # (table cell); each family x grasp group holds one row per wave
-    key = spec.family[pose_id].astype(np.int64) * (int(grasp_id.max(initial=0)) + 1) + grasp_id
-    _, group = np.unique(key, return_inverse=True)
-    last_q = np.zeros((int(group.max(initial=-1)) + 1, dof))
-    have = np.zeros(len(last_q), dtype=bool)
-    for w in np.unique(wave):
-        rows = np.flatnonzero(wave == w)
-        warm = rows[have[group[rows]]]
-        seeds[warm] = last_q[group[warm]]
-        res = table_feasibility(
-            robot,
-            spec.arm,
-            spec.obj,
-            spec.world_T_obj[pose_id[rows]],
-            spec.obj_T_grasp[grasp_id[rows]],
-            spec.jaw_m[grasp_id[rows]],
-            spec.open_jaw_m[grasp_id[rows]],
-            spec.params,
-            seeds[rows],
-        )
-        status[rows] = res.status
-        for k in qs:
-            qs[k][rows] = getattr(res, k)
-        solved = rows[res.status == "ok"]
-        last_q[group[solved]] = qs["q_grasp"][solved]
-        have[group[solved]] = True
-    return {"pose_id": pose_id, "grasp_id": grasp_id, "status": status, **qs}
+    res = table_feasibility_in_waves(
+        robot,
+        spec.arm,
+        spec.obj,
+        spec.world_T_obj[pose_id],
+        spec.obj_T_grasp[grasp_id],
+        spec.jaw_m[grasp_id],
+        spec.open_jaw_m[grasp_id],
+        spec.params,
+        wave=spec.wave[pose_id],
+        family=spec.family[pose_id].astype(np.int64) * (int(grasp_id.max(initial=0)) + 1)
+        + grasp_id,
+    )
+    return {
+        "pose_id": pose_id,
+        "grasp_id": grasp_id,
+        "status": res.status,
+        "q_grasp": res.q_grasp,
+        "q_pregrasp": res.q_pregrasp,
+        "q_lift": res.q_lift,
+    }
 
 
 def to_frame(arm: str, parts: list[dict[str, np.ndarray]]) -> pl.DataFrame:

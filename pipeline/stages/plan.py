@@ -29,10 +29,9 @@ import polars as pl
 from pipeline import io, schemas
 from pipeline.config import Config, TableConfig
 from pipeline.errors import ConfigError
-from pipeline.planning.contract import SearchGraph
-from pipeline.planning.feasibility import KeyPoseParams
-from pipeline.planning.graph import ARM_NAMES
-from pipeline.planning.online import (
+from pipeline.feasibility.grips import KeyPoseParams
+from pipeline.regrasp.contract import SearchGraph
+from pipeline.regrasp.partial import (
     ObjectGrasps,
     TaskPlan,
     TaskPose,
@@ -40,8 +39,9 @@ from pipeline.planning.online import (
     solve,
     step_poses,
 )
-from pipeline.planning.search import CONDITIONS
-from pipeline.planning.steps import Step, format_plan
+from pipeline.regrasp.search import CONDITIONS
+from pipeline.regrasp.steps import Step, format_plan
+from pipeline.regrasp.super_graph import ARM_NAMES
 from pipeline.robot.gripper import Gripper
 from pipeline.robot.robot import Robot
 from pipeline.robots import load_robot

@@ -32,9 +32,10 @@ import polars as pl
 
 from pipeline import io, schemas
 from pipeline.config import Config
-from pipeline.planning.graph import ARM_NAMES
-from pipeline.planning.motion import MotionParams
-from pipeline.planning.online import (
+from pipeline.motion.planner import MotionParams
+from pipeline.motion.replanning import ArmGrips, GripIndex, TaskMotion, plan_task_motion
+from pipeline.motion.validate import trajectory_frame
+from pipeline.regrasp.partial import (
     PartialGraph,
     TaskPlan,
     TaskPose,
@@ -44,8 +45,7 @@ from pipeline.planning.online import (
     solve,
     step_poses,
 )
-from pipeline.planning.task_motion import ArmGrips, GripIndex, TaskMotion, plan_task_motion
-from pipeline.planning.validate import trajectory_frame
+from pipeline.regrasp.super_graph import ARM_NAMES
 from pipeline.stages.common import (
     load_mesh_outputs,
     processed_dir,

@@ -26,7 +26,7 @@ import polars as pl  # noqa: E402
 from pipeline import io  # noqa: E402
 from pipeline.config import Config  # noqa: E402
 from pipeline.errors import InputError  # noqa: E402
-from pipeline.planning.validate import Trajectory, trajectory_from_frame  # noqa: E402
+from pipeline.motion.validate import Trajectory, trajectory_from_frame  # noqa: E402
 from pipeline.report.scene import SceneModel, draw, scene_limits, states_along  # noqa: E402
 from pipeline.robot.robot import Robot  # noqa: E402
 from pipeline.robots import load_robot  # noqa: E402

@@ -25,7 +25,8 @@ from collections.abc import Callable, Hashable, Iterable
 import networkx as nx
 import numpy as np
 
-from pipeline.planning.graph import (
+from pipeline.regrasp.search import CONDITIONS, Query
+from pipeline.regrasp.super_graph import (
     EdgeKind,
     Grips,
     HandoverPairs,
@@ -33,7 +34,6 @@ from pipeline.planning.graph import (
     SuperGraph,
     edge_endpoints,
 )
-from pipeline.planning.search import CONDITIONS, Query
 
 
 def literal_graph(

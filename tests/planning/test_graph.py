@@ -9,16 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pipeline.planning.contract import contract
-from pipeline.planning.graph import (
-    EdgeKind,
-    GraphConfig,
-    Grips,
-    HandoverPairs,
-    NodeKind,
-    build_super_graph,
-)
-from pipeline.planning.search import (
+from pipeline.regrasp.contract import contract
+from pipeline.regrasp.search import (
     DISCONNECTED,
     NO_GOAL_GRASP,
     NOT_APPLICABLE,
@@ -28,6 +20,14 @@ from pipeline.planning.search import (
     plan,
     plan_with,
     replan,
+)
+from pipeline.regrasp.super_graph import (
+    EdgeKind,
+    GraphConfig,
+    Grips,
+    HandoverPairs,
+    NodeKind,
+    build_super_graph,
 )
 
 from .literal import literal_cost, literal_graph, literal_remove, random_instance
@@ -279,7 +279,7 @@ def test_duplicates_and_invalid_pairs_are_dropped() -> None:
 
 
 def test_arm_codes() -> None:
-    from pipeline.planning.graph import arm_codes
+    from pipeline.regrasp.super_graph import arm_codes
 
     assert arm_codes(["right", "left", "right"]).tolist() == [0, 1, 0]
     with pytest.raises(ValueError, match="arms are"):

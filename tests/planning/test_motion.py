@@ -15,18 +15,18 @@ import pytest
 import trimesh
 
 from pipeline.config import MotionConfig
-from pipeline.planning.feasibility import KeyPoseParams, handover_feasibility, table_feasibility
-from pipeline.planning.motion import (
+from pipeline.feasibility.grips import KeyPoseParams, handover_feasibility, table_feasibility
+from pipeline.motion.planner import (
     MotionParams,
     MotionResult,
     SegmentChecker,
     plan_motion,
     plan_segment,
-    plan_with_replanning,
 )
-from pipeline.planning.segments import Grip, KeyStep, Segment, build_trajectory, expand, key_steps
-from pipeline.planning.steps import Step
-from pipeline.planning.validate import validate
+from pipeline.motion.replanning import plan_with_replanning
+from pipeline.motion.segments import Grip, KeyStep, Segment, build_trajectory, expand, key_steps
+from pipeline.motion.validate import validate
+from pipeline.regrasp.steps import Step
 from pipeline.robots import load_robot
 from tests.conftest import make_config
 
@@ -377,7 +377,7 @@ def _walled_rrt(max_checks: int, time_limit_s: float) -> tuple[np.ndarray | None
     """RRTConnect in the unit square with a wall at x = 0.5 that has no gap: no path exists."""
     import time
 
-    from pipeline.planning.ddrrt import rrt_connect
+    from pipeline.motion.ddrrt import rrt_connect
 
     calls = [0]
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from pipeline import io
-from pipeline.planning.motion import plan_motion
-from pipeline.planning.validate import (
+from pipeline.motion.planner import plan_motion
+from pipeline.motion.validate import (
     Trajectory,
     ValidateParams,
     trajectory_frame,

@@ -1,4 +1,4 @@
-"""Kinds, inputs and configuration of the super regrasp graph (see :mod:`pipeline.planning.graph`).
+"""Kinds, inputs and configuration of the super regrasp graph (:mod:`pipeline.regrasp.super_graph`).
 
 Node kinds (:class:`NodeKind`) and edge kinds (:class:`EdgeKind`) are the integer codes stored in
 the node and edge arrays (and the ``nodes``/``edges`` tables); :class:`QueryEdge` numbers the five
@@ -172,7 +172,7 @@ def prepare_inputs(
     config: GraphConfig,
     n_grasps: int | None,
 ) -> tuple[Grips, Grips, IntArray, IntArray, int]:
-    """Clean the inputs for :func:`pipeline.planning.graph.build_super_graph`.
+    """Clean the inputs for :func:`pipeline.regrasp.super_graph.build_super_graph`.
 
     Keeps what the planner uses (single: one arm, no hand-overs), sorts grips by
     (arm, pose, grasp) dropping duplicates (first row kept), drops pairs naming an infeasible grip

@@ -26,7 +26,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from pipeline.planning.graph import (
+from pipeline.regrasp.super_graph import (
     FloatArray,
     IntArray,
     QueryEdge,

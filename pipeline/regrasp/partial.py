@@ -3,9 +3,9 @@
 A task pose is (placement, x, y, yaw) anywhere on the table (:class:`TaskPose`). Online, for the
 initial and the goal pose, :func:`partial_graph` runs IK + collision of every grasp that clears
 the table in that placement, for both arms, one batched
-:func:`~pipeline.planning.feasibility.table_feasibility` call per arm: the paper's partial
+:func:`~pipeline.feasibility.grips.table_feasibility` call per arm: the paper's partial
 regrasp graphs G_i and G_g. :func:`solve` makes the query of the two (the paper's five
-connections, :mod:`pipeline.planning.search`) and searches the planner's graph.
+connections, :mod:`pipeline.regrasp.search`) and searches the planner's graph.
 
 Timing split, as in the paper's Table I (wall seconds): ``ikcd_init_s`` = IK,CD(G_i),
 ``ikcd_goal_s`` = IK,CD(G_g), ``sg_s`` = SG, the per-query super-graph build (the query's nodes
@@ -22,11 +22,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.sparse.csgraph import dijkstra
 
+from pipeline.feasibility.grips import KeyPoseParams, table_feasibility
 from pipeline.geometry.poses import world_T_table_obj
-from pipeline.planning.contract import LIMIT, SearchGraph
-from pipeline.planning.feasibility import KeyPoseParams, table_feasibility
-from pipeline.planning.graph import ARM_NAMES, FloatArray, IntArray, arm_codes
-from pipeline.planning.search import (
+from pipeline.regrasp.contract import LIMIT, SearchGraph
+from pipeline.regrasp.search import (
     CONDITIONS,
     DISCONNECTED,
     NO_GOAL_GRASP,
@@ -39,7 +38,8 @@ from pipeline.planning.search import (
     plan_with,
     query_csr,
 )
-from pipeline.planning.steps import Step
+from pipeline.regrasp.steps import Step
+from pipeline.regrasp.super_graph import ARM_NAMES, FloatArray, IntArray, arm_codes
 from pipeline.robot.collision import OK
 from pipeline.robot.robot import Robot
 

@@ -6,11 +6,11 @@
   into one ``check`` call.
 * :func:`plan_segment`: joint-space segments with OMPL ``RRTConnect`` (``planner="rrtconnect"``,
   a batched motion validator) or our dynamic-domain RRT-Connect (``"ddrrt"``), both in
-  :mod:`pipeline.planning.ddrrt`, then :func:`shortcut` and a dense verification; Cartesian
+  :mod:`pipeline.motion.ddrrt`, then :func:`shortcut` and a dense verification; Cartesian
   segments as straight TCP lines (IK along the line, collision and joint-continuity checks);
   events (grasp / release / preshape) as a check of the jaw moving.
-* :func:`plan_motion`: every segment of a plan (:func:`pipeline.planning.segments.expand`) and
-  the :class:`~pipeline.planning.validate.Trajectory`, or the first blocked segment and the
+* :func:`plan_motion`: every segment of a plan (:func:`pipeline.motion.segments.expand`) and
+  the :class:`~pipeline.motion.validate.Trajectory`, or the first blocked segment and the
   graph edges to remove. :func:`plan_with_replanning`: Alg. 1 around it.
 
 Deterministic for a seed: each segment reseeds OMPL's RNG and a numpy generator from
@@ -20,17 +20,16 @@ Deterministic for a seed: each segment reseeds OMPL's RNG and a numpy generator 
 from __future__ import annotations
 
 import time
-from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
-from pipeline.planning.ddrrt import DDRRTParams, ddrrt_connect, rrt_connect
-from pipeline.planning.segments import KeyStep, Segment, build_trajectory, expand
-from pipeline.planning.validate import Trajectory
+from pipeline.motion.ddrrt import DDRRTParams, ddrrt_connect, rrt_connect
+from pipeline.motion.segments import KeyStep, Segment, build_trajectory, expand
+from pipeline.motion.validate import Trajectory
 from pipeline.robot.robot import Robot
 
 PLANNERS = ("rrtconnect", "ddrrt")
@@ -405,61 +404,3 @@ def plan_motion(
         paths.append(res.path)
     traj = build_trajectory(robot, segs, paths)
     return MotionResult(True, traj, segs, reports, time_s=time.perf_counter() - t0)
-
-
-@dataclass
-class ReplanOutcome:
-    """Alg. 1's result: the plan whose motion was found (or why none), replans and blocked
-    edges by cause. failure: 'no_path' (the search found no other path), 'unblockable' (a
-    blocked segment had no edge to remove), 'max_replans'."""
-
-    success: bool
-    plan: Any
-    motion: MotionResult | None
-    n_replans: int
-    blocked: list[tuple[tuple[int, ...], str, str]]  # (edges, segment kind, cause)
-    causes: dict[str, int]
-    failure: str | None
-    motion_s: float
-
-
-def plan_with_replanning(
-    plan: Any,
-    motion_of: Callable[[Any], MotionResult],
-    replan: Callable[[tuple[int, ...]], Any | None],
-    max_replans: int = 20,
-) -> ReplanOutcome:
-    """The paper's Alg. 1: plan motion for ``plan``; while blocked, remove the blocked edges
-    and search again.
-
-    motion_of(plan) -> MotionResult (e.g. ``plan_motion`` on ``key_steps(plan.steps, ...)``);
-    replan(edges) -> the next plan, or None if no path remains -- with
-    :func:`pipeline.planning.search.replan` the caller keeps the pruned graph::
-
-        sg = [search_graph]
-        def replan_fn(edges):
-            sg[0], res = search.replan(sg[0], query, list(edges), condition)
-            return res if res.success else None
-    """
-    blocked: list[tuple[tuple[int, ...], str, str]] = []
-    causes: Counter[str] = Counter()
-    total = 0.0
-    n = 0
-    while True:
-        res = motion_of(plan)
-        total += res.time_s
-        if res.success:
-            return ReplanOutcome(True, plan, res, n, blocked, dict(causes), None, total)
-        kind = res.segments[res.blocked].kind if res.blocked >= 0 else "-"
-        cause = res.cause or "unknown"
-        blocked.append((res.blocked_edges, kind, cause))
-        causes[cause] += 1
-        if not res.blocked_edges:
-            return ReplanOutcome(False, plan, res, n, blocked, dict(causes), "unblockable", total)
-        if n >= max_replans:
-            return ReplanOutcome(False, plan, res, n, blocked, dict(causes), "max_replans", total)
-        nxt = replan(res.blocked_edges)
-        n += 1
-        if nxt is None:
-            return ReplanOutcome(False, plan, res, n, blocked, dict(causes), "no_path", total)
-        plan = nxt

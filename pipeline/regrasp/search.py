@@ -7,7 +7,7 @@ Per query (the paper's five connections, for every arm of the graph):
   joined to the arms' graphs;
 - ``start(a, g) — rest_init — start(a, g')`` and the same at the goal (TABLE, 0.5 + 0.5): G_i's and
   G_g's own transit cliques, a regrasp at the initial or goal pose. On by default for ``single``
-  and ``auto``, off for ``dual`` (see :mod:`pipeline.planning.graph`).
+  and ``auto``, off for ``dual`` (see :mod:`pipeline.regrasp.super_graph`).
 
 A condition (``ir-gr``, ``il-gl``, ``ir-gl``, ``il-gr``) restricts the arm of the first pick (the
 search's sources) and of the final place (its targets); every start/goal node stays in the graph
@@ -15,7 +15,7 @@ as a possible waypoint (the object may be put down at the initial or goal pose m
 ``single`` supports only ``ir-gr`` (right graph) and ``il-gl`` (left graph).
 
 The search is a multi-source Dijkstra (``scipy.sparse.csgraph``) on the contracted search graph
-(:mod:`pipeline.planning.contract`); query costs are written into a copy of its data array only.
+(:mod:`pipeline.regrasp.contract`); query costs are written into a copy of its data array only.
 """
 
 from __future__ import annotations
@@ -28,8 +28,9 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
-from pipeline.planning.contract import LIMIT, SearchGraph, contract
-from pipeline.planning.graph import (
+from pipeline.regrasp.contract import LIMIT, SearchGraph, contract
+from pipeline.regrasp.steps import Step, path_steps
+from pipeline.regrasp.super_graph import (
     ARMS,
     BASE_COST,
     LEFT,
@@ -49,7 +50,6 @@ from pipeline.planning.graph import (
     normalised_tie,
     query_edge_id,
 )
-from pipeline.planning.steps import Step, path_steps
 
 CONDITIONS: dict[str, tuple[tuple[int, ...], tuple[int, ...]]] = {
     "ir-gr": ((RIGHT,), (RIGHT,)),

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from pipeline.planning.graph import ARM_NAMES, REST_KINDS, EdgeKind, IntArray, NodeKind
+from pipeline.regrasp.super_graph import ARM_NAMES, REST_KINDS, EdgeKind, IntArray, NodeKind
 
 WHERE = {
     NodeKind.GRIP: "table",

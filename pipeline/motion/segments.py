@@ -1,10 +1,10 @@
 """A plan's key configurations and the motion segments between them (pure, no planning).
 
-Input: the plan as :class:`KeyStep` records, one per :class:`~pipeline.planning.steps.Step`, each
+Input: the plan as :class:`KeyStep` records, one per :class:`~pipeline.regrasp.steps.Step`, each
 carrying the :class:`Grip` (arm, grasp, object pose and its IK configurations) that the step
 moves to. The queries stage has every grip's configurations: ``ikcd`` (table poses),
 ``handover_grasps`` (hand-over poses) and the online G_i / G_g (initial and goal poses, from
-:func:`pipeline.planning.feasibility.table_feasibility`). :func:`key_steps` builds the records
+:func:`pipeline.feasibility.grips.table_feasibility`). :func:`key_steps` builds the records
 from the search's steps and a lookup function.
 
 Output of :func:`expand`: the :class:`Segment` list of the whole plan, in order:
@@ -37,14 +37,14 @@ from typing import Protocol
 
 import numpy as np
 
-from pipeline.planning.steps import Step
-from pipeline.planning.validate import NONE, Trajectory
+from pipeline.motion.validate import NONE, Trajectory
+from pipeline.regrasp.steps import Step
 
 JOINT_KINDS = ("transit", "transfer", "handover")
 CARTESIAN_KINDS = ("approach", "retreat", "lift", "descend")
 EVENT_KINDS = ("grasp", "release", "preshape")
 STEP_KINDS = ("pick", "transfer", "regrasp-on-table", "hand-over", "place")
-ARM_NAMES = ("right", "left")  # the graph's arm order (pipeline.planning.graph_types)
+ARM_NAMES = ("right", "left")  # the graph's arm order (pipeline.regrasp.kinds)
 
 
 class _Arm(Protocol):
@@ -350,7 +350,7 @@ _HANDLERS: dict[str, Callable[[_Builder, KeyStep, KeyStep | None, bool], None]] 
 
 GripLookup = Callable[[str, int, str, int, int], Grip]
 """``grip_of(arm, grasp_id, at, pose_id, handover_id) -> Grip``; at: initial | goal | table |
-handover (as :class:`~pipeline.planning.steps.Step`)."""
+handover (as :class:`~pipeline.regrasp.steps.Step`)."""
 
 
 def key_steps(steps: Sequence[Step], grip_of: GripLookup) -> list[KeyStep]:

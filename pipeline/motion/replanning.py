@@ -1,4 +1,4 @@
-"""Motion for a searched plan: key configurations of every grip, Alg. 1, validation (pure).
+"""Motion for a searched plan (pure): key configurations of its grips, Alg. 1, validation.
 
 The grips a plan visits come from three places: the online partial graphs at the initial and
 goal poses, ``ikcd`` (table poses) and ``handover_grasps`` (hand-over poses). :class:`GripIndex`
@@ -8,17 +8,19 @@ hand-over table's million rows need no Python dictionary.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from pipeline.planning import search
-from pipeline.planning.motion import MotionParams, ReplanOutcome, plan_motion, plan_with_replanning
-from pipeline.planning.online import ObjectGrasps, PartialGraph, make_query
-from pipeline.planning.search import PlanResult, SearchGraph
-from pipeline.planning.segments import Grip, key_steps
-from pipeline.planning.validate import Validation, validate
+from pipeline.motion.planner import MotionParams, MotionResult, plan_motion
+from pipeline.motion.segments import Grip, key_steps
+from pipeline.motion.validate import Validation, validate
+from pipeline.regrasp import search
+from pipeline.regrasp.partial import ObjectGrasps, PartialGraph, make_query
+from pipeline.regrasp.search import PlanResult, SearchGraph
 from pipeline.robot.robot import Robot
 
 
@@ -164,3 +166,61 @@ def plan_task_motion(
             goal.world_T_obj,
         )
     return TaskMotion(outcome, validation)
+
+
+@dataclass
+class ReplanOutcome:
+    """Alg. 1's result: the plan whose motion was found (or why none), replans and blocked
+    edges by cause. failure: 'no_path' (the search found no other path), 'unblockable' (a
+    blocked segment had no edge to remove), 'max_replans'."""
+
+    success: bool
+    plan: Any
+    motion: MotionResult | None
+    n_replans: int
+    blocked: list[tuple[tuple[int, ...], str, str]]  # (edges, segment kind, cause)
+    causes: dict[str, int]
+    failure: str | None
+    motion_s: float
+
+
+def plan_with_replanning(
+    plan: Any,
+    motion_of: Callable[[Any], MotionResult],
+    replan: Callable[[tuple[int, ...]], Any | None],
+    max_replans: int = 20,
+) -> ReplanOutcome:
+    """The paper's Alg. 1: plan motion for ``plan``; while blocked, remove the blocked edges
+    and search again.
+
+    motion_of(plan) -> MotionResult (e.g. ``plan_motion`` on ``key_steps(plan.steps, ...)``);
+    replan(edges) -> the next plan, or None if no path remains -- with
+    :func:`pipeline.regrasp.search.replan` the caller keeps the pruned graph::
+
+        sg = [search_graph]
+        def replan_fn(edges):
+            sg[0], res = search.replan(sg[0], query, list(edges), condition)
+            return res if res.success else None
+    """
+    blocked: list[tuple[tuple[int, ...], str, str]] = []
+    causes: Counter[str] = Counter()
+    total = 0.0
+    n = 0
+    while True:
+        res = motion_of(plan)
+        total += res.time_s
+        if res.success:
+            return ReplanOutcome(True, plan, res, n, blocked, dict(causes), None, total)
+        kind = res.segments[res.blocked].kind if res.blocked >= 0 else "-"
+        cause = res.cause or "unknown"
+        blocked.append((res.blocked_edges, kind, cause))
+        causes[cause] += 1
+        if not res.blocked_edges:
+            return ReplanOutcome(False, plan, res, n, blocked, dict(causes), "unblockable", total)
+        if n >= max_replans:
+            return ReplanOutcome(False, plan, res, n, blocked, dict(causes), "max_replans", total)
+        nxt = replan(res.blocked_edges)
+        n += 1
+        if nxt is None:
+            return ReplanOutcome(False, plan, res, n, blocked, dict(causes), "no_path", total)
+        plan = nxt
