@@ -1,255 +1,341 @@
 # `dvc repro` rebuilds every stage on the default dataset. Each cmd is the command a user types.
-# deps list the stage's own code, the core packages it uses and the conf/ files it composes
-# (DVC cannot see Hydra composition). The object/robot lists come from conf/config.yaml.
+# deps: the upstream outputs, the robot/object/gripper files it composes, and the stage's code:
+# the import closure of pipeline/stages/<stage>.py (tests/test_dvc.py derives it and fails when
+# a dep is missing or stale). params: the conf/ files whose values the stage reads (conf/stage/
+# <stage>.yaml and the sections it borrows), so `dvc params diff` shows a changed parameter.
+# pipeline/config.py holds types only and the entry point is the same for every stage: neither
+# is a dep. The object/robot lists come from conf/config.yaml.
 vars:
-  - conf/config.yaml:dataset
-  # which gripper each robot's arms carry (conf/robot/<name>.yaml; a test keeps them equal)
-  - robots:
-      - name: nextage
-        gripper: robotiq85
-      - name: hrp2kai
-        gripper: hrp5p_hand
-      - name: hrp5p
-        gripper: hrp5p_hand
-
+- conf/config.yaml:dataset
+# which gripper each robot's config chooses (conf/robot/<name>.yaml defaults; a test keeps them equal)
+- robots:
+  - name: nextage
+    gripper: robotiq85
+  - name: hrp2kai
+    gripper: hrp5p_hand
+  - name: hrp5p
+    gripper: hrp5p_hand
 stages:
   mesh:
     matrix:
       object: ${dataset.objects}
     cmd: python -m pipeline stage=mesh object=${item.object}
     deps:
-      - data/raw/objects/${item.object}.stl
-      - pipeline/stages/mesh.py
-      - pipeline/stages/common.py
-      - pipeline/geometry/mesh.py
-      - pipeline/io.py
-      - pipeline/schemas.py
-      - pipeline/config.py
-      - conf/config.yaml
-      - conf/stage/mesh.yaml
-      - conf/object/${item.object}.yaml
+    - data/raw/objects/${item.object}.stl
+    - conf/object/${item.object}.yaml
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/mesh.py
+    - pipeline/stages/mesh.py
+    - pipeline/catalog.py
+    - pipeline/common.py
+    - pipeline/errors.py
+    - pipeline/io.py
+    - pipeline/schemas.py
+    params:
+    - conf/stage/mesh.yaml:
+    - conf/config.yaml:
+      - seed
     outs:
-      - data/processed/mesh/${item.object}
-
+    - data/processed/mesh/${item.object}
   placements:
     matrix:
       object: ${dataset.objects}
     cmd: python -m pipeline stage=placements object=${item.object}
     deps:
-      - data/processed/mesh/${item.object}
-      - pipeline/stages/placements.py
-      - pipeline/stages/common.py
-      - pipeline/geometry/placements.py
-      - pipeline/io.py
-      - pipeline/schemas.py
-      - pipeline/config.py
-      - conf/config.yaml
-      - conf/stage/placements.yaml
+    - data/processed/mesh/${item.object}
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/placements.py
+    - pipeline/inputs/__init__.py
+    - pipeline/inputs/mesh.py
+    - pipeline/stages/placements.py
+    - pipeline/catalog.py
+    - pipeline/common.py
+    - pipeline/errors.py
+    - pipeline/io.py
+    - pipeline/schemas.py
+    params:
+    - conf/stage/placements.yaml:
+    - conf/config.yaml:
+      - seed
     outs:
-      - data/processed/placements/${item.object}
-
+    - data/processed/placements/${item.object}
   grasps:
     matrix:
       gripper: ${dataset.grippers}
       object: ${dataset.objects}
     cmd: python -m pipeline stage=grasps gripper=${item.gripper} object=${item.object}
     deps:
-      - data/processed/mesh/${item.object}
-      - pipeline/stages/grasps.py
-      - pipeline/stages/common.py
-      - pipeline/geometry/grasps.py
-      - pipeline/robot/gripper.py
-      - pipeline/io.py
-      - pipeline/schemas.py
-      - pipeline/config.py
-      - conf/config.yaml
-      - conf/stage/grasps.yaml
-      - conf/scale/default.yaml
-      - conf/gripper/${item.gripper}.yaml
-      - conf/object/${item.object}.yaml
+    - data/processed/mesh/${item.object}
+    - conf/gripper/${item.gripper}.yaml
+    - conf/object/${item.object}.yaml
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/grasps.py
+    - pipeline/inputs/__init__.py
+    - pipeline/inputs/mesh.py
+    - pipeline/robot/__init__.py
+    - pipeline/robot/gripper.py
+    - pipeline/stages/grasps.py
+    - pipeline/catalog.py
+    - pipeline/common.py
+    - pipeline/errors.py
+    - pipeline/io.py
+    - pipeline/schemas.py
+    params:
+    - conf/stage/grasps.yaml:
+    - conf/scale/default.yaml:
+    - conf/config.yaml:
+      - seed
     outs:
-      - data/processed/grasps/${item.gripper}/${item.object}
-
+    - data/processed/grasps/${item.gripper}/${item.object}
   poses:
     matrix:
       robot: ${robots}
       object: ${dataset.objects}
     cmd: python -m pipeline stage=poses robot=${item.robot.name} object=${item.object}
     deps:
-      - data/processed/placements/${item.object}
-      - data/processed/grasps/${item.robot.gripper}/${item.object}
-      - pipeline/stages/poses.py
-      - pipeline/stages/common.py
-      - pipeline/geometry/poses.py
-      - pipeline/robot/gripper.py
-      - pipeline/io.py
-      - pipeline/schemas.py
-      - pipeline/config.py
-      - conf/config.yaml
-      - conf/stage/poses.yaml
-      - conf/scale/default.yaml
-      - conf/robot/${item.robot.name}.yaml
-      - conf/gripper/${item.robot.gripper}.yaml
+    - data/processed/placements/${item.object}
+    - data/processed/grasps/${item.robot.gripper}/${item.object}
+    - data/raw/robots/${item.robot.name}
+    - conf/robot/${item.robot.name}.yaml
+    - conf/gripper/${item.robot.gripper}.yaml
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/poses.py
+    - pipeline/robot
+    - pipeline/stages/poses.py
+    - pipeline/catalog.py
+    - pipeline/common.py
+    - pipeline/errors.py
+    - pipeline/io.py
+    - pipeline/robots.py
+    - pipeline/schemas.py
+    - pipeline/vocab.py
+    params:
+    - conf/stage/poses.yaml:
+    - conf/scale/default.yaml:
+    - conf/config.yaml:
+      - seed
     outs:
-      - data/processed/poses/${item.robot.name}/${item.object}
-
+    - data/processed/poses/${item.robot.name}/${item.object}
   ikcd:
     matrix:
       robot: ${robots}
       object: ${dataset.objects}
     cmd: python -m pipeline stage=ikcd robot=${item.robot.name} object=${item.object}
     deps:
-      - data/processed/poses/${item.robot.name}/${item.object}
-      - data/processed/grasps/${item.robot.gripper}/${item.object}
-      - data/processed/mesh/${item.object}
-      - data/raw/robots/${item.robot.name}
-      - pipeline/stages/ikcd.py
-      - pipeline/stages/common.py
-      - pipeline/feasibility/grips.py
-      - pipeline/robot
-      - pipeline/robots.py
-      - pipeline/parallel.py
-      - pipeline/io.py
-      - pipeline/schemas.py
-      - pipeline/config.py
-      - conf/config.yaml
-      - conf/stage/ikcd.yaml
-      - conf/robot/${item.robot.name}.yaml
-      - conf/gripper/${item.robot.gripper}.yaml
+    - data/processed/poses/${item.robot.name}/${item.object}
+    - data/processed/grasps/${item.robot.gripper}/${item.object}
+    - data/processed/mesh/${item.object}
+    - data/raw/robots/${item.robot.name}
+    - conf/robot/${item.robot.name}.yaml
+    - conf/gripper/${item.robot.gripper}.yaml
+    - pipeline/feasibility
+    - pipeline/inputs/__init__.py
+    - pipeline/inputs/mesh.py
+    - pipeline/inputs/robot.py
+    - pipeline/robot
+    - pipeline/stages/ikcd.py
+    - pipeline/catalog.py
+    - pipeline/common.py
+    - pipeline/errors.py
+    - pipeline/frames.py
+    - pipeline/io.py
+    - pipeline/parallel.py
+    - pipeline/robots.py
+    - pipeline/schemas.py
+    - pipeline/vocab.py
+    params:
+    - conf/stage/ikcd.yaml:
+    - conf/scale/default.yaml:
+    - conf/config.yaml:
+      - seed
     outs:
-      - data/processed/ikcd/${item.robot.name}/${item.object}
-
+    - data/processed/ikcd/${item.robot.name}/${item.object}
   handover:
     matrix:
       robot: ${robots}
       object: ${dataset.objects}
     cmd: python -m pipeline stage=handover robot=${item.robot.name} object=${item.object}
     deps:
-      - data/processed/grasps/${item.robot.gripper}/${item.object}
-      - data/processed/mesh/${item.object}
-      - data/raw/robots/${item.robot.name}
-      - pipeline/stages/handover.py
-      - pipeline/stages/ikcd.py
-      - pipeline/stages/common.py
-      - pipeline/feasibility/grips.py
-      - pipeline/geometry/poses.py
-      - pipeline/robot
-      - pipeline/robots.py
-      - pipeline/parallel.py
-      - pipeline/io.py
-      - pipeline/schemas.py
-      - pipeline/config.py
-      - conf/config.yaml
-      - conf/stage/handover.yaml
-      - conf/scale/default.yaml
-      - conf/robot/${item.robot.name}.yaml
-      - conf/gripper/${item.robot.gripper}.yaml
+    - data/processed/grasps/${item.robot.gripper}/${item.object}
+    - data/processed/mesh/${item.object}
+    - data/raw/robots/${item.robot.name}
+    - conf/robot/${item.robot.name}.yaml
+    - conf/gripper/${item.robot.gripper}.yaml
+    - pipeline/feasibility
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/poses.py
+    - pipeline/inputs/__init__.py
+    - pipeline/inputs/mesh.py
+    - pipeline/inputs/robot.py
+    - pipeline/robot
+    - pipeline/stages/handover.py
+    - pipeline/catalog.py
+    - pipeline/common.py
+    - pipeline/errors.py
+    - pipeline/frames.py
+    - pipeline/io.py
+    - pipeline/parallel.py
+    - pipeline/robots.py
+    - pipeline/schemas.py
+    - pipeline/vocab.py
+    params:
+    - conf/stage/handover.yaml:
+    - conf/stage/ikcd.yaml:
+    - conf/scale/default.yaml:
+    - conf/config.yaml:
+      - seed
     outs:
-      - data/processed/handover/${item.robot.name}/${item.object}
-
+    - data/processed/handover/${item.robot.name}/${item.object}
   graph:
     matrix:
       robot: ${robots}
       object: ${dataset.objects}
     cmd: python -m pipeline stage=graph robot=${item.robot.name} object=${item.object}
     deps:
-      - data/processed/ikcd/${item.robot.name}/${item.object}
-      - data/processed/handover/${item.robot.name}/${item.object}
-      - data/processed/grasps/${item.robot.gripper}/${item.object}
-      - pipeline/stages/graph.py
-      - pipeline/stages/common.py
-      - pipeline/regrasp/super_graph.py
-      - pipeline/regrasp/kinds.py
-      - pipeline/regrasp/contract.py
-      - pipeline/regrasp/search.py
-      - pipeline/io.py
-      - pipeline/schemas.py
-      - pipeline/config.py
-      - conf/config.yaml
-      - conf/stage/graph.yaml
-      - conf/robot/${item.robot.name}.yaml
+    - data/processed/ikcd/${item.robot.name}/${item.object}
+    - data/processed/handover/${item.robot.name}/${item.object}
+    - data/processed/grasps/${item.robot.gripper}/${item.object}
+    - conf/robot/${item.robot.name}.yaml
+    - pipeline/feasibility
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/poses.py
+    - pipeline/regrasp
+    - pipeline/robot/__init__.py
+    - pipeline/robot/chain.py
+    - pipeline/robot/collision.py
+    - pipeline/robot/gripper.py
+    - pipeline/robot/ik.py
+    - pipeline/robot/model.py
+    - pipeline/robot/robot.py
+    - pipeline/stages/graph.py
+    - pipeline/catalog.py
+    - pipeline/common.py
+    - pipeline/errors.py
+    - pipeline/frames.py
+    - pipeline/io.py
+    - pipeline/schemas.py
+    - pipeline/vocab.py
+    params:
+    - conf/stage/graph.yaml:
+    - conf/config.yaml:
+      - seed
     outs:
-      - data/processed/graph/${item.robot.name}/${item.object}
-
+    - data/processed/graph/${item.robot.name}/${item.object}
   queries:
     matrix:
       robot: ${robots}
       object: ${dataset.objects}
     cmd: python -m pipeline stage=queries robot=${item.robot.name} object=${item.object}
     deps:
-      - data/processed/graph/${item.robot.name}/${item.object}
-      - data/processed/poses/${item.robot.name}/${item.object}
-      - data/processed/placements/${item.object}
-      - data/processed/grasps/${item.robot.gripper}/${item.object}
-      - data/processed/handover/${item.robot.name}/${item.object}
-      - data/processed/ikcd/${item.robot.name}/${item.object}
-      - data/processed/mesh/${item.object}
-      - data/raw/robots/${item.robot.name}
-      - pipeline/stages/queries.py
-      - pipeline/stages/plan.py
-      - pipeline/stages/graph.py
-      - pipeline/stages/common.py
-      - pipeline/regrasp
-      - pipeline/motion
-      - pipeline/feasibility
-      - pipeline/robot
-      - pipeline/robots.py
-      - pipeline/io.py
-      - pipeline/schemas.py
-      - pipeline/config.py
-      - conf/config.yaml
-      - conf/stage/queries.yaml
-      - conf/scale/default.yaml
-      - conf/robot/${item.robot.name}.yaml
-      - conf/gripper/${item.robot.gripper}.yaml
+    - data/processed/graph/${item.robot.name}/${item.object}
+    - data/processed/poses/${item.robot.name}/${item.object}
+    - data/processed/placements/${item.object}
+    - data/processed/grasps/${item.robot.gripper}/${item.object}
+    - data/processed/handover/${item.robot.name}/${item.object}
+    - data/processed/ikcd/${item.robot.name}/${item.object}
+    - data/processed/mesh/${item.object}
+    - data/raw/robots/${item.robot.name}
+    - conf/robot/${item.robot.name}.yaml
+    - conf/gripper/${item.robot.gripper}.yaml
+    - pipeline/feasibility
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/poses.py
+    - pipeline/inputs/__init__.py
+    - pipeline/inputs/mesh.py
+    - pipeline/inputs/online.py
+    - pipeline/inputs/robot.py
+    - pipeline/motion
+    - pipeline/regrasp
+    - pipeline/robot
+    - pipeline/stages/queries.py
+    - pipeline/catalog.py
+    - pipeline/common.py
+    - pipeline/errors.py
+    - pipeline/frames.py
+    - pipeline/io.py
+    - pipeline/robots.py
+    - pipeline/schemas.py
+    - pipeline/vocab.py
+    params:
+    - conf/stage/queries.yaml:
+    - conf/stage/graph.yaml:
+    - conf/stage/ikcd.yaml:
+    - conf/motion/default.yaml:
+    - conf/stage/poses.yaml:
+    - conf/scale/default.yaml:
+    - conf/config.yaml:
+      - seed
     outs:
-      - data/processed/queries/${item.robot.name}/${item.object}
-
+    - data/processed/queries/${item.robot.name}/${item.object}
   render:
     matrix:
       robot: ${robots}
     cmd: python -m pipeline stage=render robot=${item.robot.name} object=ttube
     deps:
-      - data/processed/queries/${item.robot.name}/ttube
-      - pipeline/stages/render.py
-      - pipeline/report/scene.py
-      - conf/robot/${item.robot.name}.yaml
-      - conf/stage/render.yaml
+    - data/processed/queries/${item.robot.name}/ttube
+    - data/processed/mesh/ttube
+    - data/raw/robots/${item.robot.name}
+    - conf/robot/${item.robot.name}.yaml
+    - conf/gripper/${item.robot.gripper}.yaml
+    - pipeline/inputs/__init__.py
+    - pipeline/inputs/mesh.py
+    - pipeline/inputs/plan_view.py
+    - pipeline/motion/__init__.py
+    - pipeline/motion/validate.py
+    - pipeline/report/__init__.py
+    - pipeline/report/geometry.py
+    - pipeline/report/scene.py
+    - pipeline/report/strips.py
+    - pipeline/robot
+    - pipeline/stages/render.py
+    - pipeline/catalog.py
+    - pipeline/common.py
+    - pipeline/errors.py
+    - pipeline/io.py
+    - pipeline/robots.py
+    - pipeline/schemas.py
+    - pipeline/vocab.py
+    params:
+    - conf/stage/render.yaml:
+    - conf/config.yaml:
+      - seed
     outs:
-      - reports/figures/plans/${item.robot.name}_ttube_example.png:
-          cache: false
-      - reports/figures/plans/${item.robot.name}_ttube_example.gif:
-          cache: false
-
+    - reports/figures/plans/${item.robot.name}_ttube_example.png:
+        cache: false
+    - reports/figures/plans/${item.robot.name}_ttube_example.gif:
+        cache: false
   report:
     cmd: python -m pipeline stage=report
     deps:
-      - data/processed/queries
-      - reports/figures/plans
-      - reports/timings
-      - pipeline/stages/report.py
-      - pipeline/report
-      - pipeline/io.py
-      - pipeline/schemas.py
-      - pipeline/config.py
-      - conf/config.yaml
-      - conf/stage/report.yaml
-      - conf/robot
+    - data/processed/queries
+    - reports/figures/plans
+    - reports/timings
+    - pipeline/report/__init__.py
+    - pipeline/report/figures.py
+    - pipeline/report/paper.py
+    - pipeline/report/tables.py
+    - pipeline/stages/report.py
+    - pipeline/errors.py
+    - pipeline/io.py
+    - pipeline/schemas.py
+    - pipeline/vocab.py
+    params:
+    - conf/stage/report.yaml:
     outs:
-      - reports/time_cost.md:
-          cache: false
-      - reports/time_cost.csv:
-          cache: false
-      - reports/success.md:
-          cache: false
-      - reports/figures/success.png:
-          cache: false
-      - reports/figures/online_time.png:
-          cache: false
-      - reports/figures/offline_time.png:
-          cache: false
-      - reports/figures/counts.png:
-          cache: false
+    - reports/time_cost.md:
+        cache: false
+    - reports/time_cost.csv:
+        cache: false
+    - reports/success.md:
+        cache: false
+    - reports/figures/success.png:
+        cache: false
+    - reports/figures/online_time.png:
+        cache: false
+    - reports/figures/offline_time.png:
+        cache: false
+    - reports/figures/counts.png:
+        cache: false
     metrics:
-      - reports/metrics.json:
-          cache: false
+    - reports/metrics.json:
+        cache: false

@@ -50,7 +50,7 @@ def main() -> None:
         for name in tqdm(names, desc="collision", disable=None):
             cfg = to_config(compose(config_name="config", overrides=[f"robot={name}"]))
             assert cfg.robot is not None
-            robot = load_robot(cfg.robot, n_threads=args.threads)
+            robot = load_robot(cfg.robot, cfg.gripper, n_threads=args.threads)
             lo = robot.model.model.lowerPositionLimit
             hi = robot.model.model.upperPositionLimit
             gen = np.random.default_rng(0)

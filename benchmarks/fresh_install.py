@@ -31,7 +31,7 @@ from machine import load, machine
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT_DIR = ROOT / "reports/benchmarks"
-TAIL = 40  # lines of output kept for a failed step
+TAIL = 60  # lines of output kept for a failed step
 
 
 def norm(name: str) -> str:
@@ -112,7 +112,7 @@ def main() -> int:
             )
             step(
                 "pytest",
-                [py, "-m", "pytest", "-q", "-m", args.tests, "-p", "no:cacheprovider"],
+                [py, "-m", "pytest", "-q", "-x", "--tb=short", "-m", args.tests, "-p", "no:cacheprovider"],
                 clone,
                 log,
             )

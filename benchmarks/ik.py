@@ -52,7 +52,7 @@ def main() -> None:
         for name, arm in tqdm(jobs, desc="ik", disable=None):
             cfg = to_config(compose(config_name="config", overrides=[f"robot={name}"]))
             assert cfg.robot is not None
-            robot = load_robot(cfg.robot)
+            robot = load_robot(cfg.robot, cfg.gripper)
             a = robot.arm(arm)
             gen = np.random.default_rng(2024)  # independent of the seed table's draws
             targets = robot.fk(arm, gen.uniform(a.lower, a.upper, (args.n, a.dof)))

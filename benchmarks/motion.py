@@ -35,17 +35,18 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from pipeline import io  # noqa: E402
+from pipeline import catalog, io  # noqa: E402
 from pipeline.feasibility.grips import (  # noqa: E402
     KeyPoseParams,
     handover_feasibility,
     table_feasibility,
 )
-from pipeline.motion.planner import PLANNERS, MotionParams, SegmentChecker, plan_motion  # noqa: E402
+from pipeline.inputs.mesh import load_mesh_outputs  # noqa: E402
+from pipeline.motion.planner import SegmentChecker, plan_motion  # noqa: E402
 from pipeline.motion.segments import Grip, KeyStep, Segment  # noqa: E402
 from pipeline.motion.validate import validate  # noqa: E402
 from pipeline.robots import load_robot  # noqa: E402
-from pipeline.stages.common import load_mesh_outputs, processed_dir  # noqa: E402
+from pipeline.vocab import MOTION_PLANNERS as PLANNERS  # noqa: E402
 
 SHAPES = ("transfer", "regrasp", "handover")
 
@@ -64,18 +65,15 @@ class Inputs:
         cfg.paths.processed = str(ROOT / "data/processed")
         assert cfg.robot is not None
         self.cfg, self.obj = cfg, obj
-        self.robot = load_robot(cfg.robot)
+        self.robot = load_robot(cfg.robot, cfg.gripper)
         self.mesh = load_mesh_outputs(cfg, obj)
         self.robot.add_object(obj, self.mesh.parts)
-        gripper = cfg.robot.arms["right"].gripper
-        grasps = io.read_table(
-            processed_dir(cfg, "grasps", gripper, obj) / "grasps.parquet", "grasps"
-        )
+        grasps = catalog.read(cfg, "grasps")
         self.G = np.asarray(grasps["obj_T_grasp"].to_list(), dtype=np.float64).reshape(-1, 4, 4)
         self.jaw = grasps["jaw_width_m"].to_numpy()
-        self.open = np.minimum(self.jaw + 0.004, self.robot.grippers["right"].stroke_max_m)
+        self.open = self.robot.grippers["right"].open_jaw(self.jaw)
         pl_ = io.read_table(
-            processed_dir(cfg, "placements", obj) / "placements.parquet", "placements"
+            catalog.path(cfg, "placements", object=obj), "placements"
         )
         self.placements = np.asarray(pl_["table_T_obj"].to_list()).reshape(-1, 4, 4)
         self.key = KeyPoseParams(cfg.ikcd.pregrasp_m, cfg.ikcd.lift_m, cfg.ikcd.ik_attempts)
@@ -239,7 +237,7 @@ def run(robot: str, obj: str, n_plans: int, n_segments: int, seed: int) -> dict[
     tables = {a: inp.G for a in inp.robot.arm_names}
     out: dict[str, Any] = {}
     for planner in PLANNERS:
-        params = MotionParams(planner=planner)
+        params = replace(inp.cfg.motion, planner=planner)
         times, ok, valid, by_shape, causes = [], 0, 0, {s: [] for s in SHAPES}, {}
         for k, (shape, steps, init, goal) in enumerate(plans):
             res = plan_motion(inp.robot, obj, steps, params, seed=k)

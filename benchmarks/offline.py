@@ -20,7 +20,17 @@ import polars as pl
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "reports/benchmarks/offline.json"
-GRIPPER = {"nextage": "robotiq85", "hrp2kai": "hrp5p_hand", "hrp5p": "hrp5p_hand"}
+
+
+def gripper_of(robot: str) -> str:
+    """The gripper the robot's config composes (conf/robot/<robot>.yaml defaults)."""
+    from hydra import compose, initialize_config_dir
+
+    from pipeline.config import CONF_DIR, register_configs
+
+    register_configs()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
+        return str(compose(config_name="config", overrides=[f"robot={robot}"]).gripper.name)
 
 
 def stage(name: str, tmp: Path, *args: str) -> dict:
@@ -34,9 +44,10 @@ def stage(name: str, tmp: Path, *args: str) -> dict:
 
 def measure(robot: str, obj: str, scale: str, tmp: Path) -> dict:
     common = [f"object={obj}", f"scale={scale}"]
-    if not (tmp / "processed/grasps" / GRIPPER[robot] / obj).exists():
+    gripper = gripper_of(robot)
+    if not (tmp / "processed/grasps" / gripper / obj).exists():
         stage("mesh", tmp, *common)
-        stage("grasps", tmp, f"gripper={GRIPPER[robot]}", *common)
+        stage("grasps", tmp, f"gripper={gripper}", *common)
         stage("placements", tmp, *common)
     t_poses = stage("poses", tmp, f"robot={robot}", *common)
     t_ikcd = stage("ikcd", tmp, f"robot={robot}", *common)
@@ -64,7 +75,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--scale", default="paper")
     ap.add_argument("--all", action="store_true", help="every robot x object, not just ttube")
-    ap.add_argument("--robots", nargs="*", default=list(GRIPPER))
+    ap.add_argument("--robots", nargs="*", default=["nextage", "hrp2kai", "hrp5p"])
     args = ap.parse_args()
     objects = ["ttube", "drill", "workpiece", "connector", "planerear"] if args.all else ["ttube"]
     results = json.loads(OUT.read_text()) if OUT.exists() else {}

@@ -27,11 +27,11 @@ from typing import Any
 import numpy as np
 from hydra import compose, initialize_config_dir
 
+from pipeline.common import rng
 from pipeline.config import CONF_DIR, register_configs
+from pipeline.inputs.online import load_online
 from pipeline.regrasp.partial import solve
 from pipeline.runner import to_config
-from pipeline.stages.common import rng
-from pipeline.stages.plan import load_online
 from pipeline.stages.queries import sample_feasible
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -2,10 +2,26 @@
 # A group left null (object, robot, gripper) makes a stage run for every name in `dataset`.
 defaults:
   - base_config
-  - stage: mesh
+  - stage: mesh  # the stage to run: conf/stage/<name>.yaml
+  # every stage's parameters, each in its own section (mesh.coacd_threshold=0.05, ...): the values
+  # live only in conf/stage/<stage>.yaml, where dvc.yaml's params: sees them
+  - stage@mesh: mesh
+  - stage@make_objects: make_objects
+  - stage@grasps: grasps
+  - stage@placements: placements
+  - stage@poses: poses
+  - stage@ikcd: ikcd
+  - stage@handover: handover
+  - stage@graph: graph
+  - stage@queries: queries
+  - stage@report: report
+  - stage@render: render
+  - stage@show: show
+  - stage@task: plan  # the plan tool's task: task.init, task.goal, task.planner, task.condition
+  - motion: default
   - object: null
+  - gripper: null  # before robot: a robot's config chooses its gripper (cfg.gripper)
   - robot: null
-  - gripper: null
   - scale: default
   - compute: loky
   - _self_

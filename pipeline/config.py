@@ -18,13 +18,10 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from pipeline.motion.params import MotionParams
+
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
-GROUPS = ("stage", "object", "robot", "gripper", "scale", "compute")
-
-
-@dataclass
-class StageConfig:
-    name: str = MISSING
+GROUPS = ("stage", "object", "robot", "gripper", "scale", "compute", "motion")
 
 
 @dataclass
@@ -72,7 +69,6 @@ class ArmConfig:
 
     joints: list[str] = MISSING  # URDF joint names, from the base to the flange
     flange: str = MISSING  # URDF link the gripper is mounted on (z = approach, y = closing)
-    gripper: str = MISSING  # a conf/gripper/<name>.yaml
     home: list[float] = MISSING  # rad, one per joint
 
 
@@ -107,23 +103,23 @@ class RobotConfig:
 class ScaleConfig:
     """How finely the pipeline discretises: smoke (tests), default, paper."""
 
-    name: str = "default"
-    n_surface_samples: int = 600
-    n_rotations: int = 8
-    n_yaw: int = 4
-    grid: list[int] = field(default_factory=lambda: [3, 3])
-    handover_lattice: list[int] = field(default_factory=lambda: [2, 2, 2])
-    icosphere_level: int = 0
-    n_rolls: int = 4
-    n_queries: int = 20
+    name: str = MISSING
+    n_surface_samples: int = MISSING
+    n_rotations: int = MISSING
+    n_yaw: int = MISSING
+    grid: list[int] = MISSING
+    handover_lattice: list[int] = MISSING
+    icosphere_level: int = MISSING
+    n_rolls: int = MISSING
+    n_queries: int = MISSING
 
 
 @dataclass
 class ComputeConfig:
-    backend: str = "loky"  # loky | dask | ray
-    n_jobs: int = -1  # -1: all cores
-    chunk_size: int = 2048
-    address: str | None = None  # scheduler address for dask / ray
+    backend: str = MISSING  # loky | dask | ray
+    n_jobs: int = MISSING  # -1: all cores
+    chunk_size: int = MISSING
+    address: str | None = MISSING  # scheduler address for dask / ray
 
 
 @dataclass
@@ -146,19 +142,21 @@ class PathsConfig:
 class MeshStageConfig:
     """Parameters of the ``mesh`` stage (cleanup and convex decomposition)."""
 
-    sliver_fraction: float = 0.01  # drop bodies below this fraction of the largest's volume/area
-    coacd_threshold: float = 0.08  # concavity threshold: lower = more, finer parts
-    coacd_resolution: int = 1000
-    coacd_max_convex_hull: int = 40
-    coacd_mcts_iterations: int = 60
-    coacd_mcts_nodes: int = 15
-    coacd_preprocess_resolution: int = 40
-    warn_extent_m: float = 1.0  # warn when the object is bigger than this (wrong units?)
+    name: str = MISSING  # the stage
+    sliver_fraction: float = MISSING  # drop bodies below this fraction of the largest's volume/area
+    coacd_threshold: float = MISSING  # concavity threshold: lower = more, finer parts
+    coacd_resolution: int = MISSING
+    coacd_max_convex_hull: int = MISSING
+    coacd_mcts_iterations: int = MISSING
+    coacd_mcts_nodes: int = MISSING
+    coacd_preprocess_resolution: int = MISSING
+    warn_extent_m: float = MISSING  # warn when the object is bigger than this (wrong units?)
 
 
 @dataclass
 class MakeObjectsStageConfig:
-    overwrite: bool = True
+    name: str = MISSING  # the stage
+    overwrite: bool = MISSING
 
 
 @dataclass
@@ -169,59 +167,65 @@ class GraspsStageConfig:
     (``scale.n_surface_samples``, ``scale.n_rotations``) unless set here.
     """
 
-    n_samples: int | None = None  # None: scale.n_surface_samples
-    n_rotations: int | None = None  # None: scale.n_rotations
-    pos_tol_m: float = 0.005  # near-duplicate suppression: TCP distance
-    rot_tol_deg: float = 15.0  # near-duplicate suppression: approach / closing axis angle
-    com_weight: float = 0.5  # quality = (1 - w) cone margin + w closeness to the COM
-    pad_tol_m: float = 0.001  # surface may rise this much above the contact under the pad
-    max_hits: int = 8  # ray hits followed through the object per sample
+    name: str = MISSING  # the stage
+    n_samples: int | None = MISSING  # None: scale.n_surface_samples
+    n_rotations: int | None = MISSING  # None: scale.n_rotations
+    pos_tol_m: float = MISSING  # near-duplicate suppression: TCP distance
+    rot_tol_deg: float = MISSING  # near-duplicate suppression: approach / closing axis angle
+    com_weight: float = MISSING  # quality = (1 - w) cone margin + w closeness to the COM
+    pad_tol_m: float = MISSING  # surface may rise this much above the contact under the pad
+    max_hits: int = MISSING  # ray hits followed through the object per sample
 
 
 @dataclass
 class PlacementsStageConfig:
     """Parameters of the ``placements`` stage (pipeline/geometry/placements.py)."""
 
-    stability_threshold: float = 0.1  # distance to polygon boundary / COM height
-    merge_symmetric: bool = False  # the paper keeps symmetric placements
+    name: str = MISSING  # the stage
+    stability_threshold: float = MISSING  # distance to polygon boundary / COM height
+    merge_symmetric: bool = MISSING  # the paper keeps symmetric placements
 
 
 @dataclass
 class ShowStageConfig:
     """The ``show`` stage: a PNG of an object's grasps or placements under reports/figures/."""
 
-    what: str = "grasps"  # grasps | placements
-    max_grasps: int = 120  # drawn evenly spaced over the quality ranking
-    dpi: int = 120
+    name: str = MISSING  # the stage
+    what: str = MISSING  # grasps | placements
+    max_grasps: int = MISSING  # drawn evenly spaced over the quality ranking
+    dpi: int = MISSING
 
 
 @dataclass
 class PosesStageConfig:
     """Parameters of the ``poses`` stage; grid size and yaw count come from ``scale``."""
 
-    table_margin_m: float = 0.06  # keep object centres this far inside the table edges
-    min_table_clearance_m: float = 0.002  # open gripper must stay this far above the table
+    name: str = MISSING  # the stage
+    table_margin_m: float = MISSING  # keep object centres this far inside the table edges
+    min_table_clearance_m: float = MISSING  # open gripper must stay this far above the table
 
 
 @dataclass
 class IkcdStageConfig:
     """Parameters of the ``ikcd`` stage (and the key poses of online queries)."""
 
-    pregrasp_m: float = 0.05  # pre-grasp: back along the approach axis
-    lift_m: float = 0.05  # lift: up in world z
-    ik_attempts: int = 2  # IK solutions tried per target before a collision counts
-    ik_table_seeds: int = 3  # restarts from the nearest FK-table samples after the first try
-    ik_table_iters: int = 20  # iterations per restart (fewer, shorter than online IK's 8 x 40)
-    grasps_per_chunk: int = 16  # unit of parallel work and of resuming
+    name: str = MISSING  # the stage
+    pregrasp_m: float = MISSING  # pre-grasp: back along the approach axis
+    lift_m: float = MISSING  # lift: up in world z
+    ik_attempts: int = MISSING  # IK solutions tried per target before a collision counts
+    ik_table_seeds: int = MISSING  # restarts from the nearest FK-table samples after the first try
+    ik_table_iters: int = MISSING  # iterations per restart (fewer, shorter than online IK's 8 x 40)
+    grasps_per_chunk: int = MISSING  # unit of parallel work and of resuming
 
 
 @dataclass
 class HandoverStageConfig:
     """Parameters of the ``handover`` stage; lattice, directions and rolls come from ``scale``."""
 
-    approach_cone_deg: float | None = 60.0  # the paper's prefilter; null checks every grasp
-    max_pairs_per_pose: int = 200  # best (left, right) grasp pairs checked per hand-over pose
-    poses_per_chunk: int = 8  # unit of parallel work and of resuming
+    name: str = MISSING  # the stage
+    approach_cone_deg: float | None = MISSING  # the paper's prefilter; null checks every grasp
+    max_pairs_per_pose: int = MISSING  # best (left, right) grasp pairs checked per hand-over pose
+    poses_per_chunk: int = MISSING  # unit of parallel work and of resuming
 
 
 @dataclass
@@ -229,7 +233,8 @@ class GraphStageConfig:
     """The ``graph`` stage and everything that searches its graph (``plan``, ``queries``)."""
 
     # off reproduces the paper: only the arm that put the object down picks it up again
-    allow_cross_arm_table_regrasp: bool = False
+    name: str = MISSING  # the stage
+    allow_cross_arm_table_regrasp: bool = MISSING
 
 
 @dataclass
@@ -238,74 +243,54 @@ class TaskConfig:
     placement (``placements`` table) at (x, y) metres on the robot's table (world frame) with
     yaw radians about the table normal; anywhere on the table, not only on the grid."""
 
-    init: list[float] | None = None
-    goal: list[float] | None = None
-    planner: str = "auto"  # single | dual | auto
-    condition: str | None = None  # ir-gr | il-gl | ir-gl | il-gr | null (any arms)
+    name: str = MISSING  # the stage
+    init: list[float] | None = MISSING
+    goal: list[float] | None = MISSING
+    planner: str = MISSING  # single | dual | auto
+    condition: str | None = MISSING  # ir-gr | il-gl | ir-gl | il-gr | null (any arms)
 
 
 @dataclass
 class QueriesStageConfig:
     """The ``queries`` stage: ``scale.n_queries`` random tasks per robot x object."""
 
-    max_tries: int = 50  # samples per pose until one arm has a feasible grasp there
-    motion: bool = True  # plan and validate the motion of the auto planner's plan (Alg. 1)
-    planners: list[str] = field(default_factory=lambda: ["single", "dual", "auto"])
-    conditions: list[str] = field(default_factory=lambda: ["ir-gr", "il-gl", "ir-gl", "il-gr"])
+    name: str = MISSING  # the stage
+    max_tries: int = MISSING  # samples per pose until one arm has a feasible grasp there
+    motion: bool = MISSING  # plan and validate the motion of the auto planner's plan (Alg. 1)
+    planners: list[str] = MISSING
+    conditions: list[str] = MISSING
 
 
 @dataclass
 class ReportStageConfig:
     """The ``report`` stage (reports/time_cost.md, success.md, figures, metrics.json)."""
 
-    dpi: int = 120
-
-
-@dataclass
-class MotionConfig:
-    """Motion planning of plans (pipeline/motion/planner.py ``MotionParams``, same fields)."""
-
-    planner: str = "rrtconnect"  # rrtconnect (OMPL) | ddrrt (ours, as the paper)
-    resolution_rad: float = 0.02  # max joint step between checked states while searching
-    verify_resolution_rad: float = 0.005  # ... of the final paths (and of the validator)
-    verify_retries: int = 2
-    jaw_step_m: float = 0.002
-    # RRTConnect stops after this many motion checks per joint-space segment (deterministic;
-    # a search that succeeds needs at most a few hundred), or at time_limit_s, a safety net
-    max_motion_checks: int = 1000
-    time_limit_s: float = 10.0  # per joint-space segment
-    range_rad: float = 0.0  # RRTConnect range; 0: OMPL's default
-    shortcut: bool = True
-    shortcut_iters: int = 60
-    ddrrt_step_deg: float = 5.0
-    ddrrt_step_dual_deg: float = 20.0
-    ddrrt_max_iter: int = 5000
-    cartesian_step_m: float = 0.005
-    max_joint_step_rad: float = 0.15
-    return_home: bool = True
-    dual_arm_handover: bool = True
-    max_replans: int = 20
+    name: str = MISSING  # the stage
+    dpi: int = MISSING
 
 
 @dataclass
 class RenderStageConfig:
     """The ``render`` (keyframe strip PNG + GIF) and ``view`` (viser replay) stages."""
 
-    task_id: int | None = None  # null: an example (the first plan with a hand-over)
-    planner: str = "auto"  # the graph planner of the trajectory (single | dual | auto)
-    condition: str | None = None  # null: the first condition with a trajectory
-    n_keyframes: int = 6
-    gif_frames: int = 48
-    fps: int = 12
-    dpi: int = 90
-    host: str = "127.0.0.1"
-    port: int = 8080
-    serve_s: float = 0.0  # view: seconds to serve; 0 until interrupted
+    name: str = MISSING  # the stage
+    task_id: int | None = MISSING  # null: an example (the first plan with a hand-over)
+    planner: str = MISSING  # the graph planner of the trajectory (single | dual | auto)
+    condition: str | None = MISSING  # null: the first condition with a trajectory
+    n_keyframes: int = MISSING
+    gif_frames: int = MISSING
+    fps: int = MISSING
+    dpi: int = MISSING
+    host: str = MISSING
+    port: int = MISSING
+    serve_s: float = MISSING  # view: seconds to serve; 0 until interrupted
 
 
 @dataclass
 class Config:
-    stage: StageConfig = field(default_factory=StageConfig)
+    # the chosen stage: conf/stage/<name>.yaml ({name: ..., its parameters}); the parameters
+    # of every stage are also composed into their own sections below (mesh, ikcd, ...)
+    stage: Any = MISSING
     object: ObjectConfig | None = None
     robot: RobotConfig | None = None
     gripper: GripperConfig | None = None
@@ -327,7 +312,7 @@ class Config:
     task: TaskConfig = field(default_factory=TaskConfig)
     queries: QueriesStageConfig = field(default_factory=QueriesStageConfig)
     report: ReportStageConfig = field(default_factory=ReportStageConfig)
-    motion: MotionConfig = field(default_factory=MotionConfig)
+    motion: MotionParams = MISSING
     render: RenderStageConfig = field(default_factory=RenderStageConfig)
     extra: dict[str, Any] = field(default_factory=dict)
 
@@ -341,21 +326,3 @@ def register_configs() -> None:
 def group_options(group: str) -> list[str]:
     """Names available in a config group: the YAML files under ``conf/<group>/``."""
     return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
-
-
-def load_group(group: str, name: str, schema: type[Any]) -> Any:
-    """Load ``conf/<group>/<name>.yaml`` onto its structured schema, as Hydra would.
-
-    Used where a config names another (an arm names its gripper). Unknown names are a
-    :class:`~pipeline.errors.ConfigError` listing the valid ones.
-    """
-    from omegaconf import OmegaConf
-
-    from pipeline.errors import ConfigError
-
-    path = CONF_DIR / group / f"{name}.yaml"
-    if not path.exists():
-        valid = ", ".join(group_options(group))
-        raise ConfigError(f"unknown {group} '{name}'; valid {group} names are: {valid}")
-    merged = OmegaConf.merge(OmegaConf.structured(schema), OmegaConf.load(path))
-    return OmegaConf.to_object(merged)

@@ -8,11 +8,11 @@ from __future__ import annotations
 
 from pipeline.config import group_options
 from pipeline.errors import ConfigError
-from pipeline.stages import STAGES
+from pipeline.registry import COMMANDS
 
 
 def check_name(group: str, name: str) -> None:
-    valid = list(STAGES) if group == "stage" else group_options(group)
+    valid = list(COMMANDS) if group == "stage" else group_options(group)
     if name not in valid:
         raise ConfigError(f"unknown {group} '{name}'; valid {group} names are: {', '.join(valid)}")
 

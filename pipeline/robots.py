@@ -1,9 +1,9 @@
 """Load a robot from its config (the I/O side of ``pipeline/robot``).
 
-``load_robot(cfg.robot)`` reads the URDF and the disabled-pairs file, checks the configuration
-(one clear line per problem: RobotModelError / ConfigError), mounts the arms' grippers and
-returns a :class:`pipeline.robot.robot.Robot`. Built robots are cached per process, keyed on the
-config values and the URDF file's path, size and modification time; never pickle one.
+``load_robot(cfg.robot, cfg.gripper)`` reads the URDF and the disabled-pairs file, checks the
+configuration (one clear line per problem: RobotModelError / ConfigError), mounts the gripper on
+both arms and returns a :class:`pipeline.robot.robot.Robot`. Built robots are cached per process,
+keyed on the config values and the URDF file's path, size and modification time; never pickle one.
 
 ``python -m pipeline.robots nextage hrp2kai ...`` rewrites ``data/raw/robots/<name>/
 disabled_pairs.txt`` (adjacent + always-touching links) from the URDF.
@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.config import GripperConfig, RobotConfig, load_group
+from pipeline.config import GripperConfig, RobotConfig
 from pipeline.errors import ConfigError, RobotModelError
 from pipeline.robot.collision import TableSpec
 from pipeline.robot.gripper import Gripper, flange_T_tcp
@@ -32,38 +32,22 @@ log = logging.getLogger(__name__)
 RAW_ROBOTS = Path("data/raw/robots")
 
 
-def gripper_config(name: str) -> GripperConfig:
-    """``conf/gripper/<name>.yaml`` as a typed GripperConfig."""
-    out = load_group("gripper", name, GripperConfig)
-    assert isinstance(out, GripperConfig)
-    return out
-
-
-def load_robot(
-    cfg: RobotConfig,
-    grippers: dict[str, GripperConfig] | None = None,
-    n_threads: int = 1,
-) -> Robot:
-    """The robot of a config, grippers mounted (``grippers`` by name; default: conf/gripper).
+def load_robot(cfg: RobotConfig, gripper: GripperConfig | None, n_threads: int = 1) -> Robot:
+    """The robot of a config with ``gripper`` (the composed ``cfg.gripper``) on both arms.
 
     Cached per process. ``n_threads``: threads per collision batch call.
     """
-    names = sorted({arm.gripper for arm in cfg.arms.values()})
-    given = dict(grippers or {})
-    for n in names:
-        if n not in given:
-            if grippers is not None:
-                raise ConfigError(
-                    f"robot '{cfg.name}': gripper '{n}' not given; grippers are: "
-                    + ", ".join(sorted(given))
-                )
-            given[n] = gripper_config(n)
+    if gripper is None:
+        raise ConfigError(
+            f"robot '{cfg.name}' names no gripper: add `defaults: [{{override "
+            f"/gripper@_global_.gripper: <name>}}]` to its config, or give gripper=<name>"
+        )
     path = Path(cfg.urdf)
     stat = path.stat() if path.is_file() else None
     key = json.dumps(
         {
             "robot": asdict(cfg),
-            "grippers": {n: asdict(given[n]) for n in names},
+            "gripper": asdict(gripper),
             "urdf": [str(path.resolve()), stat.st_size, stat.st_mtime_ns] if stat else str(path),
             "n_threads": n_threads,
         },
@@ -76,11 +60,11 @@ def load_robot(
 @lru_cache(maxsize=8)
 def _load(key: str) -> Robot:
     d = json.loads(key)
-    return build_from_config(d["robot"], d["grippers"], int(d["n_threads"]))
+    return build_from_config(d["robot"], d["gripper"], int(d["n_threads"]))
 
 
-def build_from_config(robot: dict, grippers: dict[str, dict], n_threads: int = 1) -> Robot:
-    """Build (uncached) from plain dicts shaped like RobotConfig / GripperConfig."""
+def build_from_config(robot: dict, gripper: dict, n_threads: int = 1) -> Robot:
+    """Build (uncached) from plain dicts shaped like RobotConfig and GripperConfig."""
     name = robot["name"]
     path = Path(robot["urdf"])
     if not path.is_file():
@@ -96,8 +80,8 @@ def build_from_config(robot: dict, grippers: dict[str, dict], n_threads: int = 1
         )
     mounted = {}
     specs = []
+    g = Gripper.from_config(GripperConfig(**gripper))
     for arm_name, arm in arms.items():
-        g = Gripper.from_config(GripperConfig(**grippers[arm["gripper"]]))
         mounted[arm_name] = g
         specs.append(
             ArmSpec(

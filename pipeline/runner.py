@@ -12,7 +12,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from pipeline.config import Config
 from pipeline.errors import ConfigError
-from pipeline.stages import STAGES
+from pipeline.registry import COMMANDS
 
 log = logging.getLogger(__name__)
 
@@ -40,9 +40,9 @@ def combinations(cfg: DictConfig, axes: tuple[str, ...]) -> list[dict[str, str]]
 
 def run(cfg: DictConfig) -> None:
     name = str(cfg.stage.name)
-    if name not in STAGES:
-        raise ConfigError(f"unknown stage '{name}'; stages are: {', '.join(STAGES)}")
-    spec = STAGES[name]
+    if name not in COMMANDS:
+        raise ConfigError(f"unknown stage '{name}'; stages are: {', '.join(COMMANDS)}")
+    spec = COMMANDS[name]
     module = spec.load()
     combos = combinations(cfg, spec.axes)
     overrides = list(HydraConfig.get().overrides.task) if HydraConfig.initialized() else []

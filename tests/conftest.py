@@ -2,19 +2,37 @@
 
 from __future__ import annotations
 
+import ast
+import dataclasses
+import functools
 import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 from hydra import compose, initialize_config_dir
 
+from pipeline import catalog
 from pipeline.config import CONF_DIR, Config, register_configs
 from pipeline.runner import to_config
 
 ROOT = Path(__file__).resolve().parent.parent
 register_configs()
+
+
+@functools.cache
+def default_config() -> Config:
+    """The composed default config (no overrides); do not mutate it."""
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
+        return to_config(compose(config_name="config"))
+
+
+def section(name: str, **changes: Any) -> Any:
+    """A copy of one default config section (``conf/``'s values) with ``changes``: e.g.
+    ``section("compute", n_jobs=1)``, ``section("motion", time_limit_s=5.0)``."""
+    return dataclasses.replace(getattr(default_config(), name), **changes)
 
 
 def make_config(tmp_path: Path, overrides: list[str] | None = None) -> Config:
@@ -55,10 +73,10 @@ def run_cli(*args: str, tmp_path: Path | None = None) -> subprocess.CompletedPro
 
 def run_stage(tmp_path: Path, stage: str, overrides: list[str]) -> Config:
     """Run one stage's ``run(cfg)`` in-process with outputs under ``tmp_path``."""
-    from pipeline.stages import STAGES
+    from pipeline.registry import COMMANDS
 
     cfg = make_config(tmp_path, [f"stage={stage}", *overrides])
-    STAGES[stage].load().run(cfg)
+    COMMANDS[stage].load().run(cfg)
     return cfg
 
 
@@ -73,3 +91,81 @@ def smoke_data(tmp_path_factory):
     run_stage(tmp, "poses", [*common, "robot=nextage"])
     cfg = run_stage(tmp, "ikcd", [*common, "robot=nextage"])
     return tmp, cfg
+
+
+# the upstream data of the plan / queries / report / notebook tests, built on top of the
+# session's ``smoke_data`` (each stage runs once per session)
+SMOKE = ["robot=nextage", "object=ttube", "scale=smoke", "compute.n_jobs=1"]
+
+
+def ensure_stage(tmp: Path, stage: str, output: Path) -> None:
+    """Run ``stage`` on the smoke data unless ``output`` already exists."""
+    if not output.exists():
+        run_stage(tmp, stage, SMOKE)
+
+
+def ensure_graph(tmp: Path) -> Config:
+    """handover (once per session) and graph on top of ``smoke_data``."""
+    cfg = make_config(tmp, ["stage=graph", *SMOKE])
+    ho = catalog.path(cfg, "handover_pairs", robot="nextage", object="ttube")
+    ensure_stage(tmp, "handover", ho)
+    ensure_stage(tmp, "graph", catalog.path(cfg, "edges", robot="nextage", object="ttube"))
+    return cfg
+
+
+def ensure_queries(tmp: Path) -> Config:
+    cfg = ensure_graph(tmp)
+    out = catalog.path(cfg, "results", robot="nextage", object="ttube")
+    ensure_stage(tmp, "queries", out)
+    return make_config(tmp, ["stage=queries", *SMOKE])
+
+
+# static import analysis (the DVC dependency and the layout tests)
+def module_file(name: str) -> Path | None:
+    base = ROOT / Path(*name.split("."))
+    for p in (base.with_suffix(".py"), base / "__init__.py"):
+        if p.is_file():
+            return p
+    return None
+
+
+def _runtime_nodes(tree: ast.AST):
+    """Every node but those under ``if TYPE_CHECKING:`` (imports for the type checker only)."""
+    todo = [tree]
+    while todo:
+        node = todo.pop()
+        yield node
+        if isinstance(node, ast.If) and getattr(node.test, "id", None) == "TYPE_CHECKING":
+            todo += node.orelse
+            continue
+        todo += list(ast.iter_child_nodes(node))
+
+
+def imports_of(path: Path) -> set[str]:
+    """``pipeline.*`` modules (and their packages) that ``path`` imports."""
+    out: set[str] = set()
+    for node in _runtime_nodes(ast.parse(path.read_text())):
+        names: list[str] = []
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+        for name in names:
+            if not name.startswith("pipeline"):
+                continue
+            parts = name.split(".")
+            for i in range(1, len(parts) + 1):  # a module's packages run their __init__
+                if module_file(".".join(parts[:i])) is not None:
+                    out.add(".".join(parts[:i]))
+    return out
+
+
+def pytest_collection_modifyitems(config, items):
+    """A test that runs the command line in a subprocess (``run_cli``) is ``slow``: ~2 s of
+    start-up each. ``pytest -m 'not slow'`` is the fast loop."""
+    import inspect
+
+    for item in items:
+        fn = getattr(item, "function", None)
+        if fn is not None and "run_cli(" in inspect.getsource(fn):
+            item.add_marker(pytest.mark.slow)

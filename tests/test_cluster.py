@@ -11,8 +11,10 @@ from pathlib import Path
 
 import pytest
 
-from pipeline.stages.common import processed_dir
+from pipeline import catalog
 from tests.conftest import run_stage
+
+pytestmark = pytest.mark.slow  # starts real dask and ray clusters
 
 
 def ikcd_bytes(smoke_data, tmp_path: Path, compute: list[str]) -> tuple[bytes, bytes]:
@@ -25,8 +27,8 @@ def ikcd_bytes(smoke_data, tmp_path: Path, compute: list[str]) -> tuple[bytes, b
         "ikcd",
         ["robot=nextage", "object=ttube", "scale=smoke", "ikcd.grasps_per_chunk=4", *compute],
     )
-    got = processed_dir(out, "ikcd", "nextage", "ttube") / "ikcd.parquet"
-    want = processed_dir(cfg, "ikcd", "nextage", "ttube") / "ikcd.parquet"
+    got = catalog.path(out, "ikcd", robot="nextage", object="ttube")
+    want = catalog.path(cfg, "ikcd", robot="nextage", object="ttube")
     return got.read_bytes(), want.read_bytes()
 
 

@@ -6,8 +6,7 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
-from tests.conftest import ROOT
-from tests.test_graph_stage import ensure_queries
+from tests.conftest import ROOT, ensure_queries
 
 
 @pytest.fixture(scope="module")

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.config import ComputeConfig
 from pipeline.errors import ConfigError
 from pipeline.parallel import chunk_bounds, chunk_seed, map_chunks
+from tests.conftest import section
 
 
 def _work(lo: int, hi: int, seed: int, scale: float) -> np.ndarray:
@@ -30,12 +30,12 @@ def test_seeds_differ_per_chunk_and_are_stable():
 @pytest.mark.parametrize("backend", ["loky", "sequential"])
 def test_same_result_for_one_or_two_workers(backend):
     one = map_chunks(
-        _work, 1000, compute=ComputeConfig(n_jobs=1, chunk_size=64), seed=3, args=(2.0,)
+        _work, 1000, compute=section("compute", n_jobs=1, chunk_size=64), seed=3, args=(2.0,)
     )
     two = map_chunks(
         _work,
         1000,
-        compute=ComputeConfig(backend=backend, n_jobs=2, chunk_size=64),
+        compute=section("compute", backend=backend, n_jobs=2, chunk_size=64),
         seed=3,
         args=(2.0,),
     )
@@ -49,7 +49,7 @@ def test_skip_reuses_finished_chunks():
     out = map_chunks(
         _work,
         10,
-        compute=ComputeConfig(n_jobs=1, chunk_size=5),
+        compute=section("compute", n_jobs=1, chunk_size=5),
         seed=0,
         args=(1.0,),
         skip=lambda i: (calls.append(i), done.get(i))[1],
@@ -60,7 +60,8 @@ def test_skip_reuses_finished_chunks():
 
 def test_unknown_backend():
     with pytest.raises(ConfigError, match="backends are"):
-        map_chunks(_work, 10, compute=ComputeConfig(backend="mpi", n_jobs=2), seed=0, args=(1.0,))
+        bad = section("compute", backend="mpi", n_jobs=2)
+        map_chunks(_work, 10, compute=bad, seed=0, args=(1.0,))
 
 
 def test_local_dask_cluster_matches_loky():
@@ -69,13 +70,13 @@ def test_local_dask_cluster_matches_loky():
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
     )
     try:
-        compute = ComputeConfig(
-            backend="dask", n_jobs=2, chunk_size=64, address=cluster.scheduler_address
+        compute = section(
+            "compute", backend="dask", n_jobs=2, chunk_size=64, address=cluster.scheduler_address
         )
         dask_out = map_chunks(_work, 500, compute=compute, seed=9, args=(3.0,))
     finally:
         cluster.close()
     loky_out = map_chunks(
-        _work, 500, compute=ComputeConfig(n_jobs=2, chunk_size=64), seed=9, args=(3.0,)
+        _work, 500, compute=section("compute", n_jobs=2, chunk_size=64), seed=9, args=(3.0,)
     )
     np.testing.assert_array_equal(np.concatenate(dask_out), np.concatenate(loky_out))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 
 from pipeline import schemas
-from pipeline.stages import STAGES
+from pipeline.registry import COMMANDS
 from tests.conftest import ROOT
 
 
@@ -22,7 +22,7 @@ def test_table_catalogue_matches_schemas():
 
 def test_stage_list_matches_registry():
     listed = re.findall(r"^\| `(\w+)` \|", _section("stages"), re.M)
-    assert listed == list(STAGES)
+    assert listed == list(COMMANDS)
 
 
 def _quick_start() -> list[str]:

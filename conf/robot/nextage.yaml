@@ -1,6 +1,9 @@
 # Kawada NEXTAGE OPEN (our URDF: data/raw/robots/nextage/, authored from facts §1.1-1.2).
 # World frame = the URDF root WAIST (0.97 m above the floor), x forward, y left, z up.
 # Grippers: Robotiq 2F-85 on a 53 mm adapter, as in the paper's Nextage runs (PH rtq85nm).
+defaults:
+  - override /gripper@_global_.gripper: robotiq85  # the gripper on both arms (cfg.gripper)
+  - _self_
 name: nextage
 urdf: data/raw/robots/nextage/nextage.urdf
 disabled_pairs: data/raw/robots/nextage/disabled_pairs.txt
@@ -8,12 +11,10 @@ arms:
   right:
     joints: [RARM_JOINT0, RARM_JOINT1, RARM_JOINT2, RARM_JOINT3, RARM_JOINT4, RARM_JOINT5]
     flange: RARM_flange
-    gripper: robotiq85
     home: [-0.261799, 0.0, -2.495821, 0.0, 0.0, 0.0]  # PH init pose, deg [-15, 0, -143, 0, 0, 0]
   left:
     joints: [LARM_JOINT0, LARM_JOINT1, LARM_JOINT2, LARM_JOINT3, LARM_JOINT4, LARM_JOINT5]
     flange: LARM_flange
-    gripper: robotiq85
     home: [0.261799, 0.0, -2.495821, 0.0, 0.0, 0.0]  # deg [15, 0, -143, 0, 0, 0]
 locked:  # rad; held during planning
   CHEST_JOINT0: 0.0

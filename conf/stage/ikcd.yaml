@@ -1,3 +1,9 @@
 # IK at grasp, pre-grasp and lift for every arm x table pose x table-accessible grasp, with
 # self / table / object / other-arm collision checks. Parameters: `ikcd:`; parallelism: `compute`.
 name: ikcd
+pregrasp_m: 0.05  # pre-grasp: back along the approach axis
+lift_m: 0.05  # lift: up in world z
+ik_attempts: 2  # IK solutions tried per target before a collision counts
+ik_table_seeds: 3  # restarts from the nearest FK-table samples after the first try
+ik_table_iters: 20  # iterations per restart (fewer, shorter than online IK's 8 x 40)
+grasps_per_chunk: 16  # unit of parallel work and of resuming

@@ -2,3 +2,13 @@
 # (start pose red, goal green). Reads data/processed/queries/<robot>/<object>/trajectories.parquet.
 # Parameters: the `render:` section (render.task_id, render.planner, render.condition, ...).
 name: render
+task_id: null  # null: an example (the first plan with a hand-over)
+planner: auto  # the graph planner of the trajectory (single | dual | auto)
+condition: null  # null: the first condition with a trajectory
+n_keyframes: 6
+gif_frames: 48
+fps: 12
+dpi: 90
+host: 127.0.0.1
+port: 8080
+serve_s: 0.0  # view: seconds to serve; 0 until interrupted

@@ -20,12 +20,12 @@ import numpy as np
 from pipeline.robot.collision import OK, STATUS_DTYPE
 from pipeline.robot.ik import IKParams
 from pipeline.robot.robot import Robot
-
-PREGRASP_IK_FAIL = "pregrasp_ik_fail"
-LIFT_IK_FAIL = "lift_ik_fail"
-PREGRASP_COLLISION = "pregrasp_collision"
-LIFT_COLLISION = "lift_collision"
-APPROACH_CONE = "approach_cone"
+from pipeline.vocab import (
+    LIFT_COLLISION,
+    LIFT_IK_FAIL,
+    PREGRASP_COLLISION,
+    PREGRASP_IK_FAIL,
+)
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.feasibility.grips import (
-    APPROACH_CONE,
     KeyPoseParams,
     approach_in_cone,
     handover_feasibility,
@@ -25,8 +24,7 @@ from pipeline.feasibility.grips import (
 from pipeline.robot.collision import OK
 from pipeline.robot.gripper import Gripper, GripperObjectChecker, shape_sizes, tcp_T_shapes
 from pipeline.robot.robot import Robot
-
-ARMS = ("right", "left")
+from pipeline.vocab import APPROACH_CONE, ARM_NAMES, GRIPPER_COLLISION
 
 
 @dataclass
@@ -134,7 +132,7 @@ def solve_poses(
     h_ids = np.repeat(np.arange(lo, hi), k)
     g_ids = np.tile(np.arange(k), hi - lo)
     out: dict[str, np.ndarray] = {"handover_id": h_ids, "grasp_id": g_ids}
-    for arm in ARMS:
+    for arm in ARM_NAMES:
         dof = robot.arm(arm).dof
         status = np.full(len(h_ids), OK, dtype="<U20")
         q = {c: np.full((len(h_ids), dof), np.nan) for c in ("q_grasp", "q_pregrasp")}
@@ -188,7 +186,7 @@ def _pairs(
     h = np.concatenate(h_list).astype(np.int64) if h_list else np.zeros(0, np.int64)
     left = np.concatenate(l_list).astype(np.int64) if l_list else np.zeros(0, np.int64)
     right = np.concatenate(r_list).astype(np.int64) if r_list else np.zeros(0, np.int64)
-    status = np.where(spec.pair_ok[left, right], OK, "gripper_collision").astype("<U20")
+    status = np.where(spec.pair_ok[left, right], OK, GRIPPER_COLLISION).astype("<U20")
     todo = np.flatnonzero(status == OK)
     if len(todo):
         idx_l = (h[todo] - lo) * k + left[todo]

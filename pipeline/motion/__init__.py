@@ -11,16 +11,43 @@ the validator every counted trajectory passes  :mod:`~pipeline.motion.validate`
 =============================================  ===========================================
 """
 
-from pipeline.motion.planner import MotionParams, MotionResult, plan_motion, plan_segment
-from pipeline.motion.replanning import (
-    ReplanOutcome,
-    TaskMotion,
-    plan_task_motion,
-    plan_with_replanning,
-)
-from pipeline.motion.segments import Grip, KeyStep, Segment, expand, key_steps
-from pipeline.motion.validate import Trajectory, Validation, validate
+from __future__ import annotations
 
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from pipeline.motion.params import MotionParams
+    from pipeline.motion.planner import MotionResult, plan_motion, plan_segment
+    from pipeline.motion.replanning import (
+        ReplanOutcome,
+        TaskMotion,
+        plan_task_motion,
+        plan_with_replanning,
+    )
+    from pipeline.motion.segments import Grip, KeyStep, Segment, expand, key_steps
+    from pipeline.motion.validate import Trajectory, Validation
+
+# Loaded on first use, so that ``pipeline.config`` can import ``motion.params`` without
+# pinocchio and coal (the command line's help and errors stay fast).
+_EXPORTS = {
+    "MotionParams": "params",
+    "MotionResult": "planner",
+    "plan_motion": "planner",
+    "plan_segment": "planner",
+    "ReplanOutcome": "replanning",
+    "TaskMotion": "replanning",
+    "plan_task_motion": "replanning",
+    "plan_with_replanning": "replanning",
+    "Grip": "segments",
+    "KeyStep": "segments",
+    "Segment": "segments",
+    "expand": "segments",
+    "key_steps": "segments",
+    "Trajectory": "validate",
+    "Validation": "validate",
+}
+# the validator is pipeline.motion.validate.validate (the module shares its name)
 __all__ = [
     "Grip",
     "KeyStep",
@@ -37,5 +64,12 @@ __all__ = [
     "plan_segment",
     "plan_task_motion",
     "plan_with_replanning",
-    "validate",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+    globals()[name] = value
+    return value

@@ -28,37 +28,11 @@ import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 from pipeline.motion.ddrrt import DDRRTParams, ddrrt_connect, rrt_connect
+from pipeline.motion.params import MotionParams
 from pipeline.motion.segments import KeyStep, Segment, build_trajectory, expand
 from pipeline.motion.validate import Trajectory
 from pipeline.robot.robot import Robot
-
-PLANNERS = ("rrtconnect", "ddrrt")
-
-
-@dataclass(frozen=True)
-class MotionParams:
-    """Motion planning parameters (the ``motion:`` config section has the same fields)."""
-
-    planner: str = "rrtconnect"  # rrtconnect | ddrrt
-    resolution_rad: float = 0.02  # max joint step between checked states while searching
-    verify_resolution_rad: float = 0.005  # ... of the final paths (validate at this or coarser)
-    verify_retries: int = 2  # searches again when a path fails verification
-    jaw_step_m: float = 0.002  # jaw states checked at a grasp / release
-    # RRTConnect stops after this many motion checks per joint-space segment (deterministic;
-    # a search that succeeds needs at most a few hundred), or at time_limit_s, a safety net
-    max_motion_checks: int = 1000
-    time_limit_s: float = 10.0  # per joint-space segment
-    range_rad: float = 0.0  # RRTConnect extension length; 0: OMPL's default (20 % of extent)
-    shortcut: bool = True
-    shortcut_iters: int = 60
-    ddrrt_step_deg: float = 5.0  # one arm (the authors' value)
-    ddrrt_step_dual_deg: float = 20.0  # both arms
-    ddrrt_max_iter: int = 5000
-    cartesian_step_m: float = 0.005  # IK points along straight TCP lines
-    max_joint_step_rad: float = 0.15  # joint continuity between consecutive Cartesian points
-    return_home: bool = True  # the last arm goes back to its start posture
-    dual_arm_handover: bool = True  # giver's carry and receiver's reach planned together
-    max_replans: int = 20  # Alg. 1: blocked-edge removals per task
+from pipeline.vocab import MOTION_PLANNERS
 
 
 class SegmentChecker:
@@ -272,7 +246,7 @@ def _joint_path(
             seed,
             params.max_motion_checks,
         )
-    raise ValueError(f"unknown motion planner '{params.planner}'; planners are: {PLANNERS}")
+    raise ValueError(f"unknown motion planner '{params.planner}'; planners are: {MOTION_PLANNERS}")
 
 
 def shortcut(

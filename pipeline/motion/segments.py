@@ -39,12 +39,12 @@ import numpy as np
 
 from pipeline.motion.validate import NONE, Trajectory
 from pipeline.regrasp.steps import Step
+from pipeline.vocab import ARM_NAMES
 
 JOINT_KINDS = ("transit", "transfer", "handover")
 CARTESIAN_KINDS = ("approach", "retreat", "lift", "descend")
 EVENT_KINDS = ("grasp", "release", "preshape")
 STEP_KINDS = ("pick", "transfer", "regrasp-on-table", "hand-over", "place")
-ARM_NAMES = ("right", "left")  # the graph's arm order (pipeline.regrasp.kinds)
 
 
 class _Arm(Protocol):

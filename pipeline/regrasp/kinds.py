@@ -9,16 +9,14 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-RIGHT, LEFT = 0, 1
-ARMS = (RIGHT, LEFT)
-ARM_NAMES = ("right", "left")
-Planner = Literal["single", "dual", "auto"]
-PLANNERS: tuple[Planner, ...] = ("single", "dual", "auto")
+from pipeline.vocab import ARM_CODES as ARMS
+from pipeline.vocab import ARM_NAMES, LEFT, PLANNERS, RIGHT, Planner
+
+__all__ = ["ARMS", "ARM_NAMES", "LEFT", "PLANNERS", "RIGHT", "Planner"]
 
 IntArray = NDArray[np.int64]
 FloatArray = NDArray[np.float64]

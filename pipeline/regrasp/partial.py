@@ -27,10 +27,6 @@ from pipeline.geometry.poses import world_T_table_obj
 from pipeline.regrasp.contract import LIMIT, SearchGraph
 from pipeline.regrasp.search import (
     CONDITIONS,
-    DISCONNECTED,
-    NO_GOAL_GRASP,
-    NO_START_GRASP,
-    NOT_APPLICABLE,
     PlanResult,
     Query,
     condition_arms,
@@ -42,6 +38,7 @@ from pipeline.regrasp.steps import Step
 from pipeline.regrasp.super_graph import ARM_NAMES, FloatArray, IntArray, arm_codes
 from pipeline.robot.collision import OK
 from pipeline.robot.robot import Robot
+from pipeline.vocab import DISCONNECTED, NO_GOAL_GRASP, NO_START_GRASP, NOT_APPLICABLE
 
 
 @dataclass(frozen=True)

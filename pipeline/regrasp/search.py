@@ -50,17 +50,15 @@ from pipeline.regrasp.super_graph import (
     normalised_tie,
     query_edge_id,
 )
+from pipeline.vocab import DISCONNECTED, NO_GOAL_GRASP, NO_START_GRASP, NOT_APPLICABLE
 
+# the start and goal arm codes of each condition (pipeline.vocab.CONDITIONS)
 CONDITIONS: dict[str, tuple[tuple[int, ...], tuple[int, ...]]] = {
     "ir-gr": ((RIGHT,), (RIGHT,)),
     "il-gl": ((LEFT,), (LEFT,)),
     "ir-gl": ((RIGHT,), (LEFT,)),
     "il-gr": ((LEFT,), (RIGHT,)),
 }
-NOT_APPLICABLE = "not_applicable"  # e.g. single planner with ir-gl
-NO_START_GRASP = "no_start_grasp"  # no feasible grasp of the start arm(s) at the initial pose
-NO_GOAL_GRASP = "no_goal_grasp"  # no feasible grasp of the goal arm(s) at the goal pose
-DISCONNECTED = "disconnected"  # G_i and G_g are not connected in this planner's graph
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,11 @@
-"""Robot, table and object drawings for views of plans (matplotlib figures, viser scenes).
+"""Robot, table and object scenes for views of plans and robots (matplotlib figures, viser).
 
 The robot is drawn from its collision geometry (boxes, capsules, cylinders, the grippers'
-boxes), as low-poly meshes built once per shape; :func:`scene_parts` places them, the table and
-the object at one state. :func:`states_along` resamples a trajectory into evenly timed states
-(joint-space lines between waypoints, a held object following its TCP) for animations.
+boxes), as low-poly meshes (:func:`pipeline.report.geometry.shape_mesh`) built once per shape;
+:class:`SceneModel` places them, the table and the object at one state, :func:`draw` puts them
+into a 3-D axis coloured by :data:`pipeline.report.geometry.COLOURS`. :func:`states_along`
+resamples a trajectory into evenly timed states (joint-space lines between waypoints, a held
+object following its TCP) for animations. Pure: models and arrays in, figures out.
 """
 
 from __future__ import annotations
@@ -11,40 +13,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-import coal
 import numpy as np
 import trimesh
+from matplotlib.figure import Figure
 
 from pipeline.motion.validate import Trajectory
+from pipeline.report.geometry import colour, shape_mesh
 from pipeline.robot.robot import Robot
 
-COLOURS = {
-    "body": (0.62, 0.64, 0.67),
-    "right": (0.33, 0.47, 0.68),
-    "left": (0.42, 0.58, 0.52),
-    "table": (0.80, 0.68, 0.50),
-    "object": (0.95, 0.74, 0.20),
-    "start": (0.86, 0.15, 0.15),
-    "goal": (0.15, 0.68, 0.25),
-}
 LIGHT = np.array([0.35, 0.25, 0.9]) / np.linalg.norm([0.35, 0.25, 0.9])
-
-
-def low_poly(shape: coal.CollisionGeometry) -> trimesh.Trimesh:
-    """A coarse mesh of one coal primitive in its own frame (metres), for drawing."""
-    if isinstance(shape, coal.Box):
-        return trimesh.creation.box(extents=2.0 * np.asarray(shape.halfSide))
-    if isinstance(shape, coal.Capsule):
-        return trimesh.creation.capsule(2.0 * shape.halfLength, shape.radius, count=[10, 6])
-    if isinstance(shape, coal.Cylinder):
-        return trimesh.creation.cylinder(shape.radius, 2.0 * shape.halfLength, sections=12)
-    if isinstance(shape, coal.Sphere):
-        return trimesh.creation.icosphere(subdivisions=1, radius=shape.radius)
-    if isinstance(shape, coal.Convex):
-        return trimesh.convex.convex_hull(
-            np.array([shape.points(i) for i in range(shape.num_points)])
-        )
-    raise TypeError(f"no mesh for {type(shape).__name__}")
 
 
 @dataclass
@@ -56,22 +33,29 @@ class Part:
     mesh: trimesh.Trimesh
     world_T: np.ndarray
 
+    def world_vertices(self) -> np.ndarray:
+        """The mesh's vertices in the world frame: (v, 3) float64, metres."""
+        return self.mesh.vertices @ self.world_T[:3, :3].T + self.world_T[:3, 3]
+
 
 class SceneModel:
-    """Low-poly meshes of a robot's shapes (built once) and of an object."""
+    """Low-poly meshes of a robot's shapes (built once) and of an object (optional)."""
 
-    def __init__(self, robot: Robot, object_mesh: trimesh.Trimesh, max_faces: int = 3000):
+    def __init__(
+        self, robot: Robot, object_mesh: trimesh.Trimesh | None = None, max_faces: int = 3000
+    ):
         self.robot = robot
         self._mesh: dict[str, trimesh.Trimesh] = {}
         self.object = object_mesh
-        if len(object_mesh.faces) > max_faces:  # draw the hull of a big mesh
-            self.object = object_mesh.convex_hull
+        if object_mesh is not None and len(object_mesh.faces) > max_faces:
+            self.object = object_mesh.convex_hull  # draw the hull of a big mesh
 
     def robot_parts(self, q: np.ndarray, jaw_m: dict[str, Any] | None = None) -> list[Part]:
+        """Every collision shape of the robot and its table at q (nq,) rad."""
         out = []
         for name, owner, shape, world_T_shape in self.robot.scene.shapes_at(q, jaw_m):
             if name not in self._mesh:
-                self._mesh[name] = low_poly(shape)
+                self._mesh[name] = shape_mesh(shape)
             out.append(Part(name, owner, self._mesh[name], world_T_shape))
         return out
 
@@ -84,11 +68,34 @@ class SceneModel:
     ) -> list[Part]:
         """Robot + table at q (nq,), the object at world_T_obj and ghost objects by colour key."""
         out = self.robot_parts(q, jaw_m)
+        if self.object is None:
+            return out
         for key, T in (ghosts or {}).items():
             out.append(Part(key, key, self.object, T))
         if world_T_obj is not None:
             out.append(Part("object", "object", self.object, world_T_obj))
         return out
+
+
+@dataclass
+class PlanView:
+    """What the views of a plan draw: its trajectory and the scene around it."""
+
+    robot: Robot
+    model: SceneModel
+    traj: Trajectory
+    world_T_init: np.ndarray  # (4, 4) the task's start pose of the object
+    world_T_goal: np.ndarray  # (4, 4) its goal pose
+    label: str  # "<robot>_<object>_task<id>_<planner>_<condition>" or "<robot>_<object>_example"
+
+    @property
+    def ghosts(self) -> dict[str, np.ndarray]:
+        """The start and goal poses by colour key."""
+        return {"start": self.world_T_init, "goal": self.world_T_goal}
+
+    def jaws(self, jaw_m: np.ndarray) -> dict[str, float]:
+        """Jaw openings (n_arms,) metres by arm name."""
+        return {a: float(jaw_m[k]) for k, a in enumerate(self.traj.arm_names)}
 
 
 def triangles(
@@ -97,12 +104,11 @@ def triangles(
     """All parts as world triangles (t, 3, 3) and shaded RGBA colours (t, 4)."""
     tris, cols = [], []
     for p in parts:
-        v = p.mesh.vertices @ p.world_T[:3, :3].T + p.world_T[:3, 3]
-        tri = v[p.mesh.faces]
+        tri = p.world_vertices()[p.mesh.faces]
         n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
         n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
         shade = 0.5 + 0.5 * np.abs(n @ LIGHT)
-        rgb = np.asarray(COLOURS.get(p.owner, (0.5, 0.3, 0.7)))[None] * shade[:, None]
+        rgb = np.asarray(colour(p.owner))[None] * shade[:, None]
         a = (alpha or {}).get(p.owner, 1.0)
         tris.append(tri)
         cols.append(np.column_stack([rgb, np.full(len(tri), a)]))
@@ -110,10 +116,14 @@ def triangles(
 
 
 def draw(
-    ax: Any, parts: list[Part], limits: np.ndarray, alpha: dict[str, float] | None = None
+    ax: Any,
+    parts: list[Part],
+    limits: np.ndarray,
+    alpha: dict[str, float] | None = None,
+    axis_labels: bool = False,
 ) -> None:
-    """Draw parts into a matplotlib 3-D axis with fixed limits (2, 3) and no axes, one
-    depth-sorted collection."""
+    """Draw parts into a matplotlib 3-D axis with fixed cubic limits (2, 3) m, one
+    depth-sorted collection; no axes unless ``axis_labels``."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     tris, cols = triangles(parts, alpha)
@@ -125,7 +135,17 @@ def draw(
     ax.set_ylim(centre[1] - half, centre[1] + half)
     ax.set_zlim(centre[2] - half, centre[2] + half)
     ax.set_box_aspect((1, 1, 1))
-    ax.set_axis_off()
+    if not axis_labels:
+        ax.set_axis_off()
+        return
+    for axis in "xyz":
+        getattr(ax, f"set_{axis}label")(f"{axis} [m]")
+
+
+def parts_limits(parts: list[Part]) -> np.ndarray:
+    """(2, 3) bounds of the parts' world vertices, metres."""
+    allp = np.concatenate([p.world_vertices() for p in parts])
+    return np.stack([allp.min(axis=0), allp.max(axis=0)])
 
 
 def scene_limits(model: SceneModel, traj: Trajectory, n: int = 8) -> np.ndarray:
@@ -135,9 +155,27 @@ def scene_limits(model: SceneModel, traj: Trajectory, n: int = 8) -> np.ndarray:
     for i in np.unique(np.linspace(0, len(traj) - 1, n).round().astype(int)):
         for p in model.robot_parts(traj.q[i]):
             if p.owner in ("right", "left", "table"):
-                pts.append(p.mesh.vertices @ p.world_T[:3, :3].T + p.world_T[:3, 3])
+                pts.append(p.world_vertices())
     allp = np.concatenate(pts)
     return np.stack([allp.min(axis=0), allp.max(axis=0)])
+
+
+def robot_figure(
+    model: SceneModel,
+    q: np.ndarray,
+    title: str,
+    views: tuple[tuple[float, float], ...] = ((20.0, 30.0), (5.0, 90.0)),
+) -> Figure:
+    """The robot and its table at q (nq,) rad, one panel per (elevation, azimuth) in degrees."""
+    parts = model.robot_parts(q)
+    limits = parts_limits(parts)
+    fig = Figure(figsize=(5.0 * len(views), 5.0))
+    for i, (elev, azim) in enumerate(views):
+        ax = fig.add_subplot(1, len(views), i + 1, projection="3d")
+        draw(ax, parts, limits, {"table": 0.9}, axis_labels=True)
+        ax.view_init(elev=elev, azim=azim)
+    fig.suptitle(title)
+    return fig
 
 
 @dataclass

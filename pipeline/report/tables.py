@@ -17,11 +17,10 @@ import math
 import polars as pl
 
 from pipeline.report.paper import TABLE_I, TABLE_II
+from pipeline.vocab import CONDITIONS, PLANNERS
 
 ONLINE = ("ikcd_init_s", "ikcd_goal_s", "sg_s", "search_s", "online_s")
 OFFLINE = ("gp_s", "pp_s", "ikcd_gx_s", "ikcd_go_s", "graph_s")
-PLANNERS = ("single", "dual", "auto")
-CONDITIONS = ("ir-gr", "il-gl", "ir-gl", "il-gr")
 PLANNER_TITLES = {"single": "Sgl-arm planner", "dual": "Dual-arm planner", "auto": "Auto planner"}
 ALL = "all"
 

@@ -27,9 +27,9 @@ from scipy.spatial.transform import Rotation
 
 from pipeline.robot.gripper import SHAPE_NAMES, Gripper, convex_shape, gripper_boxes, tcp_T_shapes
 from pipeline.robot.model import BODY, RobotModel
+from pipeline.vocab import COLLISIONS as CATEGORIES
+from pipeline.vocab import OK
 
-OK = "ok"
-CATEGORIES = ("self_collision", "table_collision", "arm_collision", "object_collision")
 """Collision statuses in priority order: a row gets the first one that applies."""
 _ROBOT = {"self_collision": "self", "table_collision": "table", "arm_collision": "arm"}
 STATUS_DTYPE = "<U16"

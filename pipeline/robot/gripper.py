@@ -68,6 +68,11 @@ class Gripper:
         g.validate()
         return g
 
+    def open_jaw(self, jaw_m: np.ndarray) -> np.ndarray:
+        """The opening of the approach for grasps of jaw width ``jaw_m`` (n,) metres: one more
+        clearance, within the stroke."""
+        return np.minimum(np.asarray(jaw_m) + self.clearance_m, self.stroke_max_m)
+
     def validate(self) -> None:
         """Raise :class:`ConfigError` for an inconsistent description."""
         where = f"gripper '{self.name}'"

@@ -16,9 +16,7 @@ from pipeline.robot.collision import CATEGORIES, OK, STATUS_DTYPE, CollisionScen
 from pipeline.robot.gripper import Gripper, flange_T_tcp
 from pipeline.robot.ik import IKParams, IKSolver
 from pipeline.robot.model import Arm, RobotModel
-
-IK_FAIL = "ik_fail"
-OUT_OF_REACH = "out_of_reach"
+from pipeline.vocab import IK_FAIL, OUT_OF_REACH
 
 
 @dataclass(frozen=True)

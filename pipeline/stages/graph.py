@@ -6,50 +6,33 @@ grasps); writes ``data/processed/graph/<robot>/<object>/nodes.parquet`` and ``ed
 the ``auto`` planner's super graph (:func:`pipeline.regrasp.super_graph.build_super_graph`), whose
 grip and hgrip nodes carry their arm configuration ``q``.
 
-Loading for search (:func:`load_search_graphs`) rebuilds the search graphs of every planner
-(``single-right``, ``single-left``, ``dual``, ``auto``) *from the nodes and edges tables*: the
-grip/hgrip nodes are the cleaned inputs of the build and the hand-over edges its pairs, so the
-rebuild is the same vectorised numpy build as here (~0.6 s at the paper's scale, see
-``benchmarks/graph.py``) and needs none of the big upstream tables. The rebuilt ``auto`` graph is
-checked against the stored counts (a stale table is a :class:`TableError`).
+Loading for search (:func:`pipeline.inputs.online.load_search_graphs`) rebuilds the search
+graphs of every planner (``single-right``, ``single-left``, ``dual``, ``auto``) *from the nodes
+and edges tables* (~0.6 s at the paper's scale, see ``benchmarks/graph.py``).
 """
 
 from __future__ import annotations
 
 import logging
-from pathlib import Path
 
 import numpy as np
 import polars as pl
 
-from pipeline import io, schemas
+from pipeline import catalog, io, schemas
+from pipeline.common import timed
 from pipeline.config import Config
-from pipeline.errors import ConfigError, TableError
-from pipeline.regrasp.contract import SearchGraph
+from pipeline.frames import q_matrix, q_series
 from pipeline.regrasp.kinds import prepare_inputs
-from pipeline.regrasp.search import build_search_graphs
 from pipeline.regrasp.super_graph import (
-    EdgeKind,
     GraphConfig,
     Grips,
     HandoverPairs,
-    NodeKind,
     SuperGraph,
     arm_codes,
     build_super_graph,
 )
-from pipeline.stages.common import processed_dir, q_series, timed
-from pipeline.stages.poses import robot_gripper
 
 log = logging.getLogger(__name__)
-
-
-def q_matrix(series: pl.Series) -> np.ndarray:
-    """A ``List(Float64)`` column without nulls as an (n, dof) float64 array (no row loop)."""
-    if series.len() == 0:
-        return np.zeros((0, 0))
-    flat = series.explode().to_numpy().astype(np.float64)
-    return flat.reshape(series.len(), -1)
 
 
 def ok_grips(df: pl.DataFrame, pose_col: str) -> Grips:
@@ -105,22 +88,14 @@ def edge_frame(graph: SuperGraph) -> pl.DataFrame:
     return pl.DataFrame([pl.Series(c, edges[c], dtype=cols[c]) for c in cols])
 
 
-def graph_dir(cfg: Config, robot: str, obj: str) -> Path:
-    return processed_dir(cfg, "graph", robot, obj)
-
-
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
     robot, obj = cfg.robot.name, cfg.object.name
-    gripper = robot_gripper(cfg.robot)
-    hdir = processed_dir(cfg, "handover", robot, obj)
     with timed(cfg, "graph", robot, obj) as info:
-        n_grasps = io.read_table(
-            processed_dir(cfg, "grasps", gripper.name, obj) / "grasps.parquet", "grasps"
-        ).height
-        ikcd = io.read_table(processed_dir(cfg, "ikcd", robot, obj) / "ikcd.parquet", "ikcd")
-        hg = io.read_table(hdir / "handover_grasps.parquet", "handover_grasps")
-        hp = io.read_table(hdir / "handover_pairs.parquet", "handover_pairs")
+        n_grasps = catalog.read(cfg, "grasps").height
+        ikcd = catalog.read(cfg, "ikcd")
+        hg = catalog.read(cfg, "handover_grasps")
+        hp = catalog.read(cfg, "handover_pairs")
         cross = cfg.graph.allow_cross_arm_table_regrasp
         graph, nodes, edges = compute(
             ok_grips(ikcd, "pose_id"), ok_grips(hg, "handover_id"), ok_pairs(hp), n_grasps, cross
@@ -134,10 +109,9 @@ def run(cfg: Config) -> None:
             "allow_cross_arm_table_regrasp": cross,
             "stats": stats,
         }
-        out = graph_dir(cfg, robot, obj)
         with io.OutputSet() as o:
-            o.table(nodes, "nodes", out / "nodes.parquet", meta)
-            o.table(edges, "edges", out / "edges.parquet", meta)
+            o.table(nodes, "nodes", catalog.path(cfg, "nodes"), meta)
+            o.table(edges, "edges", catalog.path(cfg, "edges"), meta)
         info.update(stats)
     log.info(
         "graph %s/%s: %d nodes, %d edges; %s",
@@ -151,47 +125,3 @@ def run(cfg: Config) -> None:
         log.warning("graph %s/%s: no hand-over edges: dual-arm plans are impossible", robot, obj)
 
 
-def load_search_graphs(cfg: Config, robot: str, obj: str) -> dict[str, SearchGraph]:
-    """Search graphs of every planner, rebuilt from ``graph/<robot>/<object>`` (module doc)."""
-    d = graph_dir(cfg, robot, obj)
-    nodes = io.read_table(d / "nodes.parquet", "nodes")
-    edges = io.read_table(d / "edges.parquet", "edges")
-    meta = io.read_metadata(d / "nodes.parquet", "nodes")
-    cross = bool(meta.get("allow_cross_arm_table_regrasp", False))
-    if cross != cfg.graph.allow_cross_arm_table_regrasp:
-        raise ConfigError(
-            f"{d}: the graph was built with graph.allow_cross_arm_table_regrasp={cross}; "
-            "rerun stage=graph with the new value"
-        )
-    graphs = search_graphs_from_tables(nodes, edges, int(meta["n_grasps"]), cross)
-    auto = graphs["auto"].graph
-    if (auto.n_nodes, auto.n_edges) != (nodes.height, edges.height):
-        raise TableError(f"{d}: nodes/edges do not rebuild to the same graph; rerun stage=graph")
-    return graphs
-
-
-def search_graphs_from_tables(
-    nodes: pl.DataFrame, edges: pl.DataFrame, n_grasps: int, cross_arm: bool
-) -> dict[str, SearchGraph]:
-    """Rebuild every planner's search graph from a ``nodes`` and an ``edges`` table."""
-    kind = nodes["kind"].to_numpy()
-    arm = nodes["arm"].to_numpy().astype(np.int64)
-    pose, hid = nodes["pose_id"].to_numpy(), nodes["handover_id"].to_numpy()
-    grasp = nodes["grasp_id"].to_numpy()
-
-    def grips(k: int, where: np.ndarray) -> Grips:
-        rows = np.flatnonzero(kind == k)
-        q_col = nodes["q"].gather(rows)
-        q = q_matrix(q_col) if len(rows) and q_col.null_count() == 0 else None
-        return Grips(arm[rows], where[rows], grasp[rows], q)
-
-    hand = edges.filter(pl.col("kind") == int(EdgeKind.HANDOVER))
-    left, right = hand["src"].to_numpy(), hand["dst"].to_numpy()
-    pairs = HandoverPairs(hid[left], grasp[left], grasp[right])
-    return build_search_graphs(
-        grips(int(NodeKind.GRIP), pose),
-        grips(int(NodeKind.HGRIP), hid),
-        pairs,
-        allow_cross_arm_table_regrasp=cross_arm,
-        n_grasps=n_grasps,
-    )

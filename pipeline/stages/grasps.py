@@ -17,12 +17,13 @@ import numpy as np
 import polars as pl
 import trimesh
 
-from pipeline import io, schemas
+from pipeline import catalog, io, schemas
+from pipeline.common import rng, timed
 from pipeline.config import Config, GraspsStageConfig, ScaleConfig
 from pipeline.errors import ConfigError
 from pipeline.geometry.grasps import GraspParams, GraspSet, plan_grasps
+from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.robot.gripper import Gripper
-from pipeline.stages.common import load_mesh_outputs, processed_dir, rng, timed
 
 log = logging.getLogger(__name__)
 
@@ -129,7 +130,7 @@ def run(cfg: Config) -> None:
     obj, gripper = cfg.object.name, cfg.gripper.name
     params = grasp_params(cfg.grasps, cfg.scale, cfg.object.mu, obj)
     g = Gripper.from_config(cfg.gripper)
-    out = processed_dir(cfg, "grasps", gripper, obj) / "grasps.parquet"
+    out = catalog.path(cfg, "grasps")
     with timed(cfg, "grasps", gripper, obj) as info:
         data = load_mesh_outputs(cfg, obj)
         result = compute(

@@ -24,22 +24,23 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import polars as pl
 
-from pipeline import io, schemas
-from pipeline.config import Config, RobotConfig
+from pipeline import catalog, io, schemas
+from pipeline.common import show_progress, timed
+from pipeline.config import Config, GripperConfig, RobotConfig
 from pipeline.feasibility.handover import (
-    ARMS,
     HandoverSpec,
     pair_clearance_rows,
     solve_poses,
 )
+from pipeline.frames import q_series
 from pipeline.geometry import poses as gp
+from pipeline.inputs.mesh import load_mesh_outputs
+from pipeline.inputs.robot import key_pose_params, robot_with_object
 from pipeline.parallel import ResumableChunks, fingerprint, map_chunks
 from pipeline.robot.collision import OK
 from pipeline.robot.gripper import Gripper
 from pipeline.robots import load_robot
-from pipeline.stages.common import load_mesh_outputs, processed_dir, q_series, show_progress, timed
-from pipeline.stages.ikcd import key_pose_params, robot_with_object
-from pipeline.stages.poses import robot_gripper
+from pipeline.vocab import ARM_NAMES
 
 log = logging.getLogger(__name__)
 
@@ -69,6 +70,7 @@ class ChunkSpec:
     """A worker's inputs: the robot and object by value, the arrays in ``handover``."""
 
     robot: RobotConfig
+    gripper: GripperConfig
     obj: str
     parts: list[tuple[np.ndarray, np.ndarray]]
     handover: HandoverSpec
@@ -76,7 +78,7 @@ class ChunkSpec:
 
 def solve_chunk(lo: int, hi: int, seed: int, spec: ChunkSpec) -> dict[str, np.ndarray]:
     """Hand-over poses ``lo:hi``: per-arm grasp feasibility and the pairs."""
-    robot = robot_with_object(spec.robot, spec.obj, spec.parts)
+    robot = robot_with_object(spec.robot, spec.gripper, spec.obj, spec.parts)
     return solve_poses(robot, spec.obj, spec.handover, lo, hi)
 
 
@@ -87,7 +89,7 @@ def _concat(parts: list[dict[str, np.ndarray]], key: str) -> np.ndarray:
 def grasp_table(parts: list[dict[str, np.ndarray]], dof: dict[str, int]) -> pl.DataFrame:
     cols = schemas.HANDOVER_GRASPS.columns
     frames = []
-    for arm in ARMS:
+    for arm in ARM_NAMES:
         status = _concat(parts, f"{arm}_status").astype(str)
         ok = status == OK
         frames.append(
@@ -123,14 +125,13 @@ def pair_table(parts: list[dict[str, np.ndarray]]) -> pl.DataFrame:
 
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
+    assert cfg.gripper is not None
     robot_name, obj = cfg.robot.name, cfg.object.name
-    robot = load_robot(cfg.robot)  # fail early on a bad robot description
-    gripper = Gripper.from_config(robot_gripper(cfg.robot))
-    grasps = io.read_table(
-        processed_dir(cfg, "grasps", gripper.name, obj) / "grasps.parquet", "grasps"
-    )
+    robot = load_robot(cfg.robot, cfg.gripper)  # fail early on a bad robot description
+    gripper = Gripper.from_config(cfg.gripper)
+    grasps = catalog.read(cfg, "grasps")
     mesh = load_mesh_outputs(cfg, obj)
-    out_dir = processed_dir(cfg, "handover", robot_name, obj)
+    out_dir = catalog.output_dir(cfg, "handover")
     hcfg = cfg.handover
     params = key_pose_params(cfg)
     with timed(cfg, "handover", robot_name, obj) as info:
@@ -158,7 +159,7 @@ def run(cfg: Config) -> None:
             world_T_obj=hp.world_T_obj,
             obj_T_grasp=obj_T_grasp,
             jaw_m=jaw,
-            open_jaw_m=np.minimum(jaw + gripper.clearance_m, gripper.stroke_max_m),
+            open_jaw_m=gripper.open_jaw(jaw),
             pair_ok=pair_ok,
             params=params,
             cone_deg=hcfg.approach_cone_deg,
@@ -179,14 +180,14 @@ def run(cfg: Config) -> None:
             len(hp.position_id),
             compute=cfg.compute,
             seed=cfg.seed,
-            args=(ChunkSpec(cfg.robot, obj, mesh.parts, spec),),
+            args=(ChunkSpec(cfg.robot, cfg.gripper, obj, mesh.parts, spec),),
             desc=f"handover {robot_name}/{obj}",
             progress=show_progress(cfg),
             chunk_size=hcfg.poses_per_chunk,
             skip=chunks.load,
             on_result=chunks.save,
         )
-        dof = {arm: robot.arm(arm).dof for arm in ARMS}
+        dof = {arm: robot.arm(arm).dof for arm in ARM_NAMES}
         grasps_df = (
             grasp_table(parts, dof)
             if parts
@@ -203,9 +204,9 @@ def run(cfg: Config) -> None:
             **asdict(params),
         }
         with io.OutputSet() as out:
-            out.table(poses, "handover_poses", out_dir / "handover_poses.parquet", meta)
-            out.table(grasps_df, "handover_grasps", out_dir / "handover_grasps.parquet", meta)
-            out.table(pairs_df, "handover_pairs", out_dir / "handover_pairs.parquet", meta)
+            out.table(poses, "handover_poses", catalog.path(cfg, "handover_poses"), meta)
+            out.table(grasps_df, "handover_grasps", catalog.path(cfg, "handover_grasps"), meta)
+            out.table(pairs_df, "handover_pairs", catalog.path(cfg, "handover_pairs"), meta)
         shutil.rmtree(out_dir / ".partial", ignore_errors=True)
         n_ok = int((grasps_df["status"] == OK).sum())
         n_pairs = int((pairs_df["status"] == OK).sum())

@@ -17,23 +17,17 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import polars as pl
 
-from pipeline import io, schemas
-from pipeline.config import Config, RobotConfig
+from pipeline import catalog, io, schemas
+from pipeline.common import show_progress, timed
+from pipeline.config import Config, GripperConfig, RobotConfig
 from pipeline.feasibility.grips import KeyPoseParams
 from pipeline.feasibility.waves import table_feasibility_in_waves
+from pipeline.frames import q_series
+from pipeline.inputs.mesh import load_mesh_outputs
+from pipeline.inputs.robot import key_pose_params, robot_with_object
 from pipeline.parallel import ResumableChunks, fingerprint, map_chunks
 from pipeline.robot.gripper import Gripper
-from pipeline.robot.ik import IKParams
-from pipeline.robot.robot import Robot
 from pipeline.robots import load_robot
-from pipeline.stages.common import (
-    load_mesh_outputs,
-    processed_dir,
-    q_series,
-    show_progress,
-    timed,
-)
-from pipeline.stages.poses import robot_gripper
 
 log = logging.getLogger(__name__)
 
@@ -59,6 +53,7 @@ class ChunkSpec:
     """Everything a worker needs, as plain data (no pinocchio/coal objects)."""
 
     robot: RobotConfig
+    gripper: GripperConfig
     obj: str
     parts: list[tuple[np.ndarray, np.ndarray]]
     arm: str
@@ -74,25 +69,9 @@ class ChunkSpec:
     group_bounds: np.ndarray  # row offsets of each grasp's block
 
 
-def key_pose_params(cfg: Config) -> KeyPoseParams:
-    """Key-pose offsets and the batch IK settings of the feasibility stages."""
-    c = cfg.ikcd
-    ik = IKParams(n_table_seeds=c.ik_table_seeds, iters_table=c.ik_table_iters)
-    return KeyPoseParams(c.pregrasp_m, c.lift_m, c.ik_attempts, ik)
-
-
-def robot_with_object(
-    robot_cfg: RobotConfig, obj: str, parts: list[tuple[np.ndarray, np.ndarray]]
-) -> Robot:
-    """The process's cached robot with the object registered for collision checks."""
-    robot = load_robot(robot_cfg)
-    robot.add_object(obj, parts)
-    return robot
-
-
 def solve_chunk(lo: int, hi: int, seed: int, spec: ChunkSpec) -> dict[str, np.ndarray]:
     """Grasp groups ``lo:hi`` of ``spec``: statuses and configurations of their rows."""
-    robot = robot_with_object(spec.robot, spec.obj, spec.parts)
+    robot = robot_with_object(spec.robot, spec.gripper, spec.obj, spec.parts)
     r0, r1 = spec.group_bounds[lo], spec.group_bounds[hi]
     pose_id, grasp_id = spec.pose_id[r0:r1], spec.grasp_id[r0:r1]
     res = table_feasibility_in_waves(
@@ -147,17 +126,15 @@ def group_bounds(grasp_id: np.ndarray) -> np.ndarray:
 
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
+    assert cfg.gripper is not None
     robot_name, obj = cfg.robot.name, cfg.object.name
-    load_robot(cfg.robot)  # fail early, in this process, on a bad robot description
-    gripper = Gripper.from_config(robot_gripper(cfg.robot))
-    pdir = processed_dir(cfg, "poses", robot_name, obj)
-    poses = io.read_table(pdir / "poses.parquet", "poses")
-    placement_grasps = io.read_table(pdir / "placement_grasps.parquet", "placement_grasps")
-    grasps = io.read_table(
-        processed_dir(cfg, "grasps", gripper.name, obj) / "grasps.parquet", "grasps"
-    )
+    load_robot(cfg.robot, cfg.gripper)  # fail early, in this process, on a bad description
+    gripper = Gripper.from_config(cfg.gripper)
+    poses = catalog.read(cfg, "poses")
+    placement_grasps = catalog.read(cfg, "placement_grasps")
+    grasps = catalog.read(cfg, "grasps")
     mesh = load_mesh_outputs(cfg, obj)
-    out_dir = processed_dir(cfg, "ikcd", robot_name, obj)
+    out_dir = catalog.output_dir(cfg, "ikcd")
     params = key_pose_params(cfg)
     with timed(cfg, "ikcd", robot_name, obj) as info:
         cand = candidates(poses, placement_grasps)
@@ -172,6 +149,7 @@ def run(cfg: Config) -> None:
         for arm in cfg.robot.arms:
             spec = ChunkSpec(
                 robot=cfg.robot,
+                gripper=cfg.gripper,
                 obj=obj,
                 parts=mesh.parts,
                 arm=arm,
@@ -182,7 +160,7 @@ def run(cfg: Config) -> None:
                 family=family,
                 obj_T_grasp=grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4),
                 jaw_m=jaw,
-                open_jaw_m=np.minimum(jaw + gripper.clearance_m, gripper.stroke_max_m),
+                open_jaw_m=gripper.open_jaw(jaw),
                 params=params,
                 group_bounds=group_bounds(cand.grasp_id),
             )
@@ -214,7 +192,7 @@ def run(cfg: Config) -> None:
         io.write_table(
             table,
             "ikcd",
-            out_dir / "ikcd.parquet",
+            catalog.path(cfg, "ikcd"),
             {"robot": robot_name, "object": obj, **asdict(params)},
         )
         shutil.rmtree(partial, ignore_errors=True)

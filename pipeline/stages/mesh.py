@@ -14,11 +14,11 @@ import numpy as np
 import polars as pl
 import trimesh
 
-from pipeline import io, schemas
+from pipeline import catalog, io, schemas
+from pipeline.common import project_path, timed
 from pipeline.config import Config, MeshStageConfig, ObjectConfig
 from pipeline.errors import InputError
 from pipeline.geometry import mesh as gm
-from pipeline.stages.common import processed_dir, project_path, timed
 
 log = logging.getLogger(__name__)
 
@@ -87,7 +87,7 @@ def run(cfg: Config) -> None:
     assert cfg.object is not None
     obj = cfg.object
     src = project_path(obj.path)
-    out_dir = processed_dir(cfg, "mesh", obj.name)
+    out_dir = catalog.output_dir(cfg, "mesh")
     with timed(cfg, "mesh", obj.name) as info:
         raw = io.load_mesh_file(src)
         try:
@@ -95,9 +95,9 @@ def run(cfg: Config) -> None:
         except InputError as exc:
             raise InputError(f"{src}: {exc}") from None
         with io.OutputSet() as out:
-            out.table(result.objects, "objects", out_dir / "objects.parquet")
-            out.table(result.parts, "convex_parts", out_dir / "convex_parts.parquet")
-            out.file(out_dir / "mesh.stl", lambda p: _export_stl(result.mesh, p))
+            out.table(result.objects, "objects", catalog.path(cfg, "objects"))
+            out.table(result.parts, "convex_parts", catalog.path(cfg, "convex_parts"))
+            out.file(catalog.path(cfg, "mesh.stl"), lambda p: _export_stl(result.mesh, p))
         row = result.objects.row(0, named=True)
         info.update(n_parts=row["n_parts"], n_faces=row["n_faces"], volume_m3=row["volume_m3"])
     log.info(

@@ -16,11 +16,12 @@ import numpy as np
 import polars as pl
 import trimesh
 
-from pipeline import io, schemas
+from pipeline import catalog, io, schemas
+from pipeline.common import timed
 from pipeline.config import Config, PlacementsStageConfig
 from pipeline.errors import ConfigError
 from pipeline.geometry.placements import PlacementSet, plan_placements
-from pipeline.stages.common import load_mesh_outputs, processed_dir, timed
+from pipeline.inputs.mesh import load_mesh_outputs
 
 log = logging.getLogger(__name__)
 
@@ -82,7 +83,7 @@ def compute(
 def run(cfg: Config) -> None:
     assert cfg.object is not None
     obj = cfg.object.name
-    out = processed_dir(cfg, "placements", obj) / "placements.parquet"
+    out = catalog.path(cfg, "placements")
     with timed(cfg, "placements", obj) as info:
         data = load_mesh_outputs(cfg, obj)
         result = compute(data.mesh, data.com_m, cfg.placements, obj)

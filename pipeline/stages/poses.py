@@ -15,12 +15,13 @@ from typing import Any
 import numpy as np
 import polars as pl
 
-from pipeline import io, schemas
-from pipeline.config import Config, GripperConfig, RobotConfig, load_group
+from pipeline import catalog, io, schemas
+from pipeline.common import timed
+from pipeline.config import Config
 from pipeline.errors import ConfigError
 from pipeline.geometry import poses as gp
 from pipeline.robot.gripper import Gripper
-from pipeline.stages.common import processed_dir, timed
+from pipeline.robots import load_robot
 
 log = logging.getLogger(__name__)
 
@@ -30,16 +31,6 @@ class PosesResult:
     poses: pl.DataFrame  # table "poses"
     placement_grasps: pl.DataFrame  # table "placement_grasps"
     metadata: dict[str, Any]
-
-
-def robot_gripper(robot: RobotConfig) -> GripperConfig:
-    """The gripper both arms carry (one gripper per robot in this version)."""
-    names = sorted({arm.gripper for arm in robot.arms.values()})
-    if len(names) != 1:
-        raise ConfigError(
-            f"robot '{robot.name}': arms carry grippers {names}; one gripper per robot is supported"
-        )
-    return load_group("gripper", names[0], GripperConfig)  # type: ignore[no-any-return]
 
 
 def compute(
@@ -73,7 +64,7 @@ def compute(
             pl.Series("world_T_obj", tp.world_T_obj, cols["world_T_obj"]),
         ]
     )
-    open_width = np.minimum(jaw_width_m + gripper.clearance_m, gripper.stroke_max_m)
+    open_width = gripper.open_jaw(jaw_width_m)
     clear = gp.grasps_clear_table(
         gripper, table_T_obj, obj_T_grasp, open_width, cfg.poses.min_table_clearance_m
     )
@@ -102,29 +93,25 @@ def compute(
 
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
+    assert cfg.gripper is not None
     robot, obj = cfg.robot.name, cfg.object.name
-    gripper_cfg = robot_gripper(cfg.robot)
-    placements = io.read_table(
-        processed_dir(cfg, "placements", obj) / "placements.parquet", "placements"
-    )
-    grasps = io.read_table(
-        processed_dir(cfg, "grasps", gripper_cfg.name, obj) / "grasps.parquet", "grasps"
-    )
-    out_dir = processed_dir(cfg, "poses", robot, obj)
+    load_robot(cfg.robot, cfg.gripper)  # a broken robot description fails here, not later
+    placements = catalog.read(cfg, "placements")
+    grasps = catalog.read(cfg, "grasps")
     with timed(cfg, "poses", robot, obj) as info:
         result = compute(
             placements["table_T_obj"].to_numpy().reshape(-1, 4, 4),
             grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4),
             grasps["jaw_width_m"].to_numpy(),
-            Gripper.from_config(gripper_cfg),
+            Gripper.from_config(cfg.gripper),
             cfg,
         )
         with io.OutputSet() as out:
-            out.table(result.poses, "poses", out_dir / "poses.parquet", result.metadata)
+            out.table(result.poses, "poses", catalog.path(cfg, "poses"), result.metadata)
             out.table(
                 result.placement_grasps,
                 "placement_grasps",
-                out_dir / "placement_grasps.parquet",
+                catalog.path(cfg, "placement_grasps"),
                 result.metadata,
             )
         n_ok = int((result.placement_grasps["status"] == "ok").sum())

@@ -30,10 +30,18 @@ from typing import Any
 import numpy as np
 import polars as pl
 
-from pipeline import io, schemas
+from pipeline import catalog, io, schemas
+from pipeline.common import rng, show_progress, timed
 from pipeline.config import Config
-from pipeline.motion.planner import MotionParams
-from pipeline.motion.replanning import ArmGrips, GripIndex, TaskMotion, plan_task_motion
+from pipeline.frames import steps_frame
+from pipeline.inputs.mesh import load_mesh_outputs
+from pipeline.inputs.online import (
+    OnlineInputs,
+    grip_index,
+    load_online,
+    table_bounds,
+)
+from pipeline.motion.replanning import GripIndex, TaskMotion, plan_task_motion
 from pipeline.motion.validate import trajectory_frame
 from pipeline.regrasp.partial import (
     PartialGraph,
@@ -45,19 +53,9 @@ from pipeline.regrasp.partial import (
     solve,
     step_poses,
 )
-from pipeline.regrasp.super_graph import ARM_NAMES
-from pipeline.stages.common import (
-    load_mesh_outputs,
-    processed_dir,
-    rng,
-    show_progress,
-    timed,
-    timing_path,
-)
-from pipeline.stages.plan import OnlineInputs, load_online, steps_frame, table_bounds
+from pipeline.vocab import ANY, ARM_NAMES
 
 log = logging.getLogger(__name__)
-ANY = "any"  # the condition value of the auto planner's own choice of arms
 
 
 def sample_pose(
@@ -118,37 +116,12 @@ def solve_task(
     return plans, timed_plan, count_paths(inputs.graphs["auto"], query)
 
 
-def grip_index(cfg: Config, inputs: OnlineInputs) -> GripIndex:
-    """Configurations of the offline grips (``ikcd``, ``handover_grasps``) for motion planning."""
-    assert cfg.robot is not None and cfg.object is not None
-    robot, obj = cfg.robot.name, cfg.object.name
-    ikcd = io.read_table(processed_dir(cfg, "ikcd", robot, obj) / "ikcd.parquet", "ikcd")
-    hg = io.read_table(
-        processed_dir(cfg, "handover", robot, obj) / "handover_grasps.parquet", "handover_grasps"
-    )
-    k = len(inputs.obj.jaw_m)
-    out: dict[str, dict[str, ArmGrips]] = {"table": {}, "handover": {}}
-    for arm in inputs.robot.arm_names:
-        dof = inputs.robot.arm(arm).dof
-        for kind, df, place in (("table", ikcd, "pose_id"), ("handover", hg, "handover_id")):
-            rows = df.filter((pl.col("arm") == arm) & (pl.col("status") == "ok"))
-
-            def q(col: str, rows: pl.DataFrame = rows, dof: int = dof) -> np.ndarray:
-                return rows[col].list.to_array(dof).to_numpy().reshape(-1, dof)
-
-            lift = q("q_lift") if kind == "table" else None
-            out[kind][arm] = ArmGrips.build(
-                rows[place].to_numpy(),
-                rows["grasp_id"].to_numpy(),
-                k,
-                q("q_grasp"),
-                q("q_pregrasp"),
-                lift,
-            )
-    return GripIndex(out["table"], out["handover"], inputs.pose_T, inputs.handover_T)
-
-
-def compute(cfg: Config, inputs: OnlineInputs) -> list[TaskOutcome]:
+def compute(
+    cfg: Config, inputs: OnlineInputs, index: GripIndex | None, vertices: np.ndarray | None
+) -> list[TaskOutcome]:
+    """Every task of ``cfg.scale.n_queries``: sampled, solved by every planner x condition, and
+    the motion of its auto/any plan (``index``: the offline grips' configurations, ``vertices``:
+    the object mesh's (n, 3) metres; both None when ``queries.motion`` is off)."""
     assert cfg.robot is not None and cfg.object is not None
     gen = rng(cfg, "queries", cfg.robot.name, cfg.object.name)
     margin, tries = cfg.poses.table_margin_m, cfg.queries.max_tries
@@ -158,18 +131,14 @@ def compute(cfg: Config, inputs: OnlineInputs) -> list[TaskOutcome]:
         from tqdm import tqdm
 
         tasks = tqdm(tasks, desc=f"queries {cfg.robot.name}/{cfg.object.name}")
-    motion = None
-    if cfg.queries.motion:
-        index = grip_index(cfg, inputs)
-        params = MotionParams(**vars(cfg.motion))
-        vertices = np.asarray(load_mesh_outputs(cfg, cfg.object.name).mesh.vertices)
     for i in tasks:
         gi, ti = sample_feasible(gen, inputs, margin, tries)
         gg, tg = sample_feasible(gen, inputs, margin, tries)
         plans, timed_plan, n_paths = solve_task(
             inputs, gi, gg, list(cfg.queries.planners), list(cfg.queries.conditions)
         )
-        if cfg.queries.motion and timed_plan.success:
+        motion = None
+        if index is not None and vertices is not None and timed_plan.success:
             motion = plan_task_motion(
                 inputs.robot,
                 inputs.obj,
@@ -178,12 +147,10 @@ def compute(cfg: Config, inputs: OnlineInputs) -> list[TaskOutcome]:
                 gi,
                 gg,
                 timed_plan.result,
-                params,
+                cfg.motion,
                 vertices,
                 seed=cfg.seed * 100_003 + int(i),
             )
-        else:
-            motion = None
         outcomes.append(TaskOutcome(gi, gg, ti, tg, plans, timed_plan, n_paths, motion))
     return outcomes
 
@@ -306,22 +273,29 @@ def timings_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
     robot, obj = cfg.robot.name, cfg.object.name
+    assert cfg.gripper is not None
     inputs = load_online(cfg)
-    out = processed_dir(cfg, "queries", robot, obj)
-    with timed(cfg, "queries", robot, obj) as info:
-        outcomes = compute(cfg, inputs)
+    index, vertices = None, None
+    if cfg.queries.motion:
+        index = grip_index(cfg, inputs)
+        vertices = np.asarray(load_mesh_outputs(cfg, obj).mesh.vertices)
+    dof = sum(inputs.robot.arm(a).dof for a in inputs.robot.arm_names)
+    with timed(cfg, "queries", robot, obj, gripper=cfg.gripper.name, dof=dof) as info:
+        outcomes = compute(cfg, inputs, index, vertices)
         results = results_frame(outcomes)
         timings = timings_frame(outcomes)
         meta = {"robot": robot, "object": obj, "seed": cfg.seed, "n_queries": cfg.scale.n_queries}
         with io.OutputSet() as o:
-            o.table(tasks_frame(outcomes), "tasks", out / "tasks.parquet", meta)
-            o.table(results, "results", out / "results.parquet", meta)
-            o.table(plans_frame(outcomes, inputs), "plans", out / "plans.parquet", meta)
+            o.table(tasks_frame(outcomes), "tasks", catalog.path(cfg, "tasks"), meta)
+            o.table(results, "results", catalog.path(cfg, "results"), meta)
+            o.table(plans_frame(outcomes, inputs), "plans", catalog.path(cfg, "plans"), meta)
             o.table(
-                trajectories_frame(outcomes), "trajectories", out / "trajectories.parquet", meta
+                trajectories_frame(outcomes),
+                "trajectories",
+                catalog.path(cfg, "trajectories"),
+                meta,
             )
-            tpath = timing_path(cfg, "queries", robot, obj).with_suffix(".parquet")
-            o.table(timings, "online_timings", tpath, meta)
+            o.table(timings, "online_timings", catalog.path(cfg, "online_timings"), meta)
         rates = success_rates(results)
         median = float(timings["online_s"].median() or 0.0) if timings.height else 0.0
         motions = [o.motion for o in outcomes if o.motion is not None]

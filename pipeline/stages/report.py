@@ -19,10 +19,9 @@ from pathlib import Path
 import polars as pl
 
 from pipeline import io
-from pipeline.config import Config, RobotConfig, load_group
+from pipeline.config import Config
 from pipeline.errors import InputError
 from pipeline.report import figures, tables
-from pipeline.stages.poses import robot_gripper
 
 log = logging.getLogger(__name__)
 FIGURE_NAMES = ("success.png", "online_time.png", "offline_time.png", "counts.png")
@@ -65,16 +64,17 @@ def load_inputs(
     results, online, offline, available, missing = [], [], [], [], []
     dofs: dict[str, int] = {}
     for robot in robots:
-        rcfg = load_group("robot", robot, RobotConfig)
-        dofs[robot] = sum(len(a.joints) for a in rcfg.arms.values())
-        gripper = robot_gripper(rcfg).name
         for obj in objects:
             name = f"{robot}/{obj}"
             rpath = processed / "queries" / robot / obj / "results.parquet"
             tpath = reports / "timings" / "queries" / robot / f"{obj}.parquet"
-            if not rpath.is_file() or not tpath.is_file():
+            run = reports / "timings" / "queries" / robot / f"{obj}.json"
+            if not rpath.is_file() or not tpath.is_file() or not run.is_file():
                 missing.append(name)
                 continue
+            # the queries run records the robot's gripper and degrees of freedom
+            info = json.loads(run.read_text())
+            gripper, dofs[robot] = str(info["gripper"]), int(info["dof"])
             tag = [pl.lit(robot).alias("robot"), pl.lit(obj).alias("object")]
             results.append(io.read_table(rpath, "results").with_columns(tag))
             online.append(io.read_table(tpath, "online_timings").with_columns(tag))

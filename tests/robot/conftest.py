@@ -7,9 +7,8 @@ import os
 import pytest
 
 from pipeline.robot.robot import Robot
-from pipeline.robots import load_robot
 
-from .helpers import ROBOTS, ROOT, robot_config
+from .helpers import ROBOTS, ROOT, load
 
 
 @pytest.fixture(autouse=True)
@@ -22,6 +21,6 @@ def robots() -> dict[str, Robot]:
     cwd = os.getcwd()
     os.chdir(ROOT)
     try:
-        return {name: load_robot(robot_config(name)) for name in ROBOTS}
+        return {name: load(name) for name in ROBOTS}
     finally:
         os.chdir(cwd)

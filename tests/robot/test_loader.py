@@ -13,7 +13,7 @@ from pipeline.robot.pairs import disabled_pairs_text
 from pipeline.robot.robot import Robot
 from pipeline.robots import build_from_config, load_robot
 
-from .helpers import ROBOTS, ROOT, robot_config, user_config
+from .helpers import ROBOTS, ROOT, USER_GRIPPER, gripper_config, load, robot_config, user_config
 
 
 @pytest.mark.parametrize("name", ROBOTS)
@@ -31,12 +31,11 @@ def test_robot_configs_load(robots: dict[str, Robot], name: str) -> None:
 
 
 def test_load_is_cached() -> None:
-    cfg = robot_config("nextage")
-    assert load_robot(cfg) is load_robot(robot_config("nextage"))
+    assert load("nextage") is load("nextage")
 
 
 def test_user_urdf_loads_the_same_way() -> None:
-    robot = load_robot(user_config())
+    robot = load_robot(user_config(), gripper_config(USER_GRIPPER))
     assert robot.nq == 12 and set(robot.model.locked) == {"neck"}
     assert robot.check(robot.q_home[None]).tolist() == ["ok"]
     a = robot.arm("left")
@@ -64,18 +63,10 @@ def _plain(cfg) -> dict:
     return dataclasses.asdict(cfg)
 
 
-def _grippers(cfg) -> dict[str, dict]:
-    from pipeline.robots import gripper_config
-
-    return {a.gripper: dataclasses.asdict(gripper_config(a.gripper)) for a in cfg.arms.values()}
-
-
 def _build(mutate) -> None:
-    cfg = user_config()
-    grippers = _grippers(cfg)
-    d = _plain(cfg)
+    d = _plain(user_config())
     mutate(d)
-    build_from_config(d, grippers)
+    build_from_config(d, dataclasses.asdict(gripper_config(USER_GRIPPER)))
 
 
 def _broken_urdf(tmp_path: Path, text: str) -> str:
@@ -158,10 +149,8 @@ def test_other_bad_configs() -> None:
         _build(lambda d: d["handover_box"].update(min_m=[1.0, 0.0, 0.0]))
     with pytest.raises(ConfigError, match="intersects the robot body"):
         _build(lambda d: d["table"].update(center_xy_m=[0.0, 0.0], height_m=0.3))
-    with pytest.raises(ConfigError, match="unknown gripper 'nope'"):
-        cfg = user_config()
-        cfg.arms["left"].gripper = "nope"
-        load_robot(cfg)
+    with pytest.raises(ConfigError, match="names no gripper"):
+        load_robot(user_config(), None)
 
 
 def test_bad_disabled_pairs_file(tmp_path: Path) -> None:

@@ -7,8 +7,7 @@ import shutil
 
 import trimesh
 
-from pipeline import io
-from pipeline.stages.common import processed_dir
+from pipeline import catalog, io
 from tests.conftest import run_stage
 
 
@@ -27,7 +26,7 @@ def test_object_too_big_for_the_gripper_flows_through_empty(tmp_path, caplog):
         cfg = run_stage(tmp_path, "grasps", [*obj, "gripper=robotiq85"])
     assert "stroke" in caplog.text
     grasps = io.read_table(
-        processed_dir(cfg, "grasps", "robotiq85", "crate") / "grasps.parquet", "grasps"
+        catalog.path(cfg, "grasps", gripper="robotiq85", object="crate"), "grasps"
     )
     assert grasps.height == 0
     run_stage(tmp_path, "placements", obj)
@@ -36,7 +35,7 @@ def test_object_too_big_for_the_gripper_flows_through_empty(tmp_path, caplog):
         run_stage(tmp_path, "poses", [*obj, "robot=nextage"])
         cfg = run_stage(tmp_path, "ikcd", [*obj, "robot=nextage"])
     assert "0 grasps" in caplog.text and "no feasible" in caplog.text
-    ikcd = io.read_table(processed_dir(cfg, "ikcd", "nextage", "crate") / "ikcd.parquet", "ikcd")
+    ikcd = io.read_table(catalog.path(cfg, "ikcd", robot="nextage", object="crate"), "ikcd")
     assert ikcd.height == 0
 
 
@@ -50,7 +49,7 @@ def test_no_stable_placement_flows_through_empty(smoke_data, tmp_path, caplog):
         run_stage(tmp_path, "poses", common)
         cfg = run_stage(tmp_path, "ikcd", common)
     assert "no hull facet" in caplog.text and "0 placements" in caplog.text
-    d = processed_dir(cfg, "poses", "nextage", "ttube")
+    d = catalog.output_dir(cfg, "poses", robot="nextage", object="ttube")
     assert io.read_table(d / "poses.parquet", "poses").height == 0
-    ikcd = io.read_table(processed_dir(cfg, "ikcd", "nextage", "ttube") / "ikcd.parquet", "ikcd")
+    ikcd = io.read_table(catalog.path(cfg, "ikcd", robot="nextage", object="ttube"), "ikcd")
     assert ikcd.height == 0

@@ -1,0 +1,22 @@
+# Motion planning of plans (pipeline/motion/planner.py MotionParams): used by the queries,
+# plan and render stages. motion=<name> selects another file of this group.
+planner: rrtconnect  # rrtconnect (OMPL) | ddrrt (ours, as the paper)
+resolution_rad: 0.02  # max joint step between checked states while searching
+verify_resolution_rad: 0.005  # ... of the final paths (and of the validator)
+verify_retries: 2
+jaw_step_m: 0.002
+# RRTConnect stops after this many motion checks per joint-space segment (deterministic;
+# a search that succeeds needs at most a few hundred), or at time_limit_s, a safety net
+max_motion_checks: 1000
+time_limit_s: 10.0  # per joint-space segment
+range_rad: 0.0  # RRTConnect range; 0: OMPL's default
+shortcut: true
+shortcut_iters: 60
+ddrrt_step_deg: 5.0
+ddrrt_step_dual_deg: 20.0
+ddrrt_max_iter: 5000
+cartesian_step_m: 0.005
+max_joint_step_rad: 0.15
+return_home: true
+dual_arm_handover: true
+max_replans: 20

@@ -1,0 +1,99 @@
+"""The table catalogue: which stage writes each table, under which keys, in which file.
+
+Every table of :mod:`pipeline.schemas` lives at
+``<paths.processed>/<stage>/<key...>/<file>``, with the key axes in the order below (the
+``online_timings`` table, which holds wall times, lives under ``<paths.reports>/timings/``
+instead, so that no other stage depends on it). Stages and tools read and locate tables only
+through here::
+
+    catalog.read(cfg, "ikcd")                       # the composed robot and object
+    catalog.read(cfg, "grasps", gripper="robotiq85", object="ttube")
+    catalog.path(cfg, "nodes", robot="nextage", object="ttube")
+
+A key not given is taken from the composed config (``cfg.robot.name``, ``cfg.object.name``,
+``cfg.gripper.name``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import polars as pl
+
+from pipeline import io
+from pipeline.config import Config
+from pipeline.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class Entry:
+    stage: str
+    axes: tuple[str, ...]  # key axes, in path order
+    file: str
+    under: str = "processed"  # "processed" or "reports" (wall-time tables)
+
+
+_O, _RO, _GO = ("object",), ("robot", "object"), ("gripper", "object")
+TABLES: dict[str, Entry] = {
+    "objects": Entry("mesh", _O, "objects.parquet"),
+    "convex_parts": Entry("mesh", _O, "convex_parts.parquet"),
+    "placements": Entry("placements", _O, "placements.parquet"),
+    "grasps": Entry("grasps", _GO, "grasps.parquet"),
+    "poses": Entry("poses", _RO, "poses.parquet"),
+    "placement_grasps": Entry("poses", _RO, "placement_grasps.parquet"),
+    "ikcd": Entry("ikcd", _RO, "ikcd.parquet"),
+    "handover_poses": Entry("handover", _RO, "handover_poses.parquet"),
+    "handover_grasps": Entry("handover", _RO, "handover_grasps.parquet"),
+    "handover_pairs": Entry("handover", _RO, "handover_pairs.parquet"),
+    "nodes": Entry("graph", _RO, "nodes.parquet"),
+    "edges": Entry("graph", _RO, "edges.parquet"),
+    "plan": Entry("plan", _RO, "plan.parquet"),
+    "tasks": Entry("queries", _RO, "tasks.parquet"),
+    "results": Entry("queries", _RO, "results.parquet"),
+    "plans": Entry("queries", _RO, "plans.parquet"),
+    "trajectories": Entry("queries", _RO, "trajectories.parquet"),
+    "online_timings": Entry("queries", _RO, "", under="reports"),
+}
+# files of a stage's output folder that are not tables
+FILES: dict[str, Entry] = {"mesh.stl": Entry("mesh", _O, "mesh.stl")}
+
+
+def _key(cfg: Config, axis: str, keys: dict[str, str]) -> str:
+    if axis in keys:
+        return str(keys[axis])
+    section: Any = getattr(cfg, axis)
+    if section is None:
+        raise ConfigError(f"no {axis} chosen: give {axis}=<name>")
+    return str(section.name)
+
+
+def stage_dir(cfg: Config, stage: str, axes: tuple[str, ...], **keys: str) -> Path:
+    """``<paths.processed>/<stage>/<key...>/``: a stage's output folder for one key."""
+    return Path(cfg.paths.processed, stage, *(_key(cfg, a, keys) for a in axes))
+
+
+def path(cfg: Config, table: str, **keys: str) -> Path:
+    """Where ``table`` lives for the given (or composed) keys."""
+    e = TABLES.get(table) or FILES[table]
+    if e.under == "reports":
+        *head, last = (_key(cfg, a, keys) for a in e.axes)
+        return Path(cfg.paths.reports, "timings", e.stage, *head, f"{last}.parquet")
+    return stage_dir(cfg, e.stage, e.axes, **keys) / e.file
+
+
+def output_dir(cfg: Config, stage: str, **keys: str) -> Path:
+    """The output folder of ``stage`` (the one ``dvc.yaml`` declares) for the given keys."""
+    axes = next(e.axes for e in TABLES.values() if e.stage == stage and e.under == "processed")
+    return stage_dir(cfg, stage, axes, **keys)
+
+
+def read(cfg: Config, table: str, **keys: str) -> pl.DataFrame:
+    """Read and validate ``table`` (:func:`pipeline.io.read_table`)."""
+    return io.read_table(path(cfg, table, **keys), table)
+
+
+def read_metadata(cfg: Config, table: str, **keys: str) -> dict[str, Any]:
+    """The metadata stored with ``table``."""
+    return io.read_metadata(path(cfg, table, **keys), table)

@@ -1,0 +1,173 @@
+"""What online planning reads: the search graphs, the small upstream tables, the grip index.
+
+Everything here reads through :mod:`pipeline.catalog` and returns arrays, models and plain
+dataclasses; nothing writes. (Stages never import each other: what two of them read alike
+lives here.)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import polars as pl
+
+from pipeline import catalog
+from pipeline.config import Config, TableConfig
+from pipeline.errors import ConfigError, TableError
+from pipeline.feasibility.grips import KeyPoseParams
+from pipeline.frames import q_matrix
+from pipeline.inputs.mesh import load_mesh_outputs
+from pipeline.inputs.robot import robot_with_object
+from pipeline.motion.replanning import ArmGrips, GripIndex
+from pipeline.regrasp.contract import SearchGraph
+from pipeline.regrasp.kinds import EdgeKind, Grips, HandoverPairs, NodeKind
+from pipeline.regrasp.partial import ObjectGrasps, TaskPose, partial_graph
+from pipeline.regrasp.search import build_search_graphs
+from pipeline.robot.gripper import Gripper
+from pipeline.robot.robot import Robot
+
+
+@dataclass
+class OnlineInputs:
+    """Everything online planning of one robot x object needs, loaded once."""
+
+    robot: Robot
+    graphs: dict[str, SearchGraph]
+    obj: ObjectGrasps
+    params: KeyPoseParams
+    table: TableConfig
+    pose_T: np.ndarray  # (n, 4, 4) the graph's table poses (poses.world_T_obj)
+    handover_T: np.ndarray  # (h, 4, 4) hand-over poses
+
+
+def load_online(cfg: Config) -> OnlineInputs:
+    """Read the graph and the small upstream tables; build the robot with the object."""
+    assert cfg.robot is not None and cfg.object is not None
+    assert cfg.gripper is not None
+    name = cfg.object.name
+    gripper = Gripper.from_config(cfg.gripper)
+    graphs = load_search_graphs(cfg)
+    poses = catalog.read(cfg, "poses")
+    pg = catalog.read(cfg, "placement_grasps")
+    placements = catalog.read(cfg, "placements")
+    grasps = catalog.read(cfg, "grasps")
+    hposes = catalog.read(cfg, "handover_poses")
+    accessible = np.zeros((placements.height, grasps.height), dtype=bool)
+    ok = pg.filter(pl.col("status") == "ok")
+    accessible[ok["placement_id"].to_numpy(), ok["grasp_id"].to_numpy()] = True
+    jaw = grasps["jaw_width_m"].to_numpy()
+    obj = ObjectGrasps(
+        name=name,
+        table_T_obj=placements["table_T_obj"].to_numpy().reshape(-1, 4, 4),
+        obj_T_grasp=grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4),
+        jaw_m=jaw,
+        open_jaw_m=gripper.open_jaw(jaw),
+        accessible=accessible,
+        table_height_m=cfg.robot.table.height_m,
+    )
+    robot = robot_with_object(cfg.robot, cfg.gripper, name, load_mesh_outputs(cfg, name).parts)
+    params = KeyPoseParams(cfg.ikcd.pregrasp_m, cfg.ikcd.lift_m, cfg.ikcd.ik_attempts)
+    warm_up(robot, obj, params, cfg.robot.table.center_xy_m)
+    return OnlineInputs(
+        robot=robot,
+        graphs=graphs,
+        obj=obj,
+        params=params,
+        table=cfg.robot.table,
+        pose_T=poses["world_T_obj"].to_numpy().reshape(-1, 4, 4),
+        handover_T=hposes["world_T_obj"].to_numpy().reshape(-1, 4, 4),
+    )
+
+
+def warm_up(robot: Robot, obj: ObjectGrasps, params: KeyPoseParams, xy: list[float]) -> None:
+    """One tiny IK + collision call per arm, so that the robot's lazily built collision pools
+    and IK tables are not billed to the first task's online time."""
+    for pid in np.flatnonzero(obj.accessible.any(axis=1))[:1]:
+        g = np.flatnonzero(obj.accessible[pid])[:8]
+        tiny = replace(obj, accessible=np.isin(np.arange(obj.accessible.shape[1]), g)[None])
+        pose = TaskPose(0, float(xy[0]), float(xy[1]), 0.0)
+        partial_graph(robot, replace(tiny, table_T_obj=obj.table_T_obj[[pid]]), pose, params)
+
+
+def table_bounds(table: TableConfig, margin_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) xy corners of the table top inset by ``margin_m``: (2,) each, metres."""
+    centre, half = np.asarray(table.center_xy_m), np.asarray(table.size_xy_m) / 2.0 - margin_m
+    return centre - half, centre + half
+
+
+def load_search_graphs(cfg: Config) -> dict[str, SearchGraph]:
+    """Search graphs of every planner, rebuilt from the ``graph`` stage's nodes and edges.
+
+    The grip/hgrip nodes are the cleaned inputs of the build and the hand-over edges its pairs,
+    so the rebuild is the same vectorised build as the stage's (~0.6 s at the paper's scale)
+    and needs none of the big upstream tables. A stale table is a :class:`TableError`.
+    """
+    d = catalog.output_dir(cfg, "graph")
+    nodes = catalog.read(cfg, "nodes")
+    edges = catalog.read(cfg, "edges")
+    meta = catalog.read_metadata(cfg, "nodes")
+    cross = bool(meta.get("allow_cross_arm_table_regrasp", False))
+    if cross != cfg.graph.allow_cross_arm_table_regrasp:
+        raise ConfigError(
+            f"{d}: the graph was built with graph.allow_cross_arm_table_regrasp={cross}; "
+            "rerun stage=graph with the new value"
+        )
+    graphs = search_graphs_from_tables(nodes, edges, int(meta["n_grasps"]), cross)
+    auto = graphs["auto"].graph
+    if (auto.n_nodes, auto.n_edges) != (nodes.height, edges.height):
+        raise TableError(f"{d}: nodes/edges do not rebuild to the same graph; rerun stage=graph")
+    return graphs
+
+
+def search_graphs_from_tables(
+    nodes: pl.DataFrame, edges: pl.DataFrame, n_grasps: int, cross_arm: bool
+) -> dict[str, SearchGraph]:
+    """Rebuild every planner's search graph from a ``nodes`` and an ``edges`` table."""
+    kind = nodes["kind"].to_numpy()
+    arm = nodes["arm"].to_numpy().astype(np.int64)
+    pose, hid = nodes["pose_id"].to_numpy(), nodes["handover_id"].to_numpy()
+    grasp = nodes["grasp_id"].to_numpy()
+
+    def grips(k: int, where: np.ndarray) -> Grips:
+        rows = np.flatnonzero(kind == k)
+        q_col = nodes["q"].gather(rows)
+        q = q_matrix(q_col) if len(rows) and q_col.null_count() == 0 else None
+        return Grips(arm[rows], where[rows], grasp[rows], q)
+
+    hand = edges.filter(pl.col("kind") == int(EdgeKind.HANDOVER))
+    left, right = hand["src"].to_numpy(), hand["dst"].to_numpy()
+    pairs = HandoverPairs(hid[left], grasp[left], grasp[right])
+    return build_search_graphs(
+        grips(int(NodeKind.GRIP), pose),
+        grips(int(NodeKind.HGRIP), hid),
+        pairs,
+        allow_cross_arm_table_regrasp=cross_arm,
+        n_grasps=n_grasps,
+    )
+
+
+def grip_index(cfg: Config, inputs: OnlineInputs) -> GripIndex:
+    """Configurations of the offline grips (``ikcd``, ``handover_grasps``) for motion planning."""
+    ikcd = catalog.read(cfg, "ikcd")
+    hg = catalog.read(cfg, "handover_grasps")
+    k = len(inputs.obj.jaw_m)
+    out: dict[str, dict[str, ArmGrips]] = {"table": {}, "handover": {}}
+    for arm in inputs.robot.arm_names:
+        dof = inputs.robot.arm(arm).dof
+        for kind, df, place in (("table", ikcd, "pose_id"), ("handover", hg, "handover_id")):
+            rows = df.filter((pl.col("arm") == arm) & (pl.col("status") == "ok"))
+
+            def q(col: str, rows: pl.DataFrame = rows, dof: int = dof) -> np.ndarray:
+                return rows[col].list.to_array(dof).to_numpy().reshape(-1, dof)
+
+            lift = q("q_lift") if kind == "table" else None
+            out[kind][arm] = ArmGrips.build(
+                rows[place].to_numpy(),
+                rows["grasp_id"].to_numpy(),
+                k,
+                q("q_grasp"),
+                q("q_pregrasp"),
+                lift,
+            )
+    return GripIndex(out["table"], out["handover"], inputs.pose_T, inputs.handover_T)

@@ -1,0 +1,52 @@
+"""Coal collision shapes as triangle meshes, and the colours of every figure's scene.
+
+:func:`shape_mesh` is the one converter from a coal primitive to a drawable mesh (low-poly: a
+figure shows what the planner checks, not a render); :data:`COLOURS` is the one colour map,
+keyed by a shape's owner (``body``, an arm name, ``table``) or a scene role (``object``,
+``start``, ``goal``), used by the keyframe strips, the GIFs, ``show_robot`` and the viser view.
+"""
+
+from __future__ import annotations
+
+import coal
+import numpy as np
+import trimesh
+
+COLOURS: dict[str, tuple[float, float, float]] = {
+    "body": (0.62, 0.64, 0.67),
+    "right": (0.33, 0.47, 0.68),
+    "left": (0.42, 0.58, 0.52),
+    "table": (0.80, 0.68, 0.50),
+    "object": (0.95, 0.74, 0.20),
+    "start": (0.86, 0.15, 0.15),
+    "goal": (0.15, 0.68, 0.25),
+}
+OTHER = (0.5, 0.3, 0.7)  # an owner with no colour of its own
+
+
+def colour(key: str) -> tuple[float, float, float]:
+    """RGB in [0, 1] of an owner or scene role."""
+    return COLOURS.get(key, OTHER)
+
+
+def colour255(key: str) -> tuple[int, int, int]:
+    """RGB in 0..255 of an owner or scene role (viser)."""
+    r, g, b = colour(key)
+    return int(r * 255), int(g * 255), int(b * 255)
+
+
+def shape_mesh(shape: coal.CollisionGeometry) -> trimesh.Trimesh:
+    """A coarse mesh of one coal primitive in its own frame (metres)."""
+    if isinstance(shape, coal.Box):
+        return trimesh.creation.box(extents=2.0 * np.asarray(shape.halfSide))
+    if isinstance(shape, coal.Capsule):
+        return trimesh.creation.capsule(2.0 * shape.halfLength, shape.radius, count=[10, 6])
+    if isinstance(shape, coal.Cylinder):
+        return trimesh.creation.cylinder(shape.radius, 2.0 * shape.halfLength, sections=12)
+    if isinstance(shape, coal.Sphere):
+        return trimesh.creation.icosphere(subdivisions=1, radius=shape.radius)
+    if isinstance(shape, coal.Convex):
+        return trimesh.convex.convex_hull(
+            np.array([shape.points(i) for i in range(shape.num_points)])
+        )
+    raise TypeError(f"no mesh for {type(shape).__name__}")

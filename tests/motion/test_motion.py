@@ -1,0 +1,230 @@
+"""Motion planning: planners around an obstacle, Cartesian moves, plan expansion, Alg. 1.
+
+Scenes are built from the Nextage model and a box ("block") registered as the object, with
+grasps and key configurations from the feasibility module, so no pipeline data is needed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from pipeline.motion.planner import (
+    MotionParams,
+    MotionResult,
+    SegmentChecker,
+    plan_motion,
+    plan_segment,
+)
+from pipeline.motion.replanning import plan_with_replanning
+from pipeline.motion.segments import Grip, Segment, build_trajectory, expand, key_steps
+from pipeline.regrasp.steps import Step
+from tests.conftest import default_config
+from tests.motion.conftest import (  # noqa: E402
+    FAST,
+    check_valid,
+    handover_plan,
+    over_block_segment,
+    pick_place_plan,
+    scene,
+)
+
+
+@pytest.mark.parametrize("planner", ["rrtconnect", "ddrrt"])
+def test_planner_goes_around_the_object(planner):
+    robot, _ = scene()
+    seg = over_block_segment()
+    check = SegmentChecker(robot, "block", seg, 0.005)
+    assert check.path_status(np.stack([seg.q_start, seg.q_goal])[:, check.idx]) != "ok"
+    res = plan_segment(robot, "block", seg, replace(FAST, planner=planner), seed=3)
+    assert res.ok and res.planner == planner, res.cause
+    assert np.allclose(res.path[0], seg.q_start) and np.allclose(res.path[-1], seg.q_goal)
+    assert len(res.path) > 2
+    assert check.path_status(res.path[:, check.idx]) == "ok"
+    check_valid(build_trajectory(robot, [seg], [res.path]), seg.world_T_obj, seg.world_T_obj)
+
+
+@pytest.mark.parametrize("planner", ["rrtconnect", "ddrrt"])
+def test_same_seed_same_path(planner):
+    robot, _ = scene()
+    seg = over_block_segment()
+    p = replace(FAST, planner=planner)
+    a, b, c = (plan_segment(robot, "block", seg, p, seed=s).path for s in (5, 5, 6))
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_blocked_goal_reports_its_cause():
+    robot, _ = scene()
+    seg = over_block_segment()
+    inside = replace(seg, world_T_obj=robot.fk("right", seg.q_goal[robot.arm("right").q_idx]))
+    res = plan_segment(robot, "block", inside, FAST)
+    assert not res.ok and res.cause == "goal_collision:object_collision"
+
+
+def test_cartesian_approach_is_a_straight_tcp_line():
+    robot, _ = scene()
+    steps, a, _ = pick_place_plan()
+    segs = expand(robot, steps)
+    approach = next(s for s in segs if s.kind == "approach")
+    res = plan_segment(robot, "block", approach, FAST)
+    assert res.ok and res.planner == "cartesian"
+    tcp = robot.fk("right", res.path[:, robot.arm("right").q_idx])[:, :3, 3]
+    line = tcp[-1] - tcp[0]
+    off = np.cross(tcp - tcp[0], line / np.linalg.norm(line))
+    assert np.abs(off).max() < 1e-3 and np.linalg.norm(line) == pytest.approx(0.05, abs=1e-3)
+
+
+def test_expand_pick_transfer_place():
+    robot, _ = scene()
+    steps, _, _ = pick_place_plan()
+    kinds = [s.kind for s in expand(robot, steps)]
+    assert kinds == [
+        "transit",
+        "approach",
+        "grasp",
+        "lift",
+        "transfer",
+        "descend",
+        "release",
+        "retreat",
+        "transit",
+    ]
+    segs = expand(robot, steps)
+    assert segs[0].edges == (10,) and segs[-1].edges == (12,)
+    assert segs[4].grasp[robot.arm_names.index("right")] == steps[0].grip.grasp_id
+
+
+def test_expand_rejects_a_broken_chain():
+    robot, _ = scene()
+    steps, _, _ = pick_place_plan()
+    with pytest.raises(ValueError, match="transfer by left"):
+        expand(robot, [steps[0], replace(steps[1], grip=replace(steps[1].grip, arm="left"))])
+
+
+def test_pick_transfer_place_plans_and_validates():
+    robot, _ = scene()
+    steps, a, b = pick_place_plan("left")
+    for planner in ("rrtconnect", "ddrrt"):
+        res = plan_motion(robot, "block", steps, replace(FAST, planner=planner), seed=1)
+        assert res.success, (res.cause, res.reports)
+        check_valid(res.trajectory, a, b)
+
+
+def test_handover_plan_moves_both_arms_and_validates():
+    robot, _ = scene()
+    steps, a, b = handover_plan()
+    res = plan_motion(robot, "block", steps, FAST, seed=2)
+    assert res.success, (res.cause, [r for r in res.reports if not r.ok])
+    kinds = [s.kind for s in res.segments]
+    assert "handover" in kinds and kinds.count("grasp") == 2 and kinds.count("release") == 2
+    hand = res.segments[kinds.index("handover")]
+    assert hand.arms == ("left", "right") or hand.arms == ("right", "left")
+    assert "both" in set(res.trajectory.attached)
+    check_valid(res.trajectory, a, b)
+
+
+def test_key_steps_blocking_edges():
+    steps = [
+        Step("pick", 0, 3, "initial"),
+        Step("transfer", 0, 3, "table", 7, edges=(40, 41)),
+        Step("regrasp-on-table", 0, 3, "table", 7, -1, 1, 9, edges=(42, 43)),
+        Step("transfer", 1, 9, "goal", edges=(44, 45)),
+        Step("place", 1, 9, "goal"),
+    ]
+    seen = []
+
+    def grip_of(arm, grasp, at, pose, handover):
+        seen.append((arm, grasp, at, pose))
+        return Grip(arm, grasp, np.eye(4), np.eye(4), 0.04, 0.044, np.zeros(6), np.zeros(6))
+
+    ks = key_steps(steps, grip_of)
+    assert [k.edges for k in ks] == [(40,), (40, 41), (42, 43), (44, 45), (45,)]
+    assert seen[2] == ("left", 9, "table", 7) and seen[0] == ("right", 3, "initial", -1)
+
+
+def test_alg1_removes_blocked_edges_until_a_motion_is_found():
+    calls = []
+
+    def motion_of(plan):
+        seg = Segment(
+            "transit",
+            0,
+            ("right",),
+            np.zeros(12),
+            np.zeros(12),
+            (0.0, 0.0),
+            (-1, -1),
+            (None, None),
+            np.eye(4),
+            edges=(plan,),
+        )
+        ok = plan == 3
+        return MotionResult(
+            ok,
+            None,
+            [seg],
+            blocked=-1 if ok else 0,
+            blocked_edges=() if ok else (plan,),
+            cause=None if ok else "no_path",
+            time_s=0.5,
+        )
+
+    def replan(edges):
+        calls.append(edges)
+        return edges[0] + 1
+
+    out = plan_with_replanning(1, motion_of, replan)
+    assert out.success and out.plan == 3 and out.n_replans == 2
+    assert calls == [(1,), (2,)] and out.causes == {"no_path": 2} and out.motion_s == 1.5
+    out = plan_with_replanning(1, motion_of, lambda e: None)
+    assert not out.success and out.failure == "no_path" and out.n_replans == 1
+
+
+def test_motion_section_is_the_planner_params_with_values_only_in_conf():
+    assert isinstance(default_config().motion, MotionParams)
+    with pytest.raises(TypeError):  # no second copy of the values in the dataclass
+        MotionParams()  # type: ignore[call-arg]
+
+
+def _walled_rrt(max_checks: int, time_limit_s: float) -> tuple[np.ndarray | None, int, float]:
+    """RRTConnect in the unit square with a wall at x = 0.5 that has no gap: no path exists."""
+    import time
+
+    from pipeline.motion.ddrrt import rrt_connect
+
+    calls = [0]
+
+    def valid(x: np.ndarray) -> np.ndarray:
+        return np.abs(x[:, 0] - 0.5) > 0.05
+
+    def motion_ok(a: np.ndarray, b: np.ndarray) -> bool:
+        calls[0] += 1
+        ts = np.linspace(0.0, 1.0, 50)[:, None]
+        return bool(valid(a + ts * (b - a)).all())
+
+    lo, hi = np.zeros(2), np.ones(2)
+    t0 = time.perf_counter()
+    path = rrt_connect(
+        np.array([0.1, 0.5]),
+        np.array([0.9, 0.5]),
+        lo,
+        hi,
+        valid,
+        motion_ok,
+        time_limit_s,
+        seed=3,
+        max_checks=max_checks,
+    )
+    return path, calls[0], time.perf_counter() - t0
+
+
+def test_rrtconnect_stops_at_its_motion_check_budget_not_the_clock():
+    path, calls, wall = _walled_rrt(max_checks=200, time_limit_s=30.0)
+    assert path is None
+    assert 200 <= calls <= 205  # the budget, give or take the checks of the last iteration
+    assert wall < 10.0  # far from the 30 s clock
+    again = _walled_rrt(max_checks=200, time_limit_s=30.0)
+    assert again[1] == calls  # the same work on a second run: independent of machine load

@@ -1,0 +1,98 @@
+"""The graph stage: tables whose counts match the super graph, rebuilt for search from them."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import polars as pl
+import pytest
+
+from pipeline import catalog, io
+from pipeline.common import timing_path
+from pipeline.config import Config
+from pipeline.inputs.online import load_search_graphs
+from pipeline.regrasp.super_graph import EdgeKind, NodeKind
+from pipeline.stages.graph import compute, ok_grips, ok_pairs
+from tests.conftest import ensure_graph
+
+
+@pytest.fixture(scope="module")
+def graph_data(smoke_data):
+    tmp, _ = smoke_data
+    cfg = ensure_graph(tmp)
+    d = catalog.output_dir(cfg, "graph", robot="nextage", object="ttube")
+    return (
+        cfg,
+        io.read_table(d / "nodes.parquet", "nodes"),
+        io.read_table(d / "edges.parquet", "edges"),
+    )
+
+
+def upstream_graph(cfg: Config):
+    ikcd = io.read_table(catalog.path(cfg, "ikcd", robot="nextage", object="ttube"), "ikcd")
+    hd = catalog.output_dir(cfg, "handover", robot="nextage", object="ttube")
+    hg = io.read_table(hd / "handover_grasps.parquet", "handover_grasps")
+    hp = io.read_table(hd / "handover_pairs.parquet", "handover_pairs")
+    g = catalog.path(cfg, "grasps", gripper="robotiq85", object="ttube")
+    n_grasps = io.read_table(g, "grasps").height
+    graph, _, _ = compute(
+        ok_grips(ikcd, "pose_id"), ok_grips(hg, "handover_id"), ok_pairs(hp), n_grasps, False
+    )
+    return graph, ikcd, hp
+
+
+def test_counts_match_super_graph_stats(graph_data):
+    cfg, nodes, edges = graph_data
+    graph, ikcd, hp = upstream_graph(cfg)
+    stats = graph.stats()
+    assert nodes.height == stats["nodes"] and edges.height == stats["edges"]
+    for kind in NodeKind:
+        n = int((nodes["kind"] == int(kind)).sum())
+        assert n == stats.get(f"nodes_{kind.name.lower()}", 0), kind
+    for kind in EdgeKind:
+        n = int((edges["kind"] == int(kind)).sum())
+        assert n == stats.get(f"edges_{kind.name.lower()}", 0), kind
+    # one grip node per feasible (arm, pose, grasp); at least one hand-over edge at smoke scale
+    assert stats["nodes_grip"] == int((ikcd["status"] == "ok").sum())
+    assert 0 < stats["edges_handover"] <= int((hp["status"] == "ok").sum())
+    meta = io.read_metadata(catalog.path(cfg, "nodes", robot="nextage", object="ttube"), "nodes")
+    assert meta["stats"] == stats and meta["n_grasps"] == graph.n_grasps
+    timing = json.loads(timing_path(cfg, "graph", "nextage", "ttube").read_text())
+    assert timing["nodes"] == stats["nodes"] and timing["edges"] == stats["edges"]
+    assert timing["wall_s"] >= 0
+
+
+def test_grip_nodes_carry_their_configuration(graph_data):
+    _, nodes, _ = graph_data
+    grips = nodes.filter(pl.col("kind").is_in([int(NodeKind.GRIP), int(NodeKind.HGRIP)]))
+    hubs = nodes.filter(pl.col("kind").is_in([int(NodeKind.REST), int(NodeKind.HOLD)]))
+    assert grips["q"].null_count() == 0 and hubs["q"].null_count() == hubs.height
+    assert set(grips["q"].list.len().unique().to_list()) == {6}  # nextage arms: 6 dof
+
+
+def test_search_graphs_rebuild_from_tables(graph_data):
+    cfg, nodes, edges = graph_data
+    graphs = load_search_graphs(cfg)
+    assert set(graphs) == {"single-right", "single-left", "dual", "auto"}
+    auto = graphs["auto"].graph
+    np.testing.assert_array_equal(auto.edge_src, edges["src"].to_numpy())
+    np.testing.assert_array_equal(auto.edge_dst, edges["dst"].to_numpy())
+    np.testing.assert_array_equal(auto.edge_cost, edges["cost"].to_numpy())
+    np.testing.assert_array_equal(auto.node_kind, nodes["kind"].to_numpy())
+    reference, _, _ = upstream_graph(cfg)
+    np.testing.assert_array_equal(auto.edge_tie, reference.edge_tie)
+    assert set(graphs["single-left"].graph.node_arm.tolist()) == {1}
+    assert graphs["dual"].graph.n_rest == 0
+
+
+def test_cross_arm_switch_must_match_the_built_graph(graph_data):
+    from pipeline.errors import ConfigError
+
+    cfg, _, _ = graph_data
+    cfg.graph.allow_cross_arm_table_regrasp = True
+    try:
+        with pytest.raises(ConfigError, match="rerun stage=graph"):
+            load_search_graphs(cfg)
+    finally:
+        cfg.graph.allow_cross_arm_table_regrasp = False

@@ -1,0 +1,155 @@
+"""The queries stage on the smoke dataset: tasks, results of every planner, plans, timings."""
+
+from __future__ import annotations
+
+import numpy as np
+import polars as pl
+import pytest
+
+from pipeline import catalog, io
+from pipeline.common import timing_path
+from pipeline.geometry.poses import world_T_table_obj
+from tests.conftest import ensure_queries
+
+CONDITIONS = ["ir-gr", "il-gl", "ir-gl", "il-gr"]
+
+
+@pytest.fixture(scope="module")
+def queries(smoke_data):
+    tmp, _ = smoke_data
+    cfg = ensure_queries(tmp)
+    d = catalog.output_dir(cfg, "queries", robot="nextage", object="ttube")
+    tpath = timing_path(cfg, "queries", "nextage", "ttube").with_suffix(".parquet")
+    return (
+        cfg,
+        io.read_table(d / "tasks.parquet", "tasks"),
+        io.read_table(d / "results.parquet", "results"),
+        io.read_table(d / "plans.parquet", "plans"),
+        io.read_table(tpath, "online_timings"),
+    )
+
+
+def test_tasks_are_feasible_random_table_poses(queries):
+    cfg, tasks, _, _, _ = queries
+    assert tasks.height == cfg.scale.n_queries
+    t = cfg.robot.table
+    placements = catalog.path(cfg, "placements", object="ttube")
+    table_T_obj = io.read_table(placements, "placements")["table_T_obj"].to_numpy()
+    table_T_obj = table_T_obj.reshape(-1, 4, 4)
+    lo = np.asarray(t.center_xy_m) - np.asarray(t.size_xy_m) / 2
+    hi = np.asarray(t.center_xy_m) + np.asarray(t.size_xy_m) / 2
+    for side in ("init", "goal"):
+        xy = tasks.select(f"{side}_x", f"{side}_y").to_numpy()
+        assert np.all((xy >= lo) & (xy <= hi))
+        grips = tasks[f"{side}_grips_right"] + tasks[f"{side}_grips_left"]
+        assert (grips > 0).all()  # resampled until an arm has a feasible grasp
+        assert (tasks[f"{side}_tries"] >= 1).all()
+        T = tasks[f"{side}_world_T_obj"].to_numpy().reshape(-1, 4, 4)
+        want = world_T_table_obj(
+            tasks[f"{side}_x"].to_numpy(),
+            tasks[f"{side}_y"].to_numpy(),
+            tasks[f"{side}_yaw"].to_numpy(),
+            t.height_m,
+            table_T_obj[tasks[f"{side}_placement"].to_numpy()],
+        )
+        np.testing.assert_allclose(T, want, atol=1e-12)
+    assert tasks.select("init_x", "goal_x").n_unique() == tasks.height  # really random
+
+
+def test_every_planner_and_condition_has_a_result(queries):
+    cfg, tasks, results, _, _ = queries
+    assert results.height == tasks.height * (3 * 4 + 1)  # + auto with condition `any`
+    single_x = results.filter(
+        (pl.col("planner") == "single") & pl.col("condition").is_in(["ir-gl", "il-gr"])
+    )
+    assert single_x.height == 2 * tasks.height
+    assert (~single_x["success"]).all() and (single_x["failure"] == "not_applicable").all()
+    ok = results.filter(pl.col("success"))
+    assert ok["failure"].null_count() == ok.height
+    assert ok["n_regrasp"].null_count() == 0 and ok["path_cost"].min() >= 0
+    assert (ok["path_cost"].floor() == ok["n_regrasp"] + ok["n_handover"]).all()
+    bad = results.filter(~pl.col("success"))
+    assert bad["failure"].null_count() == 0
+    dual = results.filter((pl.col("planner") == "dual") & pl.col("success"))
+    assert (dual["n_regrasp"] == 0).all()
+    single = results.filter((pl.col("planner") == "single") & pl.col("success"))
+    assert (single["n_handover"] == 0).all() & single["arms_used"].is_in(["right", "left"]).all()
+
+
+def test_auto_succeeds_whenever_single_or_dual_does(queries):
+    _, _, results, _, _ = queries
+    wide = results.filter(pl.col("condition").is_in(CONDITIONS)).pivot(
+        on="planner", index=["task_id", "condition"], values="success"
+    )
+    assert wide.height > 0
+    assert (~(wide["single"] | wide["dual"]) | wide["auto"]).all()
+    # and never needs more regrasps + hand-overs than either
+    counts = results.filter(pl.col("success") & pl.col("condition").is_in(CONDITIONS))
+    counts = counts.with_columns((pl.col("n_regrasp") + pl.col("n_handover")).alias("n"))
+    best = counts.pivot(on="planner", index=["task_id", "condition"], values="n")
+    for other in ("single", "dual"):
+        both = best.filter(pl.col(other).is_not_null())
+        assert (both["auto"] <= both[other]).all()
+
+
+def test_plans_hold_the_steps_of_every_successful_result(queries):
+    _, _, results, plans, _ = queries
+    ok = results.filter(pl.col("success")).select("task_id", "planner", "condition")
+    keys = plans.select("task_id", "planner", "condition").unique()
+    assert ok.sort(ok.columns).equals(keys.sort(keys.columns))
+    first = plans.group_by("task_id", "planner", "condition").agg(
+        pl.col("kind").first().alias("first"), pl.col("kind").last().alias("last")
+    )
+    assert (first["first"] == "pick").all() and (first["last"] == "place").all()
+
+
+def test_online_timings_per_task(queries):
+    cfg, tasks, _, _, timings = queries
+    assert timings.height == tasks.height
+    parts = timings.select("ikcd_init_s", "ikcd_goal_s", "sg_s", "search_s").to_numpy()
+    assert np.all(parts >= 0)
+    np.testing.assert_allclose(parts.sum(axis=1), timings["online_s"].to_numpy())
+    assert (timings["n_init_grips"] > 0).all() and (timings["n_paths"] >= 0).all()
+    grips = tasks["init_grips_right"] + tasks["init_grips_left"]
+    assert timings["n_init_grips"].to_list() == grips.to_list()
+
+
+def test_auto_plans_have_validated_trajectories(queries):
+    from pipeline.inputs.mesh import load_mesh_outputs
+    from pipeline.motion.validate import trajectory_from_frame, validate
+    from pipeline.robots import load_robot
+
+    cfg, tasks, results, _, _ = queries
+    auto = results.filter(pl.col("condition") == "any")
+    assert auto.height == tasks.height
+    assert auto["motion_success"].is_not_null().all() and (auto["n_replans"] >= 0).all()
+    assert (auto["success"] == auto["motion_success"]).all()  # solved = motion validated
+    assert auto["motion_success"].sum() >= 1
+    others = results.filter(pl.col("condition") != "any")
+    assert others["motion_success"].is_null().all()
+    d = catalog.output_dir(cfg, "queries", robot="nextage", object="ttube")
+    traj = io.read_table(d / "trajectories.parquet", "trajectories")
+    solved = auto.filter(pl.col("success"))["task_id"].to_list()
+    assert sorted(traj["task_id"].unique().to_list()) == sorted(solved)
+    # an independent re-validation of one stored trajectory
+    robot = load_robot(cfg.robot, cfg.gripper)
+    mesh = load_mesh_outputs(cfg, "ttube")
+    robot.add_object("ttube", mesh.parts)
+    grasps = io.read_table(
+        catalog.path(cfg, "grasps", gripper="robotiq85", object="ttube"), "grasps"
+    )
+    obj_T_grasp = grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4)
+    one = traj.filter(pl.col("task_id") == solved[0])
+    t = trajectory_from_frame(one, robot.arm_names)
+    task = tasks.filter(pl.col("task_id") == solved[0])
+    check = validate(
+        robot,
+        "ttube",
+        t,
+        {a: obj_T_grasp for a in robot.arm_names},
+        np.asarray(mesh.mesh.vertices),
+        None,
+        task["init_world_T_obj"].to_numpy().reshape(4, 4),
+        task["goal_world_T_obj"].to_numpy().reshape(4, 4),
+    )
+    assert check.ok, check.reasons

@@ -1,0 +1,107 @@
+"""The report stage: Tables I and II beside the paper's, figures, metrics; missing pairs named."""
+
+from __future__ import annotations
+
+import json
+
+import polars as pl
+import pytest
+
+from pipeline.errors import InputError
+from pipeline.report import tables
+from tests.conftest import ensure_queries, run_stage
+
+FILES = [
+    "time_cost.md",
+    "time_cost.csv",
+    "success.md",
+    "metrics.json",
+    "figures/success.png",
+    "figures/online_time.png",
+    "figures/offline_time.png",
+    "figures/counts.png",
+]
+DATASET = ["dataset.robots=[nextage,hrp2kai]", "dataset.objects=[ttube,drill]"]
+
+
+@pytest.fixture(scope="module")
+def report(smoke_data):
+    tmp, _ = smoke_data
+    ensure_queries(tmp)
+    cfg = run_stage(tmp, "report", ["scale=smoke", *DATASET])
+    return cfg, tmp / "reports"
+
+
+def test_report_writes_every_file(report):
+    _, reports = report
+    for rel in FILES:
+        path = reports / rel
+        assert path.is_file() and path.stat().st_size > 0, rel
+        if rel.endswith(".png"):
+            assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_time_cost_has_ours_and_the_papers(report):
+    _, reports = report
+    md = (reports / "time_cost.md").read_text()
+    assert "| nextage (ours) | ttube | 12 |" in md
+    assert "| nextage (paper) |  | 12 | 8.00 | 13.72 | 2.29 | – | 24.01 |" in md
+    assert "Not available (no `queries` results): nextage/drill, hrp2kai/ttube" in md
+    csv = pl.read_csv(reports / "time_cost.csv")
+    ours = csv.filter((pl.col("source") == "ours") & (pl.col("object") == "ttube"))
+    assert ours.height == 1 and ours["tasks"][0] == 5 and ours["online_s"][0] > 0
+    assert ours["ikcd_gx_s"][0] > 0 and ours["ikcd_go_s"][0] > 0 and ours["gp_s"][0] > 0
+    assert set(csv.filter(pl.col("source") == "paper")["robot"]) == {"nextage", "hrp5p", "hrp2kai"}
+
+
+def test_success_table_layout(report):
+    _, reports = report
+    md = (reports / "success.md").read_text()
+    pooled = md.split("## Pooled")[1].split("## nextage/ttube")[0]
+    rows = {ln.split("|")[1].strip(): ln for ln in pooled.splitlines() if ln.startswith("| i")}
+    assert set(rows) == {"ir-gr", "il-gl", "ir-gl", "il-gr"}
+    cells = [c.strip() for c in rows["ir-gl"].split("|")[2:-1]]
+    assert cells[0] == "×" and cells[1].endswith("/5") and cells[3:] == ["×", "10/10", "10/10"]
+    assert [c.strip() for c in rows["ir-gr"].split("|")[5:8]] == ["7/10", "8/10", "10/10"]
+    assert "## nextage/ttube" in md and "hrp2kai/drill" in md
+
+
+def test_metrics(report):
+    _, reports = report
+    m = json.loads((reports / "metrics.json").read_text())
+    assert m["tasks"] == 5 and set(m["success_rate"]) == {"single", "dual", "auto"}
+    assert m["success_rate"]["auto"] >= max(m["success_rate"]["single"], m["success_rate"]["dual"])
+    assert m["median_online_s"] > 0 and m["median_search_s"] >= 0
+    assert m["available"] == ["nextage/ttube"] and "hrp2kai/ttube" in m["missing"]
+
+
+def test_no_results_is_one_clear_error(tmp_path):
+    with pytest.raises(InputError, match="run stage=queries first"):
+        run_stage(tmp_path, "report", ["dataset.robots=[nextage]", "dataset.objects=[ttube]"])
+
+
+def test_success_table_marks_not_applicable():
+    results = pl.DataFrame(
+        {
+            "task_id": [0, 0, 1, 1, 0],
+            "planner": ["single", "single", "single", "auto", "auto"],
+            "condition": ["ir-gr", "ir-gl", "ir-gr", "ir-gr", "any"],
+            "success": [True, False, False, True, True],
+            "failure": [None, "not_applicable", "disconnected", None, None],
+            "robot": ["r"] * 5,
+            "object": ["o"] * 5,
+        }
+    )
+    t = tables.success(results)
+    pooled = {
+        (r["condition"], r["planner"]): r
+        for r in t.filter(pl.col("scope") == "pooled").iter_rows(named=True)
+    }
+    assert (pooled[("ir-gr", "single")]["successes"], pooled[("ir-gr", "single")]["tasks"]) == (
+        1,
+        2,
+    )
+    assert not pooled[("ir-gl", "single")]["applicable"]
+    assert ("any", "auto") not in pooled
+    md = tables.success_markdown(t, [])
+    assert "| ir-gl | × |" in md and "| ir-gr | 1/2 | – | 1/1 |" in md

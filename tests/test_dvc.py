@@ -1,0 +1,142 @@
+"""``dvc.yaml`` sees what every stage uses: its code (the import closure), its parameters.
+
+A stage's code dependencies are derived from the imports of ``pipeline/stages/<stage>.py``
+followed through ``pipeline.*`` (static analysis, function-level imports included). Left out on
+purpose: ``pipeline/config.py`` (types only; the values are ``params:``), the entry point and the
+registry (``__main__``, ``runner``, ``names``, ``registry``: dispatch, the same for every stage).
+Its parameters are the config sections its code reads (``cfg.<section>``): each must be a
+``params:`` entry of the file that holds the values.
+"""
+
+from __future__ import annotations
+
+import re
+from functools import cache
+
+import pytest
+import yaml
+
+from pipeline.registry import STAGES
+from tests.conftest import ROOT, imports_of, module_file
+
+DISPATCH = {"pipeline", "pipeline.config", "pipeline.__main__", "pipeline.runner"}
+DISPATCH |= {"pipeline.names", "pipeline.registry"}
+# config sections whose values live in a params file, and that file
+SECTION_FILES = {"scale": "conf/scale/default.yaml", "motion": "conf/motion/default.yaml"}
+STAGE_SECTIONS = {"task": "plan"}  # section -> conf/stage/<name>.yaml, where they differ
+IGNORED = {"paths", "compute", "progress", "dataset", "robot", "object", "gripper", "stage"}
+IGNORED |= {"name", "urdf"}  # fields of a RobotConfig that robots.py calls `cfg`
+
+
+@cache
+def closure(module: str) -> frozenset[str]:
+    todo, seen = [module], set()
+    while todo:
+        m = todo.pop()
+        if m in seen or m in DISPATCH:
+            continue
+        seen.add(m)
+        path = module_file(m)
+        assert path is not None, m
+        todo += sorted(imports_of(path) - seen)
+    return frozenset(seen)
+
+
+def closure_files(stage: str) -> set[str]:
+    files = {module_file(m) for m in closure(STAGES[stage].module)}
+    return {p.relative_to(ROOT).as_posix() for p in files if p is not None}
+
+
+@cache
+def dvc_stages() -> dict:
+    return yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
+
+
+def code_deps(stage: str) -> list[str]:
+    deps = dvc_stages()[stage]["deps"]
+    return [d for d in deps if d.startswith("pipeline")]
+
+
+def covered(path: str, deps: list[str]) -> bool:
+    return any(path == d or path.startswith(d.rstrip("/") + "/") for d in deps)
+
+
+def test_dvc_stages_are_the_registry_stages():
+    assert list(dvc_stages()) == list(STAGES)
+
+
+@pytest.mark.parametrize("stage", list(STAGES))
+def test_code_deps_cover_the_import_closure(stage):
+    deps = code_deps(stage)
+    missing = sorted(f for f in closure_files(stage) if not covered(f, deps))
+    assert not missing, f"dvc.yaml stage {stage} misses deps: {missing}"
+    files = closure_files(stage)
+    stale = [d for d in deps if not any(covered(f, [d]) for f in files)]
+    assert not stale, f"dvc.yaml stage {stage} lists code it does not import: {stale}"
+    assert "pipeline/config.py" not in deps  # types only: parameter values are params
+
+
+def sections_read(stage: str) -> set[str]:
+    """Config sections the stage's code reads (``cfg.<section>``), values in params files."""
+    text = "\n".join((ROOT / f).read_text() for f in sorted(closure_files(stage)))
+    found = set(re.findall(r"\bcfg\.(\w+)\b", text))
+    return found - IGNORED
+
+
+def params_of(stage: str) -> dict[str, object]:
+    out: dict[str, object] = {}
+    for entry in dvc_stages()[stage].get("params", []):
+        if isinstance(entry, dict):
+            out.update(entry)
+        else:
+            out.setdefault("params.yaml", []).append(entry)  # type: ignore[union-attr]
+    return out
+
+
+@pytest.mark.parametrize("stage", list(STAGES))
+def test_params_cover_the_sections_the_stage_reads(stage):
+    params = params_of(stage)
+    assert f"conf/stage/{stage}.yaml" in params, f"{stage}: its own parameters are not params"
+    for section in sorted(sections_read(stage)):
+        if section == "seed":
+            assert "seed" in (params.get("conf/config.yaml") or []), f"{stage} reads cfg.seed"
+            continue
+        path = (
+            SECTION_FILES.get(section) or f"conf/stage/{STAGE_SECTIONS.get(section, section)}.yaml"
+        )
+        assert (ROOT / path).is_file(), f"{stage} reads cfg.{section}: no {path}"
+        assert path in params, f"dvc.yaml stage {stage} reads cfg.{section}: add params {path}"
+    assert not any(d.startswith("conf/stage/") for d in dvc_stages()[stage]["deps"])
+
+
+def test_robot_gripper_vars_match_the_robot_configs():
+    doc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
+    robots = next(v["robots"] for v in doc["vars"] if isinstance(v, dict) and "robots" in v)
+    for entry in robots:
+        cfg = yaml.safe_load((ROOT / "conf/robot" / f"{entry['name']}.yaml").read_text())
+        chosen = [d for d in cfg["defaults"] if isinstance(d, dict)]
+        assert chosen == [{"override /gripper@_global_.gripper": entry["gripper"]}], entry
+    dataset = yaml.safe_load((ROOT / "conf/config.yaml").read_text())["dataset"]
+    assert [r["name"] for r in robots] == dataset["robots"]
+
+
+def test_closure_follows_function_level_imports_and_packages():
+    files = closure_files("queries")
+    assert "pipeline/motion/replanning.py" in files and "pipeline/motion/__init__.py" in files
+    assert "pipeline/regrasp/search.py" in files
+    assert not any(f.startswith("pipeline/regrasp") for f in closure_files("ikcd"))
+
+
+@pytest.mark.slow
+def test_dvc_params_diff_shows_a_changed_parameter(tmp_path):
+    import subprocess
+
+    clone = tmp_path / "clone"
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
+    subprocess.run(["git", "-C", str(clone), "checkout", "-q", "-B", "t"], check=True)
+    path = clone / "conf/stage/ikcd.yaml"
+    path.write_text(path.read_text().replace("lift_m: 0.05", "lift_m: 0.07"))
+    r = subprocess.run(
+        ["dvc", "params", "diff"], cwd=clone, capture_output=True, text=True, check=True
+    )
+    assert re.search(r"conf/stage/ikcd\.yaml\s+lift_m\s+0\.05\s+0\.07", r.stdout), r.stdout

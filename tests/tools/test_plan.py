@@ -1,0 +1,208 @@
+"""Online planning of one task: the plan CLI, designed tasks and failures with reasons."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pipeline import catalog, io
+from pipeline.geometry.poses import table_cells
+from pipeline.inputs.online import load_online
+from pipeline.regrasp.partial import PartialGraph, TaskPose, partial_graph, solve
+from pipeline.regrasp.search import (
+    DISCONNECTED,
+    NO_START_GRASP,
+    NOT_APPLICABLE,
+    build_search_graphs,
+)
+from pipeline.regrasp.super_graph import LEFT, RIGHT, Grips
+from tests.conftest import SMOKE, ensure_graph, make_config, run_cli
+
+
+@pytest.fixture(scope="module")
+def online(smoke_data):
+    tmp, _ = smoke_data
+    ensure_graph(tmp)
+    cfg = make_config(tmp, ["stage=plan", *SMOKE])
+    return tmp, cfg, load_online(cfg)
+
+
+def grid_tasks(cfg) -> list[TaskPose]:
+    """The smoke grid's table poses as task poses (placement, cell centre, yaw)."""
+    poses = io.read_table(catalog.path(cfg, "poses", robot="nextage", object="ttube"), "poses")
+    t = cfg.robot.table
+    cells = table_cells(
+        np.asarray(t.center_xy_m),
+        np.asarray(t.size_xy_m),
+        tuple(cfg.scale.grid),
+        cfg.poses.table_margin_m,
+    )
+    out = []
+    for r in poses.iter_rows(named=True):
+        x, y = cells[r["cell_ix"], r["cell_iy"]]
+        yaw = r["yaw_idx"] * 2 * math.pi / cfg.scale.n_yaw
+        out.append(TaskPose(r["placement_id"], float(x), float(y), float(yaw)))
+    return out
+
+
+@pytest.fixture(scope="module")
+def partials(online) -> list[PartialGraph]:
+    """G for every smoke grid pose that has a table-clear grasp (about 20 poses)."""
+    _, cfg, inp = online
+    ok = inp.obj.accessible.any(axis=1)
+    tasks = [t for t in grid_tasks(cfg) if ok[t.placement_id]]
+    return [partial_graph(inp.robot, inp.obj, t, inp.params) for t in tasks]
+
+
+def task_arg(p: TaskPose) -> str:
+    return f"[{p.placement_id},{p.x!r},{p.y!r},{p.yaw!r}]"
+
+
+def test_plan_cli_prints_steps_and_writes_the_plan(online, partials):
+    tmp, cfg, _ = online
+    both = [p for p in partials if p.count(RIGHT) and p.count(LEFT)]
+    init, goal = both[0].pose, both[-1].pose
+    r = run_cli(
+        "stage=plan",
+        *SMOKE,
+        f"task.init={task_arg(init)}",
+        f"task.goal={task_arg(goal)}",
+        tmp_path=tmp,
+    )
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    steps = [ln for ln in lines if ln[:3].strip().rstrip(".").isdigit()]
+    assert steps[0].split(". ", 1)[1].startswith("pick ") and " at initial pose" in steps[0]
+    assert steps[-1].split(". ", 1)[1].startswith("place ") and "goal pose" in steps[-1]
+    assert any(ln.startswith("online ") and "IK,CD(G_i)" in ln for ln in lines)
+    plan = io.read_table(catalog.path(cfg, "plan", robot="nextage", object="ttube"), "plan")
+    assert plan.height == len(steps)
+    assert plan["kind"][0] == "pick" and plan["kind"][-1] == "place"
+    assert plan["arm"][0] in ("right", "left")
+    # the object pose of the first and last step are the task's poses
+    inp = load_online(cfg)
+    T = plan["world_T_obj"].to_numpy().reshape(-1, 4, 4)
+    np.testing.assert_allclose(T[0], inp.obj.world_T_obj(init), atol=1e-12)
+    np.testing.assert_allclose(T[-1], inp.obj.world_T_obj(goal), atol=1e-12)
+
+
+def test_unreachable_task_says_why_and_writes_nothing(online, partials):
+    tmp, cfg, _ = online
+    out = catalog.path(cfg, "plan", robot="nextage", object="ttube")
+    p = partials[0].pose
+    r = run_cli(
+        "stage=plan",
+        *SMOKE,
+        f"task.init={task_arg(p)}",
+        f"task.goal={task_arg(p)}",
+        "task.planner=single",
+        "task.condition=ir-gl",
+        tmp_path=tmp,
+    )
+    assert r.returncode == 0, r.stderr
+    assert "no plan: not_applicable" in r.stdout
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ("task.init=[99,0.35,0.0,0.0]", "error: task.init: placement id 99 is not one of 0.."),
+        ("task.init=[2,5.0,0.0,0.0]", "error: task.init: (5.0, 0.0) m is off the table"),
+        ("task.planner=both", "error: unknown planner 'both'; planners are: single, dual, auto"),
+    ],
+)
+def test_bad_task_is_one_line_and_exit_2(online, override, message):
+    tmp, _, _ = online
+    good = "[2,0.35,0.0,0.0]"
+    args = [f"task.init={good}", f"task.goal={good}", override]
+    r = run_cli("stage=plan", *SMOKE, *args, tmp_path=tmp)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(message), r.stderr
+
+
+def test_only_a_handover_solves_right_to_left(online, partials):
+    """Initial pose reachable only by the right arm, goal only by the left."""
+    _, _, inp = online
+    found = None
+    for a in partials:
+        for b in partials:
+            if a is b or not a.count(RIGHT) or not b.count(LEFT):
+                continue
+            gi, gg = a.only_arm(RIGHT), b.only_arm(LEFT)
+            tp = solve(inp.graphs, gi, gg, "auto", None)
+            if tp.success:
+                found = (gi, gg, tp)
+                break
+        if found:
+            break
+    assert found, "no right-only -> left-only task connects in the smoke graph"
+    gi, gg, tp = found
+    assert tp.result.n_handover >= 1 and tp.result.arms_used == (RIGHT, LEFT)
+    kinds = [s.kind for s in tp.steps]
+    assert kinds[0] == "pick" and kinds[-1] == "place" and "hand-over" in kinds
+    assert tp.steps[0].arm == RIGHT and tp.steps[-1].arm == LEFT
+    single = solve(inp.graphs, gi, gg, "single", None)
+    assert not single.success and single.reason
+    assert solve(inp.graphs, gi, gg, "single", "ir-gl").result.failure == NOT_APPLICABLE
+    assert solve(inp.graphs, gi, gg, "dual", "ir-gl").success
+
+
+def test_only_a_table_regrasp_solves_without_handovers(online, partials):
+    """A robot without hand-over poses (the smoke robot's table grips only) must put the object
+    down and regrasp it when no grasp is feasible at both the initial and the goal pose."""
+    _, _, inp = online
+    auto = inp.graphs["auto"].graph
+    grips = auto.node_kind == 0
+    table = Grips(auto.node_arm[grips], auto.node_pose[grips], auto.node_grasp[grips], None)
+    graphs = build_search_graphs(table, n_grasps=auto.n_grasps)
+    found = None
+    for a in partials:
+        for b in partials:
+            gi, gg = a.only_arm(RIGHT), b.only_arm(RIGHT)
+            if not len(gi) or not len(gg) or np.intersect1d(gi.grasp, gg.grasp).size:
+                continue
+            tp = solve(graphs, gi, gg, "auto", "ir-gr")
+            if tp.success:
+                found = (gi, gg, tp)
+                break
+        if found:
+            break
+    assert found, "no task with disjoint right-arm grasps connects by table regrasps"
+    gi, gg, tp = found
+    assert tp.result.n_regrasp >= 1 and tp.result.n_handover == 0
+    assert "regrasp-on-table" in [s.kind for s in tp.steps]
+    assert solve(graphs, gi, gg, "single", "ir-gr").result.n_regrasp == tp.result.n_regrasp
+    dual = solve(graphs, gi, gg, "dual", "ir-gr")
+    assert dual.result.failure == DISCONNECTED and dual.reason.startswith("disconnected: ")
+
+
+def test_impossible_tasks_report_the_reason(online, partials):
+    _, _, inp = online
+    good = partials[0]
+    blocked = np.flatnonzero(~inp.obj.accessible.any(axis=1))
+    if len(blocked):  # a placement in which no grasp clears the table
+        gi = partial_graph(
+            inp.robot, inp.obj, TaskPose(int(blocked[0]), 0.35, 0.0, 0.0), inp.params
+        )
+    else:
+        gi = good.only_arm(RIGHT).only_arm(LEFT)
+    tp = solve(inp.graphs, gi, good, "auto", None)
+    assert not tp.success and tp.result.failure == NO_START_GRASP
+    assert tp.reason.startswith("no_start_grasp: no feasible grasp of either arm at the initial")
+    # a grasp id that no offline grip uses: feasible at both poses' ends but not connected
+    auto = inp.graphs["auto"].graph
+    unused = np.flatnonzero(auto.hold_of[RIGHT] < 0)
+    if not len(unused):
+        pytest.skip("every grasp has a right-arm grip in the smoke graph")
+    lonely = PartialGraph(
+        good.pose, good.world_T_obj, np.array([RIGHT]), unused[:1], np.zeros((1, 6))
+    )
+    other = good.only_arm(LEFT)
+    tp = solve(inp.graphs, lonely, other, "auto", None)
+    assert tp.result.failure == DISCONNECTED and tp.reason.startswith("disconnected: ")
+    assert isinstance(tp.result.path_cost, float) and math.isinf(tp.result.path_cost)
+    assert list(tp.timings) == ["ikcd_init_s", "ikcd_goal_s", "sg_s", "search_s", "online_s"]
