@@ -112,7 +112,18 @@ def main() -> int:
             )
             step(
                 "pytest",
-                [py, "-m", "pytest", "-q", "-x", "--tb=short", "-m", args.tests, "-p", "no:cacheprovider"],
+                [
+                    py,
+                    "-m",
+                    "pytest",
+                    "-q",
+                    "-x",
+                    "--tb=short",
+                    "-m",
+                    args.tests,
+                    "-p",
+                    "no:cacheprovider",
+                ],
                 clone,
                 log,
             )

@@ -45,7 +45,7 @@ def run(robot: str, obj: str, planner: str, tasks: int, tmp: Path) -> dict:
         stdout=subprocess.DEVNULL,
     )
     res = pl.read_parquet(tmp / f"processed/queries/{robot}/{obj}/results.parquet")
-    auto = res.filter(pl.col("condition") == "any")
+    auto = res.filter(pl.col("planner") == "auto")  # every condition; motion_s: per task
     times = pl.read_parquet(tmp / f"reports/timings/queries/{robot}/{obj}.parquet")
     planned = auto.filter(pl.col("motion_success").is_not_null()).join(
         times.select("task_id", "motion_s"), on="task_id"

@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import shutil
 import subprocess
 import sys
@@ -23,6 +21,7 @@ import time
 from pathlib import Path
 
 import yaml
+from machine import load, machine
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "reports/benchmarks/rebuild.json"
@@ -56,6 +55,7 @@ def main() -> int:
     ap.add_argument("--keep", action="store_true", help="keep the clone")
     args = ap.parse_args()
 
+    start_load = load()
     work = args.workdir or Path(tempfile.mkdtemp(prefix="rebuild-"))
     clone = work / "clone"
     subprocess.run(["git", "clone", "--quiet", str(ROOT), str(clone)], check=True)
@@ -84,11 +84,7 @@ def main() -> int:
             "data_outputs_differing": data_differ,
             "timed_outputs_differing": [p for p in differ if p in TIMED],
             "byte_identical": not data_differ,
-            "machine": {
-                "cpus": os.cpu_count(),
-                "python": platform.python_version(),
-                "processor": platform.machine(),
-            },
+            "machine": machine(start_load),
         }
     finally:
         if not args.keep:

@@ -184,6 +184,7 @@ class PlacementsStageConfig:
     name: str = MISSING  # the stage
     stability_threshold: float = MISSING  # distance to polygon boundary / COM height
     merge_symmetric: bool = MISSING  # the paper keeps symmetric placements
+    facet_angle_deg: float = MISSING  # hull triangles within this angle form one resting facet
 
 
 @dataclass
@@ -224,7 +225,9 @@ class HandoverStageConfig:
 
     name: str = MISSING  # the stage
     approach_cone_deg: float | None = MISSING  # the paper's prefilter; null checks every grasp
-    max_pairs_per_pose: int = MISSING  # best (left, right) grasp pairs checked per hand-over pose
+    # null: arm-check every gripper-clear (left, right) pair; N: at most N per hand-over pose,
+    # spread over distinct grasp pairs (the rest are stored as not_checked)
+    max_pairs_per_pose: int | None = MISSING
     poses_per_chunk: int = MISSING  # unit of parallel work and of resuming
 
 
@@ -252,7 +255,7 @@ class TaskConfig:
 
 @dataclass
 class QueriesStageConfig:
-    """The ``queries`` stage: ``scale.n_queries`` random tasks per robot x object."""
+    """The ``queries`` stage: ``scale.n_queries`` seeded tasks per condition and robot x object."""
 
     name: str = MISSING  # the stage
     max_tries: int = MISSING  # samples per pose until one arm has a feasible grasp there

@@ -222,9 +222,11 @@ HANDOVER_PAIRS = declare(
     "handover_pairs",
     {"handover_id": ID, "grasp_left": ID, "grasp_right": ID, "status": pl.String},
     key=("handover_id", "grasp_left", "grasp_right"),
-    version=1,
-    doc="(left grasp, right grasp) pairs both arms reach at a hand-over pose whose grippers and "
-    "arms do not collide (`ok`, `gripper_collision`, `arm_collision`)",
+    version=2,
+    doc="every (left grasp, right grasp) pair both arms reach at a hand-over pose: `ok` "
+    "(grippers and arms clear), `gripper_collision` (the grippers collide, checked first), "
+    "`arm_collision`, or `not_checked` (left out by handover.max_pairs_per_pose; none by "
+    "default)",
 )
 
 
@@ -293,6 +295,8 @@ TASKS = declare(
     "tasks",
     {
         "task_id": ID,
+        "condition": pl.String,
+        "stratum": pl.Int32,
         "init_placement": ID,
         "init_x": pl.Float64,
         "init_y": pl.Float64,
@@ -311,10 +315,13 @@ TASKS = declare(
         "goal_grips_left": pl.Int32,
     },
     key=("task_id",),
-    version=1,
-    doc="seeded random tasks: a stable placement at (x, y) m and yaw rad on the table for the "
-    "initial and the goal pose, resampled (tries) until an arm has a feasible grasp there; "
-    "*_grips_*: feasible grasps per arm (the partial graphs G_i, G_g)",
+    version=2,
+    doc="seeded random tasks of a condition (ir-gr, il-gl, ir-gl, il-gr: the arm that picks at "
+    "the initial pose, the arm that places at the goal): a stable placement at (x, y) m and yaw "
+    "rad on the table for the initial and the goal pose, resampled (tries) until the "
+    "condition's start arm has a feasible grasp at the initial pose and its goal arm at the "
+    "goal; stratum: the fewest regrasps + hand-overs of the auto planner under the condition "
+    "(null: not connected); *_grips_*: feasible grasps per arm (the partial graphs G_i, G_g)",
 )
 
 RESULTS = declare(
@@ -324,6 +331,7 @@ RESULTS = declare(
         "planner": pl.String,
         "condition": pl.String,
         "success": pl.Boolean,
+        "graph_success": pl.Boolean,
         "n_regrasp": pl.Int32,
         "n_handover": pl.Int32,
         "arms_used": pl.String,
@@ -333,12 +341,12 @@ RESULTS = declare(
         "n_replans": pl.Int32,
     },
     key=("task_id", "planner", "condition"),
-    version=3,
-    doc="per task, planner (single | dual | auto) and condition (ir-gr, il-gl, ir-gl, il-gr; "
-    "`any` = the auto planner's own choice of arms): the plan's counts, arms (right, left, "
-    "right+left) and cost, or the failure (not_applicable, no_start_grasp, no_goal_grasp, "
-    "disconnected, motion: ...); motion_success and n_replans for the rows whose motion was "
-    "planned (auto / any): their success needs a validated trajectory. Times are in "
+    version=4,
+    doc="per task and planner (single | dual | auto), under the task's condition: success = "
+    "a validated trajectory of the plan (after Alg. 1's replans); graph_success = the graph "
+    "search found a plan; the executed plan's counts, arms (right, left, right+left) and "
+    "cost, or the failure (not_applicable, no_start_grasp, no_goal_grasp, disconnected, "
+    "motion: ...); motion_success and n_replans where motion was planned. Times are in "
     "`online_timings`, so that rebuilds give byte-identical results",
 )
 
@@ -365,10 +373,11 @@ ONLINE_TIMINGS = declare(
         "motion_s": pl.Float64,
     },
     key=("task_id",),
-    version=2,
+    version=3,
     doc="reports/timings/queries: per task the online cost of Table I (wall s): IK,CD(G_i), "
     "IK,CD(G_g), SG (connecting them to the super graph), search (auto planner, any arms); "
-    "n_paths: (initial grasp, goal grasp) pairs joined by a fewest-count path",
+    "n_paths: (initial grasp, goal grasp) pairs joined by a fewest-count path; motion_s: "
+    "motion planning of all the task's rows",
 )
 
 

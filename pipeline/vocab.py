@@ -16,7 +16,6 @@ ARM_NAMES = ("right", "left")  # ARM_NAMES[code]
 Planner = Literal["single", "dual", "auto"]
 PLANNERS: tuple[Planner, ...] = ("single", "dual", "auto")
 CONDITIONS = ("ir-gr", "il-gl", "ir-gl", "il-gr")  # (start arm, goal arm): the paper's Table II
-ANY = "any"  # the condition of the auto planner's own choice of arms
 MOTION_PLANNERS = ("rrtconnect", "ddrrt")
 
 # feasibility statuses (the ``status`` column of ikcd, handover_grasps, handover_pairs, ...)
@@ -30,6 +29,8 @@ PREGRASP_COLLISION = "pregrasp_collision"
 LIFT_COLLISION = "lift_collision"
 APPROACH_CONE = "approach_cone"
 GRIPPER_COLLISION = "gripper_collision"
+ARM_COLLISION = "arm_collision"
+NOT_CHECKED = "not_checked"  # a hand-over pair left out by handover.max_pairs_per_pose
 
 # why a task has no plan (the ``failure`` column of results)
 NOT_APPLICABLE = "not_applicable"  # e.g. the single planner under ir-gl

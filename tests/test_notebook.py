@@ -32,4 +32,4 @@ def test_notebook_executes_and_draws_the_figures(smoke_outputs, monkeypatch):
     images = [o for o in outputs if "image/png" in o.get("data", {})]
     assert len(images) == 4  # success, online, offline, counts
     text = "".join(o.get("text", "") for o in outputs if o.output_type == "stream")
-    assert str(smoke_outputs / "processed") in text and "5 tasks over 1 robot x object" in text
+    assert str(smoke_outputs / "processed") in text and "12 tasks over 1 robot x object" in text

@@ -7,4 +7,4 @@ grid: [3, 3]
 handover_lattice: [2, 2, 2]
 icosphere_level: 0
 n_rolls: 4
-n_queries: 20
+n_queries: 10  # tasks per condition (4 conditions)

@@ -8,4 +8,4 @@ grid: [5, 6]
 handover_lattice: [3, 3, 3]
 icosphere_level: 1
 n_rolls: 8
-n_queries: 100
+n_queries: 100  # tasks per condition (4 conditions)

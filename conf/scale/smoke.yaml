@@ -7,4 +7,4 @@ grid: [2, 2]
 handover_lattice: [1, 1, 1]
 icosphere_level: 0
 n_rolls: 2
-n_queries: 5
+n_queries: 3  # tasks per condition (4 conditions)

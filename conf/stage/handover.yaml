@@ -3,5 +3,8 @@
 # Parameters: `handover:`, `scale.handover_lattice`, `scale.icosphere_level`, `scale.n_rolls`.
 name: handover
 approach_cone_deg: 60.0  # the paper's prefilter; null checks every grasp
-max_pairs_per_pose: 200  # best (left, right) grasp pairs checked per hand-over pose
+# null (complete): every (left, right) pair of feasible grasps whose grippers clear each other is
+# checked for arm collision. N: at most N per pose, spread over distinct grasp pairs; the others
+# are stored as not_checked (a cap can drop solutions: tests/stages/test_handover.py measures it).
+max_pairs_per_pose: null
 poses_per_chunk: 8  # unit of parallel work and of resuming

@@ -1,7 +1,8 @@
-# scale.n_queries seeded random tasks per robot x object, solved by every planner under every
-# condition. Parameters: the `queries:` section (max_tries, planners, conditions).
+# scale.n_queries seeded tasks per condition and robot x object (a task of ir-gl: the right arm
+# can grasp the initial pose, the left arm the goal pose), each solved by every planner under its
+# condition; every plan's motion is planned (Alg. 1) and validated. Parameters: `queries:`.
 name: queries
-max_tries: 50  # samples per pose until one arm has a feasible grasp there
-motion: true  # plan and validate the motion of the auto planner's plan (Alg. 1)
+max_tries: 50  # samples per pose until the condition's arm has a feasible grasp there
+motion: true  # plan and validate the motion of every plan (Alg. 1); false: graph plans only
 planners: [single, dual, auto]
 conditions: [ir-gr, il-gl, ir-gl, il-gr]

@@ -24,7 +24,13 @@ from pipeline.feasibility.grips import (
 from pipeline.robot.collision import OK
 from pipeline.robot.gripper import Gripper, GripperObjectChecker, shape_sizes, tcp_T_shapes
 from pipeline.robot.robot import Robot
-from pipeline.vocab import APPROACH_CONE, ARM_NAMES, GRIPPER_COLLISION
+from pipeline.vocab import (
+    APPROACH_CONE,
+    ARM_COLLISION,
+    ARM_NAMES,
+    GRIPPER_COLLISION,
+    NOT_CHECKED,
+)
 
 
 @dataclass
@@ -38,7 +44,7 @@ class HandoverSpec:
     pair_ok: np.ndarray  # (k, k) bool: [left grasp, right grasp] grippers clear each other
     params: KeyPoseParams
     cone_deg: float | None
-    max_pairs_per_pose: int
+    max_pairs_per_pose: int | None  # None: arm-check every gripper-clear pair
 
 
 def gripper_parts(
@@ -168,26 +174,27 @@ def solve_poses(
 def _pairs(
     robot: Robot, spec: HandoverSpec, lo: int, hi: int, rows: dict[str, np.ndarray]
 ) -> dict[str, np.ndarray]:
-    """Candidate pairs per pose: both grasps feasible, grippers clear; then arm collisions."""
+    """Every pair of feasible grasps at each pose: grippers clear (the pair-clearance matrix)
+    first, then arm-arm and self collision at the two configurations.
+
+    No pair is dropped unchecked unless ``spec.max_pairs_per_pose`` is set: then at most that
+    many gripper-clear pairs per pose are arm-checked, chosen by :func:`coverage_rank` so that
+    different poses check different (left, right) grasp pairs; the others get ``not_checked``.
+    """
     k = len(spec.obj_T_grasp)
     ok_r = (rows["right_status"] == OK).reshape(hi - lo, k)
     ok_l = (rows["left_status"] == OK).reshape(hi - lo, k)
-    h_list, l_list, r_list = [], [], []
-    for i in range(hi - lo):
-        gl, gr = np.flatnonzero(ok_l[i]), np.flatnonzero(ok_r[i])
-        grid_l, grid_r = np.meshgrid(gl, gr, indexing="ij")
-        ll, rr = grid_l.ravel(), grid_r.ravel()
-        if len(ll) > spec.max_pairs_per_pose:  # grasps are sorted best first: keep the best pairs
-            keep = np.argsort(ll + rr, kind="stable")[: spec.max_pairs_per_pose]
-            ll, rr = ll[keep], rr[keep]
-        h_list.append(np.full(len(ll), lo + i))
-        l_list.append(ll)
-        r_list.append(rr)
-    h = np.concatenate(h_list).astype(np.int64) if h_list else np.zeros(0, np.int64)
-    left = np.concatenate(l_list).astype(np.int64) if l_list else np.zeros(0, np.int64)
-    right = np.concatenate(r_list).astype(np.int64) if r_list else np.zeros(0, np.int64)
-    status = np.where(spec.pair_ok[left, right], OK, GRIPPER_COLLISION).astype("<U20")
-    todo = np.flatnonzero(status == OK)
+    pose, left, right = np.nonzero(ok_l[:, :, None] & ok_r[:, None, :])
+    h = (pose + lo).astype(np.int64)
+    left, right = left.astype(np.int64), right.astype(np.int64)
+    clear = spec.pair_ok[left, right]
+    status = np.where(clear, OK, GRIPPER_COLLISION).astype("<U20")
+    todo = np.flatnonzero(clear)
+    cap = spec.max_pairs_per_pose
+    if cap is not None and len(todo):
+        keep = capped(h[todo], left[todo], right[todo], cap)
+        status[todo[~keep]] = NOT_CHECKED
+        todo = todo[keep]
     if len(todo):
         idx_l = (h[todo] - lo) * k + left[todo]
         idx_r = (h[todo] - lo) * k + right[todo]
@@ -198,5 +205,31 @@ def _pairs(
             spec.jaw_m[left[todo]],
             spec.jaw_m[right[todo]],
         )
-        status[todo] = np.where(st == OK, OK, "arm_collision")
+        status[todo] = np.where(st == OK, OK, ARM_COLLISION)
     return {"pair_handover_id": h, "pair_left": left, "pair_right": right, "pair_status": status}
+
+
+def capped(h: np.ndarray, left: np.ndarray, right: np.ndarray, cap: int) -> np.ndarray:
+    """(n,) bool: the at most ``cap`` pairs per pose ``h`` of lowest :func:`coverage_rank`."""
+    rank = coverage_rank(h, left, right)
+    order = np.lexsort((rank, h))  # by pose, then rank
+    nth = np.arange(len(order)) - np.searchsorted(h[order], h[order])
+    keep = np.zeros(len(h), dtype=bool)
+    keep[order[nth < cap]] = True
+    return keep
+
+
+def coverage_rank(h: np.ndarray, left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """A pseudo-random but deterministic rank of (pose, left grasp, right grasp), (n,) uint64.
+
+    Capped poses keep their lowest-ranked pairs; since the rank of a grasp pair changes from
+    pose to pose, the capped poses together check many distinct (left, right) pairs, instead
+    of the same cheapest few everywhere (splitmix64 of the three ids; any chunking, any order).
+    """
+    x = (h.astype(np.uint64) << np.uint64(42)) ^ (left.astype(np.uint64) << np.uint64(21))
+    x ^= right.astype(np.uint64)
+    with np.errstate(over="ignore"):
+        x = x + np.uint64(0x9E3779B97F4A7C15)
+        x = (x ^ (x >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        x = (x ^ (x >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return x ^ (x >> np.uint64(31))

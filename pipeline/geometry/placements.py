@@ -1,7 +1,8 @@
 """Stable placements of a rigid object on a horizontal table (pure: arrays in, arrays out).
 
-A placement rests a facet of the object's convex hull (coplanar hull triangles merged) on the
-table plane ``z = 0``. With outward facet normal ``n`` and plane ``n · x = d`` (object frame):
+A placement rests a facet of the object's convex hull (hull triangles whose normals agree within
+``facet_angle_deg`` merged, :func:`hull_facets`) on the table plane ``z = 0``. With outward facet
+normal ``n`` and plane ``n · x = d`` (object frame):
 
 * ``com_height = d - n · com`` (distance of the COM from the facet plane, > 0);
 * the COM projected along ``n`` onto the plane, ``p = com + com_height · n``, must lie inside
@@ -38,29 +39,49 @@ class PlacementSet:
 
 
 def hull_facets(
-    mesh: trimesh.Trimesh, rel_tol: float = 1e-5
+    mesh: trimesh.Trimesh, angle_tol_deg: float = 0.5
 ) -> tuple[list[np.ndarray], np.ndarray]:
-    """Supporting planes of the convex hull: coplanar hull triangles merged.
+    """Supporting facets of the convex hull: hull triangles of (nearly) one normal merged.
 
-    Each hull triangle defines a plane ``n · x = max(hull · n)``; its contact set is every hull
-    vertex within ``rel_tol × max extent`` of that plane. Triangles with the same contact set
-    are one facet, whose normal is their area-weighted mean. Returns ``(contact vertices
-    [(k_i, 3) m, object frame], outward unit normals (f, 3))``.
+    Real meshes are not planar at the micrometre level, so the hull of a flat face is many
+    triangles whose normals differ slightly. A facet grows from its largest triangle over
+    adjacent triangles whose normal is within ``angle_tol_deg`` of that *seed's* normal (not of
+    the last one added, so a finely tessellated curve does not creep into one facet). On a convex
+    hull one normal direction has one supporting face, so this joins exactly the pieces of a
+    face (or faces meeting at less than the tolerance: a vertex of the facet then lies at most
+    ``sin(angle_tol) x`` its distance to the supporting point above the table). A facet's normal
+    is its triangles' area-weighted mean; its contact vertices are its triangles' vertices.
+    Returns ``(contact vertices [(k_i, 3) m, object frame], outward unit normals (f, 3))``.
     """
     hull = mesh.convex_hull
     vertices = np.asarray(hull.vertices)
-    tol = rel_tol * float(np.max(hull.extents))
-    groups: dict[tuple[int, ...], list[int]] = {}
-    for i, n in enumerate(np.asarray(hull.face_normals)):
-        h = vertices @ n
-        key = tuple(np.flatnonzero(h >= h.max() - tol).tolist())
-        groups.setdefault(key, []).append(i)
-    vertex_sets, normals = [], []
-    for key, faces in groups.items():
-        n = (hull.face_normals[faces] * hull.area_faces[faces][:, None]).sum(axis=0)
-        normals.append(n / np.linalg.norm(n))
-        vertex_sets.append(vertices[list(key)])
-    return vertex_sets, np.asarray(normals).reshape(-1, 3)
+    normals = np.asarray(hull.face_normals)
+    areas = np.asarray(hull.area_faces)
+    faces = np.asarray(hull.faces)
+    neighbours: list[list[int]] = [[] for _ in range(len(faces))]
+    for i, j in np.asarray(hull.face_adjacency):
+        neighbours[i].append(int(j))
+        neighbours[j].append(int(i))
+    cos_tol = np.cos(np.radians(angle_tol_deg))
+    label = np.full(len(faces), -1)
+    vertex_sets: list[np.ndarray] = []
+    facet_normals: list[np.ndarray] = []
+    for seed in np.argsort(-areas, kind="stable"):
+        if label[seed] >= 0:
+            continue
+        members, todo = [], [int(seed)]
+        label[seed] = len(vertex_sets)
+        while todo:
+            f = todo.pop()
+            members.append(f)
+            for g in neighbours[f]:
+                if label[g] < 0 and normals[g] @ normals[seed] >= cos_tol:
+                    label[g] = label[seed]
+                    todo.append(g)
+        n = (normals[members] * areas[members, None]).sum(axis=0)
+        facet_normals.append(n / np.linalg.norm(n))
+        vertex_sets.append(vertices[np.unique(faces[members])])
+    return vertex_sets, np.asarray(facet_normals).reshape(-1, 3)
 
 
 def rotation_to_down(n: np.ndarray) -> np.ndarray:
@@ -102,6 +123,7 @@ def plan_placements(
     threshold: float = 0.1,
     merge_symmetric: bool = False,
     symmetry_tol: float = 1e-4,
+    facet_angle_deg: float = 0.5,
 ) -> PlacementSet:
     """Stable placements of ``mesh`` (metres) with centre of mass ``com_m`` (3,).
 
@@ -110,7 +132,7 @@ def plan_placements(
     "related by a symmetry of the object".
     """
     com = np.asarray(com_m, dtype=np.float64)
-    vertex_sets, normals = hull_facets(mesh)
+    vertex_sets, normals = hull_facets(mesh, facet_angle_deg)
     hull_vertices = np.asarray(mesh.convex_hull.vertices)
     rows = []
     for verts, n in zip(vertex_sets, normals, strict=True):

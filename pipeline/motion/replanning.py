@@ -139,8 +139,10 @@ def plan_task_motion(
     params: MotionParams,
     object_vertices: np.ndarray,
     seed: int,
+    condition: str | None = None,
 ) -> TaskMotion:
-    """Alg. 1 on a searched plan (condition: any arms), then the independent validator."""
+    """Alg. 1 on a plan searched in ``graph`` under ``condition`` (None: any arms), then the
+    independent validator. Replans search the same graph under the same condition."""
     query = make_query(init, goal)
     grip_of = grip_lookup(index, obj, init, goal)
     pruned = [graph]
@@ -149,7 +151,7 @@ def plan_task_motion(
         return plan_motion(robot, obj.name, key_steps(result.steps, grip_of), params, seed=seed)
 
     def replan(edges: tuple[int, ...]) -> PlanResult | None:
-        pruned[0], res = search.replan(pruned[0], query, list(edges), None)
+        pruned[0], res = search.replan(pruned[0], query, list(edges), condition)
         return res if res.success else None
 
     outcome = plan_with_replanning(first, motion_of, replan, params.max_replans)

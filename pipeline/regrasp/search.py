@@ -238,6 +238,17 @@ def build_search_graphs(
     }
 
 
+def graph_key(planner: str, condition: str | None) -> str:
+    """The search graph a planner of Table II uses under a condition (``single`` under ir-gl
+    and il-gr has none: :data:`NOT_APPLICABLE`, and this names the start arm's graph)."""
+    if planner != "single":
+        return planner
+    if condition is None:
+        raise ValueError("the single planner needs a condition (its arm)")
+    start, _ = CONDITIONS[condition]
+    return f"single-{'right' if start == (RIGHT,) else 'left'}"
+
+
 def plan_with(
     graphs: Mapping[str, SearchGraph],
     planner: str,
@@ -250,8 +261,7 @@ def plan_with(
         start, goal = CONDITIONS[condition]
         if start != goal:
             return PlanResult(False, NOT_APPLICABLE)
-        planner = f"single-{'right' if start == (RIGHT,) else 'left'}"
-    return plan(graphs[planner], query, condition, partial_regrasp)
+    return plan(graphs[graph_key(planner, condition)], query, condition, partial_regrasp)
 
 
 def augmented_csr(graph: SuperGraph, qe: QueryEdges) -> sp.csr_array:

@@ -75,10 +75,11 @@ def success_figure(success: pl.DataFrame) -> Figure:
 
 
 def online_figure(online: pl.DataFrame) -> Figure:
-    """Median online time per task and its parts, per robot/object (stacked bars, seconds)."""
+    """Mean online time per task and its parts, per robot/object (stacked bars, seconds): the
+    stack's total is Table I's t (means add up; medians would not)."""
     med = (
         online.group_by("robot", "object")
-        .agg([pl.col(c).median() for c in (*ONLINE_PARTS, "online_s")])
+        .agg([pl.col(c).mean() for c in (*ONLINE_PARTS, "online_s")])
         .sort("robot", "object")
     )
     labels = [f"{r}/{o}" for r, o in zip(med["robot"], med["object"], strict=True)]
@@ -91,8 +92,8 @@ def online_figure(online: pl.DataFrame) -> Figure:
         bottom += vals
     for i, total in enumerate(bottom):
         ax.text(i, total, f"{total:.3f} s", ha="center", va="bottom", fontsize=8)
-    ax.set_ylabel("median wall time per task (s)")
-    ax.set_title("Online cost per task (medians)")
+    ax.set_ylabel("mean wall time per task (s)")
+    ax.set_title("Online cost per task (means, as Table I)")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.tick_params(axis="x", rotation=30)
     ax.grid(axis="y", alpha=0.3)

@@ -28,7 +28,9 @@ ALL = "all"
 def time_cost(online: pl.DataFrame, offline: pl.DataFrame, dofs: dict[str, int]) -> pl.DataFrame:
     """Our Table I: one row per robot x object, then one per robot (object ``all``).
 
-    Online columns are medians over tasks (wall s), ``n_paths`` a mean, ``tasks`` a count;
+    Online columns are means over tasks (wall s), as the paper reports; a task's ``online_s``
+    is the sum of its parts, so the mean ``online_s`` is the sum of the mean parts;
+    ``online_median_s`` is the median task beside it; ``n_paths`` a mean, ``tasks`` a count;
     offline columns are the stage wall times (a robot's row: the mean over its objects) and
     ``offline_s`` their sum.
     """
@@ -46,7 +48,8 @@ def time_cost(online: pl.DataFrame, offline: pl.DataFrame, dofs: dict[str, int])
     )
     out = pl.concat([per, robot.select(per.columns)], how="vertical_relaxed")
     out = out.with_columns(pl.col("robot").replace_strict(dofs, default=None).alias("dofs"))
-    order = ["robot", "object", "dofs", *ONLINE, "n_paths", "tasks", *OFFLINE, "offline_s"]
+    order = ["robot", "object", "dofs", *ONLINE, "online_median_s", "n_paths", "tasks"]
+    order += [*OFFLINE, "offline_s"]
     return out.select(order).sort(["robot", pl.col("object") == ALL, "object"])
 
 
@@ -57,12 +60,14 @@ def _online_by(online: pl.DataFrame, keys: list[str]) -> pl.DataFrame:
             schema={
                 **schema,
                 **dict.fromkeys(ONLINE, pl.Float64),
+                "online_median_s": pl.Float64,
                 "n_paths": pl.Float64,
                 "tasks": pl.UInt32,
             }
         )
     return online.group_by(keys).agg(
-        *[pl.col(c).median() for c in ONLINE],
+        *[pl.col(c).mean() for c in ONLINE],
+        pl.col("online_s").median().alias("online_median_s"),
         pl.col("n_paths").mean(),
         pl.len().alias("tasks"),
     )
@@ -105,10 +110,12 @@ def time_cost_markdown(table: pl.DataFrame, missing: list[str]) -> str:
     lines = [
         "# Time cost (the paper's Table I)",
         "",
-        "Online columns: medians over the `queries` tasks of the wall time per task (s): "
-        "IK,CD(G_i) and IK,CD(G_g) the online IK + collision of the initial and goal pose's "
-        "grasps, SG connecting them to the super graph, search the Dijkstra search; t their sum "
-        "(the paper's t has no separate search column). Offline columns: stage wall times (s) "
+        "Online columns: means over the `queries` tasks of the wall time per task (s), as the "
+        "paper reports: IK,CD(G_i) and IK,CD(G_g) the online IK + collision of the initial and "
+        "goal pose's grasps, SG connecting them to the super graph, search the Dijkstra "
+        "search; t per task is the sum of its parts (so the mean t is the sum of the means), "
+        "the median task's t beside it in parentheses (the paper's t has no search column). "
+        "Offline columns: stage wall times (s) "
         "from `reports/timings/`: gp `grasps`, pp `placements`, IK,CD(G_x) `poses` + `ikcd`, "
         "IK,CD(G_o) `handover` (our hand-over planning, hp, is part of it), graph `graph` (not in "
         "the paper); a robot's row is the mean over its objects. # paths: mean number of "
@@ -138,7 +145,8 @@ def _objects(table: pl.DataFrame, robot: str) -> str:
 
 def _time_row(robot: str, objects: str, r: dict[str, object]) -> str:
     cells = [robot, objects, _fmt(r["dofs"])]
-    cells += [_fmt(r[c], 4) for c in ONLINE]
+    cells += [_fmt(r[c], 4) for c in ONLINE[:-1]]
+    cells.append(f"{_fmt(r['online_s'], 4)} ({_fmt(r['online_median_s'], 4)})")
     cells += [_fmt(r["gp_s"]), _fmt(r["pp_s"]), _fmt(r["ikcd_gx_s"]), "(in G_o)"]
     cells += [_fmt(r["ikcd_go_s"]), _fmt(r["graph_s"]), _fmt(r["offline_s"])]
     cells.append(_fmt(r["n_paths"], 1))
@@ -180,8 +188,8 @@ def time_cost_csv(table: pl.DataFrame) -> pl.DataFrame:
 def success(results: pl.DataFrame) -> pl.DataFrame:
     """Successes per scope (``robot/object`` and ``pooled``), condition and planner.
 
-    Columns: scope, condition, planner, successes, tasks, applicable (False: the paper's ×).
-    Rows of condition ``any`` (the auto planner's own choice) are left out.
+    Columns: scope, condition, planner, successes (validated trajectories), graph_successes
+    (the graph search found a plan), tasks, applicable (False: the paper's ×).
     """
     df = results.filter(pl.col("condition").is_in(CONDITIONS)).with_columns(
         (pl.col("failure").fill_null("") != "not_applicable").alias("applicable"),
@@ -189,6 +197,7 @@ def success(results: pl.DataFrame) -> pl.DataFrame:
     )
     aggs = [
         pl.col("success").sum().cast(pl.Int64).alias("successes"),
+        pl.col("graph_success").sum().cast(pl.Int64).alias("graph_successes"),
         pl.len().cast(pl.Int64).alias("tasks"),
         pl.col("applicable").any().alias("applicable"),
     ]
@@ -200,31 +209,104 @@ def success(results: pl.DataFrame) -> pl.DataFrame:
     return out.sort(["scope", "condition", "planner"])
 
 
-def _cell(row: dict[str, object] | None) -> str:
+def _cell(row: dict[str, object] | None, column: str = "successes") -> str:
     if row is None:
         return "–"
     if not row["applicable"]:
         return "×"
-    return f"{row['successes']}/{row['tasks']}"
+    return f"{row[column]}/{row['tasks']}"
+
+
+STRATA = ("0", "1", "≥2", "none")  # fewest regrasps + hand-overs of the auto planner
+
+
+def strata(results: pl.DataFrame) -> pl.DataFrame:
+    """Pooled validated successes per condition, planner and stratum (the task's fewest
+    regrasps + hand-overs under its condition: 0, 1, ≥2, or none when not connected).
+
+    ``results`` needs the tasks' ``stratum`` column. Columns: condition, planner, stratum,
+    successes, tasks.
+    """
+    s = pl.col("stratum")
+    label = (
+        pl.when(s.is_null())
+        .then(pl.lit("none"))
+        .when(s >= 2)
+        .then(pl.lit("≥2"))
+        .otherwise(s.cast(pl.String))
+    )
+    applicable = pl.col("failure").fill_null("") != "not_applicable"
+    df = results.filter(pl.col("condition").is_in(CONDITIONS) & applicable)
+    df = df.with_columns(label.alias("stratum"))
+    return (
+        df.group_by("condition", "planner", "stratum")
+        .agg(
+            pl.col("success").sum().cast(pl.Int64).alias("successes"),
+            pl.len().cast(pl.Int64).alias("tasks"),
+        )
+        .sort("condition", "planner", "stratum")
+    )
+
+
+def failures(results: pl.DataFrame) -> pl.DataFrame:
+    """Pooled failure causes per planner (not applicable rows left out): planner, cause, rows.
+    A trajectory the validator rejected counts as ``motion: invalid trajectory``."""
+    cause = pl.col("failure").str.replace(r" \(.*\)$", "")
+    return (
+        results.filter(pl.col("failure").is_not_null() & (pl.col("failure") != "not_applicable"))
+        .with_columns(cause.alias("cause"))
+        .group_by("planner", "cause")
+        .agg(pl.len().cast(pl.Int64).alias("rows"))
+        .sort("planner", "rows", "cause", descending=[False, True, False])
+    )
 
 
 def _paper_cell(v: tuple[int, int] | None) -> str:
     return "×" if v is None else f"{v[0]}/{v[1]}"
 
 
-def success_markdown(table: pl.DataFrame, missing: list[str]) -> str:
-    """reports/success.md: Table II pooled (paper beside), then per robot and object."""
+def success_markdown(
+    table: pl.DataFrame,
+    missing: list[str],
+    by_stratum: pl.DataFrame | None = None,
+    causes: pl.DataFrame | None = None,
+) -> str:
+    """reports/success.md: Table II pooled (paper beside), strata, failure causes, graph-level
+    successes, then per robot and object."""
     lines = [
         "# Success of the planners (the paper's Table II)",
         "",
-        "Successes / tasks of the `queries` stage; × = not applicable (the single-arm planner "
-        "cannot start with one arm and end with the other). The paper's columns: 10 random "
-        "tasks over its five objects.",
+        "Validated successes / tasks of the `queries` stage: a success is a trajectory that "
+        "passed the independent validator (after Alg. 1's replans). A task of a condition is one "
+        "where the condition's start arm can grasp the initial pose and its goal arm the goal "
+        "pose, so every planner is asked the same, feasible-to-start question. × = not "
+        "applicable (the single-arm planner cannot start with one arm and end with the other). "
+        "The paper's columns: 10 random tasks over its five objects.",
         "",
         "## Pooled over every robot and object",
         "",
     ]
-    lines += _success_block(table.filter(pl.col("scope") == "pooled"), with_paper=True)
+    pooled = table.filter(pl.col("scope") == "pooled")
+    lines += _success_block(pooled, with_paper=True)
+    lines += [
+        "",
+        "### Graph-level successes (the search found a plan; no motion)",
+        "",
+        "Not a result by itself: the auto graph contains the single and dual graphs, so auto is "
+        "at least as good here by construction. The validated table above is the measurement.",
+        "",
+    ]
+    lines += _success_block(pooled, with_paper=False, column="graph_successes")
+    if by_stratum is not None and by_stratum.height:
+        lines += ["", "### By stratum (fewest regrasps + hand-overs of the task)", ""]
+        lines += _strata_block(by_stratum)
+    if causes is not None:
+        lines += ["", "### Failure causes (rows that failed, pooled)", ""]
+        lines += ["| planner | cause | rows |", "|---|---|---|"]
+        lines += [
+            f"| {r['planner']} | `{r['cause']}` | {r['rows']} |"
+            for r in causes.iter_rows(named=True)
+        ] or ["| – | none | 0 |"]
     scopes = sorted(s for s in table["scope"].unique().to_list() if s != "pooled")
     for scope in scopes:
         lines += ["", f"## {scope}", ""]
@@ -233,14 +315,29 @@ def success_markdown(table: pl.DataFrame, missing: list[str]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _success_block(t: pl.DataFrame, with_paper: bool) -> list[str]:
+def _strata_block(t: pl.DataFrame) -> list[str]:
+    cells = {(r["condition"], r["planner"], r["stratum"]): r for r in t.iter_rows(named=True)}
+    head = ["condition", "planner", *STRATA]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for c in CONDITIONS:
+        for p in PLANNERS:
+            row = [c, PLANNER_TITLES[p]]
+            any_rows = any((c, p, s) in cells for s in STRATA)
+            for s in STRATA:
+                r = cells.get((c, p, s))
+                row.append(f"{r['successes']}/{r['tasks']}" if r else ("–" if any_rows else "×"))
+            lines.append("| " + " | ".join(row) + " |")
+    return lines
+
+
+def _success_block(t: pl.DataFrame, with_paper: bool, column: str = "successes") -> list[str]:
     cells = {(r["condition"], r["planner"]): r for r in t.iter_rows(named=True)}
     head = [""] + [PLANNER_TITLES[p] for p in PLANNERS]
     if with_paper:
         head += [f"{PLANNER_TITLES[p]} (paper)" for p in PLANNERS]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for c in CONDITIONS:
-        row = [c] + [_cell(cells.get((c, p))) for p in PLANNERS]
+        row = [c] + [_cell(cells.get((c, p)), column) for p in PLANNERS]
         if with_paper:
             row += [_paper_cell(TABLE_II[c][p]) for p in PLANNERS]
         lines.append("| " + " | ".join(row) + " |")

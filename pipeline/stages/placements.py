@@ -58,12 +58,20 @@ def compute(
     mesh: trimesh.Trimesh, com_m: np.ndarray, params: PlacementsStageConfig, object_name: str = ""
 ) -> PlacementsResult:
     """Stable placements of ``mesh`` (metres) and their table; warns when there are none."""
+    if not 0.0 <= params.facet_angle_deg < 45.0:
+        raise ConfigError(
+            f"placements.facet_angle_deg must be in [0, 45) degrees, got {params.facet_angle_deg}"
+        )
     if not params.stability_threshold >= 0.0:
         raise ConfigError(
             f"placements.stability_threshold must be >= 0, got {params.stability_threshold}"
         )
     placements = plan_placements(
-        mesh, com_m, params.stability_threshold, merge_symmetric=params.merge_symmetric
+        mesh,
+        com_m,
+        params.stability_threshold,
+        merge_symmetric=params.merge_symmetric,
+        facet_angle_deg=params.facet_angle_deg,
     )
     if len(placements) == 0:
         log.warning(
@@ -76,6 +84,7 @@ def compute(
         "object": object_name,
         "stability_threshold": params.stability_threshold,
         "merge_symmetric": params.merge_symmetric,
+        "facet_angle_deg": params.facet_angle_deg,
     }
     return PlacementsResult(to_table(placements), metadata, placements)
 

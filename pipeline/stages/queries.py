@@ -1,24 +1,28 @@
-"""``queries`` stage: seeded random tasks, solved by every planner under every condition.
+"""``queries`` stage: seeded tasks of every condition, solved by every planner, every plan's
+motion planned and validated.
 
 Writes ``data/processed/queries/<robot>/<object>/``: ``tasks.parquet`` (``scale.n_queries``
-tasks), ``results.parquet`` (task x planner x condition; plus ``auto`` with condition ``any``,
-the planner's own choice of arms), ``plans.parquet`` (the steps of every successful plan), and
-``reports/timings/queries/<robot>/<object>.parquet`` (table ``online_timings``: per task
-IK,CD(G_i), IK,CD(G_g), SG, search of the ``auto``/``any`` plan, ``# paths`` and motion time),
-and ``trajectories.parquet``: the validated motion of every ``auto``/``any`` plan.
+tasks per condition), ``results.parquet`` (task x planner, under the task's condition),
+``plans.parquet`` (the steps of every validated plan), ``trajectories.parquet`` (the validated
+motion of every row that succeeded), and ``reports/timings/queries/<robot>/<object>.parquet``
+(table ``online_timings``: per task IK,CD(G_i), IK,CD(G_g), SG and search of the auto planner
+with any arms, the paper's Table I, ``# paths`` and the motion time of the task's rows).
 
-Motion (``queries.motion``, on by default): the ``auto``/``any`` plan of each task is expanded
-into key configurations and planned with ``motion.planner``; a blocked segment removes its graph
-edge and the search runs again (the paper's Alg. 1). That row counts as a success only when the
-trajectory passes the independent validator; the other planner x condition rows are graph
-plans, as in the paper's Table II.
+Tasks mean what the paper's Table II means: a task *of* condition ``ir-gl`` is one where the
+right arm has a feasible grasp at the initial pose and the left arm one at the goal pose. A task
+pose is a uniformly random placement, a uniform (x, y) on the table inset by
+``poses.table_margin_m`` and a uniform yaw in [0, 2 pi), drawn from ``rng(cfg, "queries",
+robot, object, condition)``; it is drawn again (at most ``queries.max_tries`` times) until the
+condition's arm has a feasible grasp there (the initial pose first, then the goal). Each task
+records its *stratum*: the fewest regrasps + hand-overs of the auto planner under the condition
+(null when G_i and G_g are not connected).
 
-A task pose is a uniformly random placement, a uniform (x, y) on the table inset by
-``poses.table_margin_m`` and a uniform yaw in [0, 2 pi), drawn from
-``rng(cfg, "queries", robot, object)``; it is drawn again (at most ``queries.max_tries`` times)
-until at least one arm has a feasible grasp there. The initial pose is drawn first, then the
-goal. G_i and G_g are computed once per task and reused by every planner and condition; tasks
-run one after another in this process, so their timings are not disturbed by each other.
+Every planner's plan (``single``, ``dual``, ``auto``) under the task's condition is a success
+only with a validated trajectory (``queries.motion``, on by default): the plan is expanded into
+key configurations and planned with ``motion.planner``; a blocked segment removes its graph
+edge and that planner's graph is searched again (the paper's Alg. 1); the trajectory must pass
+the independent validator. ``graph_success`` keeps the graph search's own verdict beside it.
+Tasks run one after another in this process, so their timings are not disturbed by each other.
 """
 
 from __future__ import annotations
@@ -53,7 +57,8 @@ from pipeline.regrasp.partial import (
     solve,
     step_poses,
 )
-from pipeline.vocab import ANY, ARM_NAMES
+from pipeline.regrasp.search import CONDITIONS, graph_key
+from pipeline.vocab import ARM_NAMES, NOT_APPLICABLE
 
 log = logging.getLogger(__name__)
 
@@ -68,90 +73,135 @@ def sample_pose(
 
 
 def sample_feasible(
-    gen: np.random.Generator, inputs: OnlineInputs, margin_m: float, max_tries: int
+    gen: np.random.Generator,
+    inputs: OnlineInputs,
+    margin_m: float,
+    max_tries: int,
+    arms: tuple[int, ...] = (0, 1),
 ) -> tuple[PartialGraph, int]:
-    """Draw poses until one arm has a feasible grasp; (its partial graph, tries). After
-    ``max_tries`` the last (infeasible) draw is returned."""
+    """Draw poses until one of ``arms`` (codes) has a feasible grasp; (its partial graph,
+    tries). After ``max_tries`` the last (infeasible) draw is returned."""
     lo, hi = table_bounds(inputs.table, margin_m)
     for tries in range(1, max_tries + 1):
         pose = sample_pose(gen, inputs.obj.n_placements, lo, hi)
         g = partial_graph(inputs.robot, inputs.obj, pose, inputs.params)
-        if len(g):
+        if any(g.count(a) for a in arms):
             return g, tries
     return g, max_tries
 
 
 @dataclass
-class TaskOutcome:
-    """One task: its partial graphs, every plan, and the timed auto/any plan."""
+class Row:
+    """One planner on one task: the graph plan and, when planned, its motion."""
 
+    plan: TaskPlan
+    motion: TaskMotion | None = None
+
+    @property
+    def success(self) -> bool:
+        """A validated trajectory (or, with ``queries.motion`` off, the graph plan)."""
+        if not self.plan.success:
+            return False
+        return self.motion is None or self.motion.success
+
+    def final(self) -> Any:
+        """The plan result that was executed: after Alg. 1's replans when it succeeded."""
+        if self.motion is not None and self.motion.outcome.success:
+            return self.motion.outcome.plan
+        return self.plan.result
+
+    def failure(self) -> str | None:
+        if self.success:
+            return None
+        if not self.plan.success or self.motion is None:
+            return self.plan.result.failure
+        out = self.motion.outcome
+        if not out.success:
+            return f"motion: {out.failure}"
+        reasons = self.motion.validation.reasons if self.motion.validation else ["not validated"]
+        return f"motion: invalid trajectory ({reasons[0]})"
+
+
+@dataclass
+class TaskOutcome:
+    """One task of a condition: its partial graphs, each planner's row, the timed auto plan."""
+
+    condition: str
     init: PartialGraph
     goal: PartialGraph
     init_tries: int
     goal_tries: int
-    plans: list[TaskPlan]
-    timed_plan: TaskPlan
+    rows: list[Row]
+    timed_plan: TaskPlan  # auto, any arms: Table I's online timings
     n_paths: int
-    motion: TaskMotion | None = None
+    stratum: int | None  # fewest regrasps + hand-overs of auto under the condition
 
-    def timed_success(self) -> bool:
-        """The auto/any plan succeeds: searched, and its motion validated when planned."""
-        if self.motion is None:
-            return self.timed_plan.success
-        return self.timed_plan.success and self.motion.success
+    @property
+    def motion_s(self) -> float:
+        return sum(r.motion.outcome.motion_s for r in self.rows if r.motion is not None)
 
 
 def solve_task(
-    inputs: OnlineInputs,
-    init: PartialGraph,
-    goal: PartialGraph,
-    planners: list[str],
-    conditions: list[str],
+    inputs: OnlineInputs, init: PartialGraph, goal: PartialGraph, planners: list[str], cond: str
 ) -> tuple[list[TaskPlan], TaskPlan, int]:
-    """Every planner x condition on one task (one shared query), then the timed auto/any plan
-    (which builds its own query, so that SG includes it) and its ``# paths``."""
+    """Every planner under ``cond`` (one shared query), then the timed auto/any plan (which
+    builds its own query, so that SG includes it) and its ``# paths``."""
     query = make_query(init, goal)
-    plans = [solve(inputs.graphs, init, goal, p, c, query) for p in planners for c in conditions]
+    plans = [solve(inputs.graphs, init, goal, p, cond, query) for p in planners]
     timed_plan = solve(inputs.graphs, init, goal, "auto", None)
     return plans, timed_plan, count_paths(inputs.graphs["auto"], query)
+
+
+def stratum_of(
+    inputs: OnlineInputs, init: PartialGraph, goal: PartialGraph, cond: str
+) -> int | None:
+    """The fewest regrasps + hand-overs of the auto planner under ``cond`` (None: none)."""
+    r = solve(inputs.graphs, init, goal, "auto", cond).result
+    return int(r.n_regrasp + r.n_handover) if r.success else None
 
 
 def compute(
     cfg: Config, inputs: OnlineInputs, index: GripIndex | None, vertices: np.ndarray | None
 ) -> list[TaskOutcome]:
-    """Every task of ``cfg.scale.n_queries``: sampled, solved by every planner x condition, and
-    the motion of its auto/any plan (``index``: the offline grips' configurations, ``vertices``:
-    the object mesh's (n, 3) metres; both None when ``queries.motion`` is off)."""
+    """``scale.n_queries`` tasks per condition of ``queries.conditions``: sampled, solved by
+    every planner, and each plan's motion planned and validated (``index``: the offline grips'
+    configurations, ``vertices``: the object mesh's (n, 3) metres; both None when
+    ``queries.motion`` is off)."""
     assert cfg.robot is not None and cfg.object is not None
-    gen = rng(cfg, "queries", cfg.robot.name, cfg.object.name)
     margin, tries = cfg.poses.table_margin_m, cfg.queries.max_tries
-    outcomes = []
-    tasks = range(cfg.scale.n_queries)
+    planners = list(cfg.queries.planners)
+    jobs = [(c, j) for c in cfg.queries.conditions for j in range(cfg.scale.n_queries)]
+    gens = {c: rng(cfg, "queries", cfg.robot.name, cfg.object.name, c) for c in CONDITIONS}
     if show_progress(cfg):
         from tqdm import tqdm
 
-        tasks = tqdm(tasks, desc=f"queries {cfg.robot.name}/{cfg.object.name}")
-    for i in tasks:
-        gi, ti = sample_feasible(gen, inputs, margin, tries)
-        gg, tg = sample_feasible(gen, inputs, margin, tries)
-        plans, timed_plan, n_paths = solve_task(
-            inputs, gi, gg, list(cfg.queries.planners), list(cfg.queries.conditions)
-        )
-        motion = None
-        if index is not None and vertices is not None and timed_plan.success:
-            motion = plan_task_motion(
-                inputs.robot,
-                inputs.obj,
-                inputs.graphs["auto"],
-                index,
-                gi,
-                gg,
-                timed_plan.result,
-                cfg.motion,
-                vertices,
-                seed=cfg.seed * 100_003 + int(i),
-            )
-        outcomes.append(TaskOutcome(gi, gg, ti, tg, plans, timed_plan, n_paths, motion))
+        jobs = tqdm(jobs, desc=f"queries {cfg.robot.name}/{cfg.object.name}")
+    outcomes = []
+    for i, (cond, _) in enumerate(jobs):
+        start, goal_arms = CONDITIONS[cond]
+        gi, ti = sample_feasible(gens[cond], inputs, margin, tries, start)
+        gg, tg = sample_feasible(gens[cond], inputs, margin, tries, goal_arms)
+        plans, timed_plan, n_paths = solve_task(inputs, gi, gg, planners, cond)
+        rows = []
+        for k, tp in enumerate(plans):
+            motion = None
+            if index is not None and vertices is not None and tp.success:
+                motion = plan_task_motion(
+                    inputs.robot,
+                    inputs.obj,
+                    inputs.graphs[graph_key(tp.planner, cond)],
+                    index,
+                    gi,
+                    gg,
+                    tp.result,
+                    cfg.motion,
+                    vertices,
+                    seed=cfg.seed * 100_003 + i * 7 + k,
+                    condition=cond,
+                )
+            rows.append(Row(tp, motion))
+        stratum = stratum_of(inputs, gi, gg, cond)
+        outcomes.append(TaskOutcome(cond, gi, gg, ti, tg, rows, timed_plan, n_paths, stratum))
     return outcomes
 
 
@@ -159,6 +209,8 @@ def tasks_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
     rows: dict[str, list[Any]] = {c: [] for c in schemas.TASKS.columns}
     for i, o in enumerate(outcomes):
         rows["task_id"].append(i)
+        rows["condition"].append(o.condition)
+        rows["stratum"].append(o.stratum)
         for side, g, tries in (("init", o.init, o.init_tries), ("goal", o.goal, o.goal_tries)):
             rows[f"{side}_placement"].append(g.pose.placement_id)
             rows[f"{side}_x"].append(g.pose.x)
@@ -177,45 +229,25 @@ def tasks_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
     )
 
 
-def _all_plans(o: TaskOutcome) -> list[tuple[TaskPlan, bool]]:
-    """(plan, is the timed auto/any plan) for every result row of a task."""
-    return [*((p, False) for p in o.plans), (o.timed_plan, True)]
-
-
-def _final(o: TaskOutcome, tp: TaskPlan, timed: bool) -> tuple[Any, bool, str | None]:
-    """The row's plan result (after Alg. 1's replans), success and failure."""
-    r = tp.result
-    if not timed or o.motion is None:
-        return r, r.success, None if r.success else r.failure
-    out = o.motion.outcome
-    final = out.plan if out.success else r
-    if o.motion.success:
-        return final, True, None
-    if not out.success:
-        return r, False, f"motion: {out.failure}"
-    reasons = o.motion.validation.reasons if o.motion.validation else ["not validated"]
-    return r, False, f"motion: invalid trajectory ({reasons[0]})"
-
-
 def results_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
     rows = []
     for i, o in enumerate(outcomes):
-        for tp, is_timed in _all_plans(o):
-            r, ok, failure = _final(o, tp, is_timed)
-            m = o.motion.outcome if (is_timed and o.motion is not None) else None
+        for row in o.rows:
+            r, ok = row.final(), row.success
             rows.append(
                 {
                     "task_id": i,
-                    "planner": tp.planner,
-                    "condition": tp.condition or ANY,
+                    "planner": row.plan.planner,
+                    "condition": o.condition,
                     "success": ok,
+                    "graph_success": row.plan.success,
                     "n_regrasp": r.n_regrasp if ok else None,
                     "n_handover": r.n_handover if ok else None,
                     "arms_used": "+".join(ARM_NAMES[a] for a in r.arms_used) if ok else None,
                     "path_cost": r.path_cost if ok else None,
-                    "failure": failure,
-                    "motion_success": None if m is None else bool(o.motion and o.motion.success),
-                    "n_replans": None if m is None else m.n_replans,
+                    "failure": row.failure(),
+                    "motion_success": None if row.motion is None else row.motion.success,
+                    "n_replans": None if row.motion is None else row.motion.outcome.n_replans,
                 }
             )
     return pl.DataFrame(rows, schema=schemas.RESULTS.columns)
@@ -224,10 +256,11 @@ def results_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
 def trajectories_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
     frames = []
     for i, o in enumerate(outcomes):
-        if o.motion is not None and o.motion.success:
-            motion = o.motion.outcome.motion
-            assert motion is not None and motion.trajectory is not None
-            frames.append(trajectory_frame(motion.trajectory, i, "auto", ANY))
+        for row in o.rows:
+            if row.motion is not None and row.motion.success:
+                motion = row.motion.outcome.motion
+                assert motion is not None and motion.trajectory is not None
+                frames.append(trajectory_frame(motion.trajectory, i, row.plan.planner, o.condition))
     if not frames:
         return pl.DataFrame(schema=schemas.TRAJECTORIES.columns)
     return pl.concat(frames)
@@ -236,18 +269,18 @@ def trajectories_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
 def plans_frame(outcomes: list[TaskOutcome], inputs: OnlineInputs) -> pl.DataFrame:
     frames = []
     for i, o in enumerate(outcomes):
-        for tp, is_timed in _all_plans(o):
-            r, ok, _ = _final(o, tp, is_timed)
-            if not ok:
+        for row in o.rows:
+            if not row.success:
                 continue
+            r = row.final()
             poses = step_poses(
                 r.steps, o.init.world_T_obj, o.goal.world_T_obj, inputs.pose_T, inputs.handover_T
             )
             frames.append(
                 steps_frame(r.steps, poses).with_columns(
                     pl.lit(i, dtype=pl.Int32).alias("task_id"),
-                    pl.lit(tp.planner).alias("planner"),
-                    pl.lit(tp.condition or ANY).alias("condition"),
+                    pl.lit(row.plan.planner).alias("planner"),
+                    pl.lit(o.condition).alias("condition"),
                 )
             )
     if not frames:
@@ -263,7 +296,7 @@ def timings_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
             "n_init_grips": len(o.init),
             "n_goal_grips": len(o.goal),
             "n_paths": o.n_paths,
-            "motion_s": o.motion.outcome.motion_s if o.motion is not None else None,
+            "motion_s": o.motion_s if any(r.motion for r in o.rows) else None,
         }
         for i, o in enumerate(outcomes)
     ]
@@ -298,7 +331,7 @@ def run(cfg: Config) -> None:
             o.table(timings, "online_timings", catalog.path(cfg, "online_timings"), meta)
         rates = success_rates(results)
         median = float(timings["online_s"].median() or 0.0) if timings.height else 0.0
-        motions = [o.motion for o in outcomes if o.motion is not None]
+        motions = [r.motion for o in outcomes for r in o.rows if r.motion is not None]
         info.update(
             tasks=len(outcomes),
             success=rates,
@@ -312,14 +345,20 @@ def run(cfg: Config) -> None:
             if motions
             else None,
         )
-    infeasible = sum(1 for o in outcomes if not len(o.init) or not len(o.goal))
+    infeasible = sum(
+        1
+        for o in outcomes
+        if not any(o.init.count(a) for a in CONDITIONS[o.condition][0])
+        or not any(o.goal.count(a) for a in CONDITIONS[o.condition][1])
+    )
     if infeasible:
         log.warning(
-            "queries %s/%s: %d task(s) have no feasible grasp at the initial or goal pose after "
-            "%d tries",
+            "queries %s/%s: %d of %d task(s) have no feasible grasp of the condition's arm at the "
+            "initial or goal pose after %d tries: the table may be out of that arm's reach",
             robot,
             obj,
             infeasible,
+            len(outcomes),
             cfg.queries.max_tries,
         )
     log.info(
@@ -333,9 +372,7 @@ def run(cfg: Config) -> None:
 
 
 def success_rates(results: pl.DataFrame) -> dict[str, float]:
-    """Success rate per planner over its applicable conditions (``any`` excluded)."""
-    df = results.filter(pl.col("condition") != ANY).filter(
-        pl.col("failure").is_null() | (pl.col("failure") != "not_applicable")
-    )
+    """Validated success rate per planner over the tasks of its applicable conditions."""
+    df = results.filter(pl.col("failure").is_null() | (pl.col("failure") != NOT_APPLICABLE))
     agg = df.group_by("planner").agg(pl.col("success").mean()).sort("planner")
     return {str(p): float(s) for p, s in agg.iter_rows()}

@@ -1,8 +1,8 @@
 """``report`` stage: the paper's Tables I and II, figures and DVC metrics (runs once).
 
 Reads, for every robot x object of ``dataset`` that has them, ``queries/<robot>/<object>/
-results.parquet``, ``reports/timings/queries/<robot>/<object>.parquet`` and the offline stage
-timings ``reports/timings/<stage>/...json``; writes ``reports/time_cost.md``,
+results.parquet`` (with the tasks' strata), ``reports/timings/queries/<robot>/<object>.parquet``
+and the offline stage timings ``reports/timings/<stage>/...json``; writes ``reports/time_cost.md``,
 ``reports/time_cost.csv``, ``reports/success.md``, ``reports/figures/{success,online_time,
 offline_time,counts}.png`` and ``reports/metrics.json``. Robot x object pairs without results are
 listed as not available in both Markdown files; with none at all the stage fails (run
@@ -76,7 +76,11 @@ def load_inputs(
             info = json.loads(run.read_text())
             gripper, dofs[robot] = str(info["gripper"]), int(info["dof"])
             tag = [pl.lit(robot).alias("robot"), pl.lit(obj).alias("object")]
-            results.append(io.read_table(rpath, "results").with_columns(tag))
+            strata = io.read_table(rpath.with_name("tasks.parquet"), "tasks")
+            res = io.read_table(rpath, "results").join(
+                strata.select("task_id", "stratum"), on="task_id", how="left"
+            )
+            results.append(res.with_columns(tag))
             online.append(io.read_table(tpath, "online_timings").with_columns(tag))
             offline.append(offline_frame(reports, robot, gripper, obj))
             available.append(name)
@@ -98,7 +102,9 @@ def build(inputs: ReportInputs, dpi: int = 120) -> dict[str, object]:
     return {
         "time_cost.md": tables.time_cost_markdown(cost, inputs.missing),
         "time_cost.csv": tables.time_cost_csv(cost),
-        "success.md": tables.success_markdown(succ, inputs.missing),
+        "success.md": tables.success_markdown(
+            succ, inputs.missing, tables.strata(inputs.results), tables.failures(inputs.results)
+        ),
         "metrics.json": {
             **tables.metrics(inputs.results, inputs.online, succ),
             "available": inputs.available,

@@ -228,3 +228,34 @@ def test_rrtconnect_stops_at_its_motion_check_budget_not_the_clock():
     assert wall < 10.0  # far from the 30 s clock
     again = _walled_rrt(max_checks=200, time_limit_s=30.0)
     assert again[1] == calls  # the same work on a second run: independent of machine load
+
+
+def test_ddrrt_dynamic_domain_shrinks_on_collision_and_rejects_samples():
+    """Yershova's dynamic domain: a node's radius is infinite until an extension from it
+    collides, then ``radius``; samples outside every node's domain are rejected."""
+    from pipeline.motion.ddrrt import DDRRTParams, _extend, _sample, _Tree, ddrrt_connect
+
+    def wall(a: np.ndarray, b: np.ndarray) -> float:
+        """Free fraction of the segment a -> b in the unit square with a wall at x = 0.5 that
+        has a gap at y > 0.8."""
+        ts = np.linspace(0.0, 1.0, 201)
+        pts = a + np.outer(ts, b - a)
+        blocked = (np.abs(pts[:, 0] - 0.5) < 0.02) & (pts[:, 1] < 0.8)
+        return 1.0 if not blocked.any() else float(ts[np.argmax(blocked)] - 1e-9)
+
+    tree = _Tree(np.array([0.45, 0.2]))
+    assert np.isinf(tree.radius[0])
+    assert _extend(tree, 0, np.array([0.9, 0.2]), 0.1, 0.05, wall) == -1  # into the wall
+    assert tree.radius[0] == 0.05 and tree.n == 1
+    info = {"rejected": 0.0}
+    near, q = _sample(tree, np.zeros(2), np.ones(2), np.random.default_rng(0), 1000, info)
+    assert near == 0 and np.linalg.norm(q - tree.x[0]) <= 0.05 and info["rejected"] > 10
+
+    rng = np.random.default_rng(3)
+    p = DDRRTParams(step_rad=0.05, radius_rad=0.1, max_iter=20000)
+    path, stats = ddrrt_connect(
+        np.array([0.1, 0.1]), np.array([0.9, 0.1]), np.zeros(2), np.ones(2), wall, rng, p
+    )
+    assert path is not None and stats["rejected"] > 0
+    assert all(wall(a, b) >= 1.0 for a, b in zip(path[:-1], path[1:], strict=True))
+    assert path[:, 1].max() > 0.8  # through the gap

@@ -81,3 +81,72 @@ def test_same_grasp_for_both_hands_collides():
     T[1, :3, 3] = [0.0, 0.0, 0.5]  # far apart along the approach
     out = gripper_pair_clear(g, T, np.array([0.03, 0.03]), np.array([0, 0]), np.array([0, 1]))
     assert out.tolist() == [False, True]
+
+
+def test_pairs_are_complete_by_default(handover_data):
+    """Every (left, right) pair of grasps feasible at a pose is in the table, and every pair
+    whose grippers clear each other was arm-checked (no cap by default)."""
+    cfg, _, hg, pairs, grasps = handover_data
+    assert cfg.handover.max_pairs_per_pose is None
+    ok = hg.filter(pl.col("status") == "ok").select("arm", "handover_id", "grasp_id")
+    left = ok.filter(pl.col("arm") == "left").rename({"grasp_id": "grasp_left"}).drop("arm")
+    right = ok.filter(pl.col("arm") == "right").rename({"grasp_id": "grasp_right"}).drop("arm")
+    want = left.join(right, on="handover_id").sort("handover_id", "grasp_left", "grasp_right")
+    got = pairs.select("handover_id", "grasp_left", "grasp_right")
+    assert got.sort("handover_id", "grasp_left", "grasp_right").equals(want)
+    assert set(pairs["status"].unique()) <= {"ok", "gripper_collision", "arm_collision"}
+
+
+def _fewest(graphs, inputs, tasks) -> list[tuple[str, bool, int | None]]:
+    from pipeline.regrasp.partial import solve
+
+    out = []
+    for gi, gg in tasks:
+        for planner in ("auto", "dual"):
+            r = solve(graphs, gi, gg, planner, None).result
+            out.append((planner, r.success, r.n_regrasp + r.n_handover if r.success else None))
+    return out
+
+
+def test_a_cap_keeps_the_fewest_regrasps_on_99_percent_of_tasks(smoke_data):
+    """The completeness check of ``handover.max_pairs_per_pose``: a graph built with a cap (here
+    a quarter of the median gripper-clear pairs per pose) against the uncapped graph, on the
+    same tasks: the minimal regrasp + hand-over count of auto and dual must agree on >= 99 %."""
+    from pipeline.feasibility.handover import capped
+    from pipeline.inputs.online import load_online
+    from pipeline.regrasp.kinds import HandoverPairs
+    from pipeline.regrasp.search import build_search_graphs
+    from pipeline.stages.graph import ok_grips
+    from pipeline.stages.queries import sample_feasible
+    from tests.conftest import ensure_graph
+
+    tmp, _ = smoke_data
+    cfg = ensure_graph(tmp)
+    inputs = load_online(cfg)
+    hg, pairs = catalog.read(cfg, "handover_grasps"), catalog.read(cfg, "handover_pairs")
+    k = catalog.read(cfg, "grasps").height
+    clear = pairs.filter(pl.col("status") != "gripper_collision")
+    cap = max(1, int(clear.group_by("handover_id").len()["len"].median() // 4))
+    h, gl, gr = (clear[c].to_numpy() for c in ("handover_id", "grasp_left", "grasp_right"))
+    kept = clear.filter(pl.Series(capped(h, gl, gr, cap)) & (pl.col("status") == "ok"))
+    n_ok = clear.filter(pl.col("status") == "ok").height
+    assert 0 < kept.height < n_ok, "the cap must drop feasible pairs for the test to mean much"
+
+    def graphs(p: pl.DataFrame):
+        hp = HandoverPairs(*(p[c].to_numpy() for c in ("handover_id", "grasp_left", "grasp_right")))
+        ikcd = catalog.read(cfg, "ikcd")
+        return build_search_graphs(
+            ok_grips(ikcd, "pose_id"), ok_grips(hg, "handover_id"), hp, n_grasps=k
+        )
+
+    gen = np.random.default_rng(0)
+    tasks = [
+        (sample_feasible(gen, inputs, 0.06, 50)[0], sample_feasible(gen, inputs, 0.06, 50)[0])
+        for _ in range(40)
+    ]
+    full = _fewest(graphs(clear.filter(pl.col("status") == "ok")), inputs, tasks)
+    part = _fewest(graphs(kept), inputs, tasks)
+    assert any(f[1] and f[2] for f in full), "some task must need a regrasp or a hand-over"
+    agree = np.mean([f == p for f, p in zip(full, part, strict=True)])
+    print(f"cap {cap}: {kept.height}/{n_ok} ok pairs kept; fewest counts agree on {agree:.1%}")
+    assert agree >= 0.99, f"capped at {cap} pairs per pose: fewest counts agree on {agree:.0%}"

@@ -31,6 +31,39 @@ def test_box_has_six_placements() -> None:
     )
 
 
+def jittered_box(extents=(0.04, 0.06, 0.08), jitter_m=2e-6, seed=0) -> trimesh.Trimesh:
+    """A box meshed finely, every vertex moved 2 µm in a random direction: not planar at the µm
+    level, as scanned or exported meshes are."""
+    box = trimesh.creation.box(extents).subdivide().subdivide().subdivide()
+    rng = np.random.default_rng(seed)
+    d = rng.normal(size=box.vertices.shape)
+    d *= jitter_m / np.linalg.norm(d, axis=1, keepdims=True)
+    return trimesh.Trimesh(box.vertices + d, box.faces)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_jittered_box_still_has_exactly_six_placements(seed) -> None:
+    box = jittered_box(seed=seed)
+    ps = plan_placements(box, box.center_mass)
+    assert len(ps) == 6
+    axes = np.abs(ps.normal).argmax(axis=1)
+    assert sorted(axes.tolist()) == [0, 0, 1, 1, 2, 2]
+    np.testing.assert_allclose(np.abs(ps.normal).max(axis=1), 1.0, atol=1e-4)
+
+
+def test_chamfered_box_keeps_its_big_faces() -> None:
+    """A 10 mm chamfer on one long edge adds a small slanted facet; the six big faces (the two
+    cut ones smaller) still rest the box, and so may the chamfer only if stable."""
+    a, b, c, k = 0.04, 0.06, 0.08, 0.01
+    corners = np.array([[x, y, z] for x in (0, a) for y in (0, b) for z in (0, c)])
+    cut = [p for p in corners if not (p[0] == a and p[1] == b)]
+    cut += [[a - k, b, 0.0], [a, b - k, 0.0], [a - k, b, c], [a, b - k, c]]
+    mesh = trimesh.convex.convex_hull(np.array(cut))
+    ps = plan_placements(mesh, mesh.center_mass)
+    big = {tuple(np.round(n).astype(int)) for n in ps.normal if np.abs(n).max() > 0.999}
+    assert big == {(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)}
+
+
 def test_icosahedron_has_twenty_placements() -> None:
     ico = trimesh.creation.icosahedron()
     ps = plan_placements(ico, np.zeros(3))
@@ -73,7 +106,9 @@ def check_placements(mesh: trimesh.Trimesh, com: np.ndarray, ps) -> None:
         margin = boundary_distance(poly, np.zeros(2))
         assert margin > 0 and np.isclose(margin / h, s) and s >= 0.1
         # the polygon is the set of lowest vertices
-        on_table = verts[verts[:, 2] < 1e-5, :2]  # facets are coplanar within a tolerance
+        # a facet's triangles agree within 0.5 deg (hull_facets): its vertices lie that close
+        tol = float(np.max(mesh.extents)) * np.sin(np.radians(0.5)) + 1e-12
+        on_table = verts[verts[:, 2] <= tol, :2]
         for p in poly:
             assert np.min(np.linalg.norm(on_table - p, axis=1)) < 1e-9
 

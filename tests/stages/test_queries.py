@@ -29,20 +29,28 @@ def queries(smoke_data):
     )
 
 
-def test_tasks_are_feasible_random_table_poses(queries):
+ARM = {"r": "right", "l": "left"}
+
+
+def test_tasks_are_feasible_random_table_poses_of_each_condition(queries):
     cfg, tasks, _, _, _ = queries
-    assert tasks.height == cfg.scale.n_queries
+    assert tasks.height == cfg.scale.n_queries * len(CONDITIONS)
+    assert tasks.group_by("condition").len().sort("condition")["len"].to_list() == [
+        cfg.scale.n_queries
+    ] * len(CONDITIONS)
     t = cfg.robot.table
     placements = catalog.path(cfg, "placements", object="ttube")
     table_T_obj = io.read_table(placements, "placements")["table_T_obj"].to_numpy()
     table_T_obj = table_T_obj.reshape(-1, 4, 4)
     lo = np.asarray(t.center_xy_m) - np.asarray(t.size_xy_m) / 2
     hi = np.asarray(t.center_xy_m) + np.asarray(t.size_xy_m) / 2
+    for row in tasks.iter_rows(named=True):  # the condition's arms can grasp (a task *of* it)
+        start, goal = row["condition"].split("-")
+        assert row[f"init_grips_{ARM[start[1]]}"] > 0, row
+        assert row[f"goal_grips_{ARM[goal[1]]}"] > 0, row
     for side in ("init", "goal"):
         xy = tasks.select(f"{side}_x", f"{side}_y").to_numpy()
         assert np.all((xy >= lo) & (xy <= hi))
-        grips = tasks[f"{side}_grips_right"] + tasks[f"{side}_grips_left"]
-        assert (grips > 0).all()  # resampled until an arm has a feasible grasp
         assert (tasks[f"{side}_tries"] >= 1).all()
         T = tasks[f"{side}_world_T_obj"].to_numpy().reshape(-1, 4, 4)
         want = world_T_table_obj(
@@ -56,16 +64,18 @@ def test_tasks_are_feasible_random_table_poses(queries):
     assert tasks.select("init_x", "goal_x").n_unique() == tasks.height  # really random
 
 
-def test_every_planner_and_condition_has_a_result(queries):
+def test_every_planner_has_a_result_under_the_tasks_condition(queries):
     cfg, tasks, results, _, _ = queries
-    assert results.height == tasks.height * (3 * 4 + 1)  # + auto with condition `any`
+    assert results.height == tasks.height * 3
+    joined = results.join(tasks.select("task_id", "condition"), on="task_id")
+    assert (joined["condition"] == joined["condition_right"]).all()
     single_x = results.filter(
         (pl.col("planner") == "single") & pl.col("condition").is_in(["ir-gl", "il-gr"])
     )
-    assert single_x.height == 2 * tasks.height
+    assert single_x.height == 2 * cfg.scale.n_queries
     assert (~single_x["success"]).all() and (single_x["failure"] == "not_applicable").all()
     ok = results.filter(pl.col("success"))
-    assert ok["failure"].null_count() == ok.height
+    assert ok["failure"].null_count() == ok.height and ok["graph_success"].all()
     assert ok["n_regrasp"].null_count() == 0 and ok["path_cost"].min() >= 0
     assert (ok["path_cost"].floor() == ok["n_regrasp"] + ok["n_handover"]).all()
     bad = results.filter(~pl.col("success"))
@@ -76,20 +86,35 @@ def test_every_planner_and_condition_has_a_result(queries):
     assert (single["n_handover"] == 0).all() & single["arms_used"].is_in(["right", "left"]).all()
 
 
-def test_auto_succeeds_whenever_single_or_dual_does(queries):
-    _, _, results, _, _ = queries
-    wide = results.filter(pl.col("condition").is_in(CONDITIONS)).pivot(
-        on="planner", index=["task_id", "condition"], values="success"
+def test_success_means_a_validated_trajectory(queries):
+    """A row succeeds only when its motion was planned and validated; a graph plan whose motion
+    failed is a failure with a ``motion: ...`` cause, and still a graph success."""
+    cfg, _, results, _, _ = queries
+    graph_ok = results.filter(pl.col("graph_success"))
+    assert graph_ok.height > 0 and graph_ok["motion_success"].is_not_null().all()
+    assert (graph_ok["success"] == graph_ok["motion_success"]).all()
+    motion_failed = graph_ok.filter(~pl.col("success"))
+    assert motion_failed["failure"].str.starts_with("motion: ").all()
+    assert results.filter(~pl.col("graph_success"))["motion_success"].is_null().all()
+    d = catalog.output_dir(cfg, "queries", robot="nextage", object="ttube")
+    traj = io.read_table(d / "trajectories.parquet", "trajectories")
+    got = traj.select("task_id", "planner", "condition").unique().sort("task_id", "planner")
+    want = results.filter(pl.col("success")).select("task_id", "planner", "condition")
+    assert got.equals(want.sort("task_id", "planner").select(got.columns))
+
+
+def test_stratum_is_the_fewest_counts_of_the_auto_graph(queries):
+    _, tasks, results, _, _ = queries
+    auto = results.filter(pl.col("planner") == "auto").join(
+        tasks.select("task_id", "stratum"), on="task_id"
     )
-    assert wide.height > 0
-    assert (~(wide["single"] | wide["dual"]) | wide["auto"]).all()
-    # and never needs more regrasps + hand-overs than either
-    counts = results.filter(pl.col("success") & pl.col("condition").is_in(CONDITIONS))
-    counts = counts.with_columns((pl.col("n_regrasp") + pl.col("n_handover")).alias("n"))
-    best = counts.pivot(on="planner", index=["task_id", "condition"], values="n")
-    for other in ("single", "dual"):
-        both = best.filter(pl.col(other).is_not_null())
-        assert (both["auto"] <= both[other]).all()
+    graph = auto.filter(pl.col("graph_success"))
+    # the stratum counts the auto graph's first plan; a validated plan may need more after
+    # Alg. 1 removed blocked edges, never fewer
+    ok = graph.filter(pl.col("success"))
+    assert (ok["n_regrasp"] + ok["n_handover"] >= ok["stratum"]).all()
+    assert auto.filter(~pl.col("graph_success"))["stratum"].is_null().all()
+    assert graph["stratum"].null_count() == 0
 
 
 def test_plans_hold_the_steps_of_every_successful_result(queries):
@@ -108,29 +133,20 @@ def test_online_timings_per_task(queries):
     assert timings.height == tasks.height
     parts = timings.select("ikcd_init_s", "ikcd_goal_s", "sg_s", "search_s").to_numpy()
     assert np.all(parts >= 0)
-    np.testing.assert_allclose(parts.sum(axis=1), timings["online_s"].to_numpy())
     assert (timings["n_init_grips"] > 0).all() and (timings["n_paths"] >= 0).all()
     grips = tasks["init_grips_right"] + tasks["init_grips_left"]
     assert timings["n_init_grips"].to_list() == grips.to_list()
 
 
-def test_auto_plans_have_validated_trajectories(queries):
+def test_a_stored_trajectory_passes_a_second_validation(queries):
     from pipeline.inputs.mesh import load_mesh_outputs
     from pipeline.motion.validate import trajectory_from_frame, validate
     from pipeline.robots import load_robot
 
     cfg, tasks, results, _, _ = queries
-    auto = results.filter(pl.col("condition") == "any")
-    assert auto.height == tasks.height
-    assert auto["motion_success"].is_not_null().all() and (auto["n_replans"] >= 0).all()
-    assert (auto["success"] == auto["motion_success"]).all()  # solved = motion validated
-    assert auto["motion_success"].sum() >= 1
-    others = results.filter(pl.col("condition") != "any")
-    assert others["motion_success"].is_null().all()
     d = catalog.output_dir(cfg, "queries", robot="nextage", object="ttube")
     traj = io.read_table(d / "trajectories.parquet", "trajectories")
-    solved = auto.filter(pl.col("success"))["task_id"].to_list()
-    assert sorted(traj["task_id"].unique().to_list()) == sorted(solved)
+    solved = results.filter(pl.col("success"))["task_id"].to_list()
     # an independent re-validation of one stored trajectory
     robot = load_robot(cfg.robot, cfg.gripper)
     mesh = load_mesh_outputs(cfg, "ttube")
@@ -139,7 +155,10 @@ def test_auto_plans_have_validated_trajectories(queries):
         catalog.path(cfg, "grasps", gripper="robotiq85", object="ttube"), "grasps"
     )
     obj_T_grasp = grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4)
-    one = traj.filter(pl.col("task_id") == solved[0])
+    first = results.filter(pl.col("success")).row(0, named=True)
+    one = traj.filter(
+        (pl.col("task_id") == first["task_id"]) & (pl.col("planner") == first["planner"])
+    )
     t = trajectory_from_frame(one, robot.arm_names)
     task = tasks.filter(pl.col("task_id") == solved[0])
     check = validate(

@@ -49,7 +49,7 @@ def test_time_cost_has_ours_and_the_papers(report):
     assert "Not available (no `queries` results): nextage/drill, hrp2kai/ttube" in md
     csv = pl.read_csv(reports / "time_cost.csv")
     ours = csv.filter((pl.col("source") == "ours") & (pl.col("object") == "ttube"))
-    assert ours.height == 1 and ours["tasks"][0] == 5 and ours["online_s"][0] > 0
+    assert ours.height == 1 and ours["tasks"][0] == 12 and ours["online_s"][0] > 0
     assert ours["ikcd_gx_s"][0] > 0 and ours["ikcd_go_s"][0] > 0 and ours["gp_s"][0] > 0
     assert set(csv.filter(pl.col("source") == "paper")["robot"]) == {"nextage", "hrp5p", "hrp2kai"}
 
@@ -57,20 +57,46 @@ def test_time_cost_has_ours_and_the_papers(report):
 def test_success_table_layout(report):
     _, reports = report
     md = (reports / "success.md").read_text()
-    pooled = md.split("## Pooled")[1].split("## nextage/ttube")[0]
+    pooled = md.split("## Pooled")[1].split("### Graph-level")[0]
     rows = {ln.split("|")[1].strip(): ln for ln in pooled.splitlines() if ln.startswith("| i")}
     assert set(rows) == {"ir-gr", "il-gl", "ir-gl", "il-gr"}
     cells = [c.strip() for c in rows["ir-gl"].split("|")[2:-1]]
-    assert cells[0] == "×" and cells[1].endswith("/5") and cells[3:] == ["×", "10/10", "10/10"]
+    assert cells[0] == "×" and cells[1].endswith("/3") and cells[3:] == ["×", "10/10", "10/10"]
     assert [c.strip() for c in rows["ir-gr"].split("|")[5:8]] == ["7/10", "8/10", "10/10"]
     assert "## nextage/ttube" in md and "hrp2kai/drill" in md
+    assert "### By stratum" in md and "### Failure causes" in md
+
+
+def test_success_md_numbers_trace_to_the_results_table(report, smoke_data):
+    """Every pooled cell of success.md is the count of validated rows in results.parquet."""
+    from pipeline import catalog
+    from tests.conftest import make_config
+
+    _, reports = report
+    tmp, _ = smoke_data
+    cfg = make_config(tmp, ["robot=nextage", "object=ttube"])
+    results = catalog.read(cfg, "results")
+    md = (reports / "success.md").read_text()
+    pooled = md.split("## Pooled")[1].split("### Graph-level")[0]
+    rows = {ln.split("|")[1].strip(): ln for ln in pooled.splitlines() if ln.startswith("| i")}
+    for cond, line in rows.items():
+        cells = [c.strip() for c in line.split("|")[2:5]]
+        for planner, cell in zip(("single", "dual", "auto"), cells, strict=True):
+            r = results.filter((pl.col("condition") == cond) & (pl.col("planner") == planner))
+            if cell == "×":
+                assert (r["failure"] == "not_applicable").all()
+                continue
+            assert cell == f"{int(r['success'].sum())}/{r.height}", (cond, planner, cell)
+    graph = md.split("### Graph-level")[1].split("###")[0]
+    line = next(ln for ln in graph.splitlines() if ln.startswith("| ir-gr"))
+    r = results.filter((pl.col("condition") == "ir-gr") & (pl.col("planner") == "auto"))
+    assert line.split("|")[4].strip() == f"{int(r['graph_success'].sum())}/{r.height}"
 
 
 def test_metrics(report):
     _, reports = report
     m = json.loads((reports / "metrics.json").read_text())
-    assert m["tasks"] == 5 and set(m["success_rate"]) == {"single", "dual", "auto"}
-    assert m["success_rate"]["auto"] >= max(m["success_rate"]["single"], m["success_rate"]["dual"])
+    assert m["tasks"] == 12 and set(m["success_rate"]) == {"single", "dual", "auto"}
     assert m["median_online_s"] > 0 and m["median_search_s"] >= 0
     assert m["available"] == ["nextage/ttube"] and "hrp2kai/ttube" in m["missing"]
 
@@ -87,6 +113,7 @@ def test_success_table_marks_not_applicable():
             "planner": ["single", "single", "single", "auto", "auto"],
             "condition": ["ir-gr", "ir-gl", "ir-gr", "ir-gr", "any"],
             "success": [True, False, False, True, True],
+            "graph_success": [True, False, False, True, True],
             "failure": [None, "not_applicable", "disconnected", None, None],
             "robot": ["r"] * 5,
             "object": ["o"] * 5,
