@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import platform
 import time
 from collections.abc import Callable
@@ -25,6 +24,7 @@ from typing import Any
 
 import numpy as np
 import scipy
+from machine import machine
 from scipy.sparse.csgraph import dijkstra
 
 from pipeline.regrasp.contract import contract
@@ -176,8 +176,7 @@ def main() -> None:
         "python": platform.python_version(),
         "numpy": np.__version__,
         "scipy": scipy.__version__,
-        "cpus": os.cpu_count(),
-        "processor": platform.processor() or platform.machine(),
+        **machine(),
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(out, indent=2) + "\n")

@@ -9,14 +9,13 @@ every grasp is also re-checked for force closure.
 from __future__ import annotations
 
 import json
-import os
-import platform
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 from hydra import compose, initialize_config_dir
+from machine import machine
 
 from pipeline import io
 from pipeline.common import rng
@@ -93,7 +92,7 @@ def main(overrides: list[str]) -> None:
         "placements_worst_s": max(r["seconds"] for r in out["placements"].values()),
     }
     out["config"] = {"scale": scale, "overrides": overrides}
-    out["machine"] = {"cpus": os.cpu_count(), "python": platform.python_version()}
+    out["machine"] = machine()
     io.write_json(ROOT / "reports/benchmarks/grasps.json", out)
     print(json.dumps(out["targets"]))
 

@@ -6,12 +6,11 @@ Run: ``python benchmarks/mesh.py``. Target (issue 2): all five objects <= 60 s o
 from __future__ import annotations
 
 import json
-import os
-import platform
 import time
 from pathlib import Path
 
 from hydra import compose, initialize_config_dir
+from machine import machine
 
 from pipeline import io
 from pipeline.config import CONF_DIR, register_configs
@@ -41,7 +40,7 @@ def main() -> None:
         "objects": results,
         "total_s": total,
         "target_total_s": 60,
-        "machine": {"cpus": os.cpu_count(), "python": platform.python_version()},
+        "machine": machine(),
     }
     io.write_json(ROOT / "reports/benchmarks/mesh.json", out)
     print(json.dumps(out["objects"]))

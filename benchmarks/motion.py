@@ -22,8 +22,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import sys
 import time
 from dataclasses import replace
@@ -34,6 +32,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+
+from machine import machine  # noqa: E402
 
 from pipeline import catalog, io  # noqa: E402
 from pipeline.feasibility.grips import (  # noqa: E402
@@ -307,7 +307,7 @@ def main() -> None:
     path = Path(args.out)
     data = json.loads(path.read_text()) if path.exists() else {}
     data[key] = result
-    data["_machine"] = {"cpus": os.cpu_count(), "python": platform.python_version()}
+    data["_machine"] = machine()
     io.write_json(path, data)
     print(f"wrote {path}")
 

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import platform
 import time
 from pathlib import Path
@@ -26,6 +25,7 @@ from typing import Any
 
 import numpy as np
 from hydra import compose, initialize_config_dir
+from machine import machine
 
 from pipeline.common import rng
 from pipeline.config import CONF_DIR, register_configs
@@ -102,8 +102,7 @@ def main() -> None:
         out[pair]["machine"] = {
             "python": platform.python_version(),
             "numpy": np.__version__,
-            "cpus": os.cpu_count(),
-            "processor": platform.processor() or platform.machine(),
+            **machine(),
         }
         print(pair, json.dumps(out[pair], indent=2))
     args.out.parent.mkdir(parents=True, exist_ok=True)

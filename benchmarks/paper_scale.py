@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from machine import machine
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "reports/benchmarks/paper_scale.json"
@@ -62,11 +62,7 @@ def main() -> None:
 
     result = json.loads(OUT.read_text()) if OUT.exists() else {}
     result.setdefault("stages", {})
-    result["machine"] = {
-        "cpus": os.cpu_count(),
-        "python": platform.python_version(),
-        "processor": platform.machine(),
-    }
+    result["machine"] = machine()
     for name in args.stages:
         wall = run_stage(name, args.processed, args.reports, args.extra)
         result["stages"][name] = {"wall_s": wall, "per_pair_s": per_pair(ROOT / args.reports, name)}
