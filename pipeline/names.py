@@ -1,12 +1,16 @@
-"""Check config-group names on the command line before Hydra composes anything.
+"""Check the command line before Hydra composes anything: config-group names and parameter keys.
 
-Hydra's own message for an unknown group option is a screenful; users get one line listing the
-valid names instead, and exit code 2.
+Hydra's own message for an unknown group option is a screenful, and ``+section.typo=1`` adds the
+typo silently; users get one line listing the valid names instead, and exit code 2.
 """
 
 from __future__ import annotations
 
-from pipeline.config import group_options
+import dataclasses
+from types import UnionType
+from typing import Any, Union, get_args, get_origin, get_type_hints
+
+from pipeline.config import Config, group_options
 from pipeline.errors import ConfigError
 from pipeline.registry import COMMANDS
 
@@ -27,3 +31,51 @@ def check_argv(argv: list[str]) -> None:
         key = key.lstrip("+~")
         if key in groups and value not in ("", "null"):
             check_name(key, value)
+    check_keys(argv)
+
+
+def check_keys(argv: list[str]) -> None:
+    """An override of a parameter that does not exist is an error listing the valid ones, with
+    or without Hydra's ``+`` (which would otherwise add the typo and ignore it)."""
+    for arg in argv:
+        if arg.startswith("-") or "=" not in arg:
+            continue
+        key = arg.split("=", 1)[0].lstrip("+~")
+        parts = key.split(".")
+        if len(parts) < 2 or parts[0] == "hydra":
+            continue
+        hints = get_type_hints(Config)
+        head = parts[0]
+        if head == "stage":  # the chosen stage's parameters, also composed into its section
+            stage = next(
+                (a.split("=", 1)[1] for a in argv if a.split("=", 1)[0] == "stage"), "mesh"
+            )
+            head = "task" if stage == "plan" else stage
+            if head not in hints:
+                continue
+        if head not in hints:
+            continue
+        _check_path(hints[head], parts[1:], head)
+
+
+def _check_path(tp: Any, parts: list[str], where: str) -> None:
+    tp = _unwrap(tp)
+    if not parts or not dataclasses.is_dataclass(tp):
+        origin = get_origin(tp)
+        if parts and origin is dict:
+            _check_path(get_args(tp)[1], parts[1:], f"{where}.{parts[0]}")
+        return
+    hints = get_type_hints(tp)
+    name = parts[0]
+    if name not in hints:
+        valid = ", ".join(hints)
+        raise ConfigError(f"unknown parameter '{where}.{name}'; {where} parameters are: {valid}")
+    _check_path(hints[name], parts[1:], f"{where}.{name}")
+
+
+def _unwrap(tp: Any) -> Any:
+    """``X | None`` -> ``X``."""
+    args = [a for a in get_args(tp) if a is not type(None)]
+    if get_origin(tp) in (Union, UnionType) and len(args) == 1:
+        return args[0]
+    return tp

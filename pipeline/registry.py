@@ -44,7 +44,7 @@ STAGES: dict[str, Command] = {
     "ikcd": _stage("ikcd", RO, "IK + collision of table grasps"),
     "handover": _stage("handover", RO, "hand-over poses, grasps and pairs"),
     "graph": _stage("graph", RO, "the super regrasp graph (nodes, edges)"),
-    "queries": _stage("queries", RO, "random tasks x planners x conditions"),
+    "queries": _stage("queries", RO, "tasks per condition x planners, validated motion"),
     "render": _stage("render", RO, "keyframe strip PNG + GIF of a plan"),
     "report": _stage("report", (), "Tables I and II, figures, metrics"),
 }

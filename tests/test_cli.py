@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from tests.conftest import ROOT, run_cli
@@ -25,9 +27,20 @@ def test_unknown_object_lists_valid_names():
         assert name in r.stderr
 
 
+def test_help_lists_stages_tools_groups_and_examples():
+    from pipeline.__main__ import usage
+    from pipeline.registry import COMMANDS
+
+    text = usage()
+    for name in COMMANDS:
+        assert f"\n  {name} " in text
+    assert "robot    hrp2kai, hrp5p, nextage" in text and "examples:" in text
+    assert "powered by Hydra" not in text
+
+
 def test_help_and_cfg_job():
     r = run_cli("--help")
-    assert r.returncode == 0 and "stage" in r.stdout
+    assert r.returncode == 0 and r.stdout.startswith("usage: python -m pipeline stage=")
     r = run_cli("--cfg", "job", "object=ttube")
     assert r.returncode == 0
     assert "density_kg_m3: 1180.0" in r.stdout
@@ -48,3 +61,40 @@ def test_hydra_writes_nothing_into_repo(tmp_path):
     assert after - before == set()
     assert not (ROOT / "outputs").exists() and not (ROOT / ".hydra").exists()
     assert stl.stat().st_size > 0
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["mesh.coacd_treshold=0.05"], "unknown parameter 'mesh.coacd_treshold'; mesh parameters"),
+        (["+mesh.coacd_treshold=0.05"], "unknown parameter 'mesh.coacd_treshold'"),
+        (["stage=ikcd", "+stage.lift=0.1"], "unknown parameter 'ikcd.lift'; ikcd parameters"),
+        (["robot=nextage", "robot.arms.right.homee=[0]"], "robot.arms.right parameters are"),
+    ],
+)
+def test_unknown_parameter_is_an_error_listing_the_valid_keys(args, message):
+    from pipeline.errors import ConfigError
+    from pipeline.names import check_argv
+
+    with pytest.raises(ConfigError, match=re.escape(message)) as exc:
+        check_argv(args)
+    assert (
+        "coacd_threshold" in str(exc.value)
+        or "lift_m" in str(exc.value)
+        or "home" in str(exc.value)
+    )
+
+
+def test_valid_parameters_pass_the_check():
+    from pipeline.names import check_argv
+
+    check_argv(["stage=ikcd", "ikcd.lift_m=0.07", "robot=nextage", "gripper.clearance_m=0.02"])
+    check_argv(["robot.arms.right.home=[0,0,0,0,0,0]", "robot.locked.HEAD_JOINT0=0.1"])
+    check_argv(["hydra.job.chdir=false", "scale.n_queries=3", "+stage.name=ikcd"])
+
+
+def test_unknown_parameter_with_plus_exits_2_with_one_line():
+    r = run_cli("stage=mesh", "object=ttube", "+mesh.coacd_treshold=0.05")
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines() == [r.stderr.strip()]
+    assert r.stderr.startswith("error: unknown parameter 'mesh.coacd_treshold'")
