@@ -7,7 +7,6 @@ import polars as pl
 import pytest
 
 from pipeline import catalog, io
-from pipeline.common import timing_path
 from pipeline.geometry.poses import world_T_table_obj
 from tests.conftest import ensure_queries
 
@@ -19,7 +18,7 @@ def queries(smoke_data):
     tmp, _ = smoke_data
     cfg = ensure_queries(tmp)
     d = catalog.output_dir(cfg, "queries", robot="nextage", object="ttube")
-    tpath = timing_path(cfg, "queries", "nextage", "ttube").with_suffix(".parquet")
+    tpath = catalog.path(cfg, "online_timings", robot="nextage", object="ttube")
     return (
         cfg,
         io.read_table(d / "tasks.parquet", "tasks"),
