@@ -30,6 +30,8 @@ LIFT_COLLISION = "lift_collision"
 APPROACH_CONE = "approach_cone"
 GRIPPER_COLLISION = "gripper_collision"
 ARM_COLLISION = "arm_collision"
+APPROACH_COLLISION = "approach_collision"  # a hand-over pair: an arm at its pre-grasp hits the
+# other arm holding the object at its grasp (the receiver's approach, the giver's retreat)
 NOT_CHECKED = "not_checked"  # a hand-over pair left out by handover.max_pairs_per_pose
 
 # why a task has no plan (the ``failure`` column of results)

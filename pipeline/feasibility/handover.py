@@ -6,7 +6,8 @@ per pair (:func:`pair_clearance_rows`: an AABB broad phase on the gripper boxes,
 the pairs that are near). At each hand-over pose (:func:`solve_poses`), each arm's grasps are
 checked (approach cone, IK at grasp and pre-grasp, self collision and the held object); the
 pairs of feasible grasps whose grippers clear each other are then checked for arm-arm and self
-collision at the two configurations.
+collision at the two configurations, and last for the approach (:func:`pair_approach_status`):
+each arm at its pre-grasp against the other arm at its grasp, holding the object.
 """
 
 from __future__ import annotations
@@ -21,10 +22,11 @@ from pipeline.feasibility.grips import (
     handover_feasibility,
     pair_arm_status,
 )
-from pipeline.robot.collision import OK
+from pipeline.robot.collision import OK, STATUS_DTYPE
 from pipeline.robot.gripper import Gripper, GripperObjectChecker, shape_sizes, tcp_T_shapes
 from pipeline.robot.robot import Robot
 from pipeline.vocab import (
+    APPROACH_COLLISION,
     APPROACH_CONE,
     ARM_COLLISION,
     ARM_NAMES,
@@ -167,15 +169,16 @@ def solve_poses(
         out[f"{arm}_status"] = status
         for c, v in q.items():
             out[f"{arm}_{c}"] = v
-    out.update(_pairs(robot, spec, lo, hi, out))
+    out.update(_pairs(robot, obj, spec, lo, hi, out))
     return out
 
 
 def _pairs(
-    robot: Robot, spec: HandoverSpec, lo: int, hi: int, rows: dict[str, np.ndarray]
+    robot: Robot, obj: str, spec: HandoverSpec, lo: int, hi: int, rows: dict[str, np.ndarray]
 ) -> dict[str, np.ndarray]:
     """Every pair of feasible grasps at each pose: grippers clear (the pair-clearance matrix)
-    first, then arm-arm and self collision at the two configurations.
+    first, then arm-arm and self collision at the two configurations (``arm_collision``), then
+    the approach in both directions (:func:`pair_approach_status`, ``approach_collision``).
 
     No pair is dropped unchecked unless ``spec.max_pairs_per_pose`` is set: then at most that
     many gripper-clear pairs per pose are arm-checked, chosen by :func:`coverage_rank` so that
@@ -206,7 +209,70 @@ def _pairs(
             spec.jaw_m[right[todo]],
         )
         status[todo] = np.where(st == OK, OK, ARM_COLLISION)
+        todo, idx_l, idx_r = todo[st == OK], idx_l[st == OK], idx_r[st == OK]
+    if len(todo):
+        gl, gr = left[todo], right[todo]
+        st = pair_approach_status(
+            robot,
+            obj,
+            q_grasp={"left": rows["left_q_grasp"][idx_l], "right": rows["right_q_grasp"][idx_r]},
+            q_pregrasp={
+                "left": rows["left_q_pregrasp"][idx_l],
+                "right": rows["right_q_pregrasp"][idx_r],
+            },
+            jaw_m={"left": spec.jaw_m[gl], "right": spec.jaw_m[gr]},
+            open_jaw_m={"left": spec.open_jaw_m[gl], "right": spec.open_jaw_m[gr]},
+            obj_T_grasp={"left": spec.obj_T_grasp[gl], "right": spec.obj_T_grasp[gr]},
+        )
+        status[todo] = np.where(st == OK, OK, APPROACH_COLLISION)
     return {"pair_handover_id": h, "pair_left": left, "pair_right": right, "pair_status": status}
+
+
+def pair_approach_status(
+    robot: Robot,
+    obj: str,
+    q_grasp: dict[str, np.ndarray],
+    q_pregrasp: dict[str, np.ndarray],
+    jaw_m: dict[str, np.ndarray],
+    open_jaw_m: dict[str, np.ndarray],
+    obj_T_grasp: dict[str, np.ndarray],
+) -> np.ndarray:
+    """The approach of a hand-over pair, in both directions: (n,) status, ``ok`` or the first
+    collision found.
+
+    Per arm (``left``, ``right``): q_grasp, q_pregrasp: (n, dof) rad; jaw_m, open_jaw_m: (n,)
+    metres; obj_T_grasp: (n, 4, 4). For each direction (giver, receiver) the giver is at its
+    grasp, closed and holding the object (attached to its TCP), the receiver at its pre-grasp
+    with the gripper open: the configuration the receiver reaches before it approaches
+    (``motion.segments``: ``handover`` then ``approach``). Checked: arm–arm (the two arms and
+    grippers) and the held object against the robot (without the giver's gripper).
+
+    The check is symmetric, not direction-aware, and a pair is ``ok`` only when both directions
+    clear: the graph's hand-over edge is undirected, and one hand-over needs both anyway, since
+    after the release the giver retreats to its pre-grasp while the receiver holds the object
+    at its grasp (the other direction's configuration). Self collision is not repeated: each
+    arm's self and arm–body pairs at these configurations were checked per arm. The per-arm
+    pre-grasp check already had the object at the hand-over pose; here it sits where the
+    giver's TCP puts it (within the IK tolerance), which at default scale (nextage × ttube)
+    rejects 1 more pair of 339 k; nearly all rejections are arm–arm. The straight approach
+    between pre-grasp and grasp is left to the motion planner.
+    """
+    n = len(jaw_m["left"])
+    status = np.full(n, OK, dtype=STATUS_DTYPE)
+    for giver, receiver in (("left", "right"), ("right", "left")):  # two batches, not n
+        rows = np.flatnonzero(status == OK)
+        if len(rows) == 0:
+            break
+        q = robot.full_q({giver: q_grasp[giver][rows], receiver: q_pregrasp[receiver][rows]})
+        status[rows] = robot.check(
+            q,
+            jaw_m={giver: jaw_m[giver][rows], receiver: open_jaw_m[receiver][rows]},
+            obj=obj,
+            held_by=giver,
+            tcp_T_obj=np.linalg.inv(obj_T_grasp[giver][rows]),
+            categories=("arm_collision", "object_collision"),
+        )
+    return status
 
 
 def capped(h: np.ndarray, left: np.ndarray, right: np.ndarray, cap: int) -> np.ndarray:

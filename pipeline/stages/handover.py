@@ -10,7 +10,10 @@ Writes ``data/processed/handover/<robot>/<object>/``:
   approach cone get status ``approach_cone`` when ``handover.approach_cone_deg`` is set;
 * ``handover_pairs.parquet``: pairs both arms reach at a pose. Whether two grippers collide is
   a property of the grasp pair in the object frame, computed once per pair (coal); survivors are
-  checked for arm–arm and self collision at the two configurations.
+  checked for arm–arm and self collision at the two configurations (``arm_collision``), then
+  for the approach: each arm at its pre-grasp, gripper open, against the other arm at its grasp
+  holding the object, in both directions (``approach_collision``; see
+  :func:`pipeline.feasibility.handover.pair_approach_status`).
 
 Chunks of hand-over poses run in parallel and are kept under ``.partial/`` for resuming.
 """

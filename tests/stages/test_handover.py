@@ -94,7 +94,104 @@ def test_pairs_are_complete_by_default(handover_data):
     want = left.join(right, on="handover_id").sort("handover_id", "grasp_left", "grasp_right")
     got = pairs.select("handover_id", "grasp_left", "grasp_right")
     assert got.sort("handover_id", "grasp_left", "grasp_right").equals(want)
-    assert set(pairs["status"].unique()) <= {"ok", "gripper_collision", "arm_collision"}
+    assert set(pairs["status"].unique()) <= {
+        "ok",
+        "gripper_collision",
+        "arm_collision",
+        "approach_collision",
+    }
+
+
+def _block_poses() -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Two hand-over poses of the motion tests' block, mirror images of each other in the
+    robot's xz plane, and :func:`solve_poses` on them (every grasp of ``grasp_table``, no cone).
+
+    Pose 0 (y = -0.1, on the right arm's side): the left hand's top-down grasps 0-3, the right
+    hand's side grasps 4, 5 are feasible; pose 1 (y = +0.1) is its mirror image."""
+    from pipeline.feasibility.handover import HandoverSpec, solve_poses
+    from pipeline.geometry.poses import handover_orientations
+    from tests.motion.conftest import JAW, KEY, grasp_table, scene
+
+    robot, _ = scene()
+    G = grasp_table()
+    k = len(G)
+    jaw = np.full(k, JAW)
+    gl, gr = np.repeat(np.arange(k), k), np.tile(np.arange(k), k)
+    pair_ok = gripper_pair_clear(robot.grippers["left"], G, jaw, gl, gr).reshape(k, k)
+    ori = handover_orientations(0, 4)
+    world_T_obj = np.tile(np.eye(4), (2, 1, 1))
+    world_T_obj[0, :3, :3], world_T_obj[0, :3, 3] = ori[1], (0.4, -0.1, 0.4)
+    world_T_obj[1, :3, :3], world_T_obj[1, :3, 3] = ori[11], (0.4, 0.1, 0.4)
+    spec = HandoverSpec(world_T_obj, G, jaw, jaw + 0.004, pair_ok, KEY, None, None)
+    return world_T_obj, solve_poses(robot, "block", spec, 0, 2)
+
+
+def test_a_pair_whose_receiver_approach_hits_the_giver_arm_is_rejected():
+    """At pose 0 the left hand's top-down grasps 1 and 3 (fingers closing along the world y)
+    hold the block together with the right hand's side grasps, but when the right hand holds
+    the block, the left gripper opened at its pre-grasp 5 cm above hits the right arm. The
+    grasp-grasp configuration is clear, so only the approach check rejects those pairs; the
+    mirrored pose rejects the mirrored pairs (there the left arm gives). Grasps 0 and 2 (fingers
+    closing along the world x) are clear in both directions and stay ``ok``."""
+    from pipeline.feasibility.grips import pair_arm_status
+    from tests.motion.conftest import JAW, scene
+
+    robot, _ = scene()
+    _, out = _block_poses()
+    got = {
+        (int(h), int(gl), int(gr)): str(s)
+        for h, gl, gr, s in zip(
+            out["pair_handover_id"],
+            out["pair_left"],
+            out["pair_right"],
+            out["pair_status"],
+            strict=True,
+        )
+    }
+    want = {}
+    for top in range(4):
+        for side in (4, 5):
+            status = "ok" if top in (0, 2) else "approach_collision"
+            want[(0, top, side)] = want[(1, side, top)] = status
+    assert got == want
+    # the old check (both arms at their grasps) accepts every one of them
+    k = 8
+    h = np.array([key[0] for key in got])
+    il = h * k + np.array([key[1] for key in got])
+    ir = h * k + np.array([key[2] for key in got])
+    st = pair_arm_status(
+        robot, out["left_q_grasp"][il], out["right_q_grasp"][ir], np.full(len(h), JAW), JAW
+    )
+    assert (st == "ok").all()
+    # what it hits: the receiver's open gripper against the giver's arm, the object aside
+    bad = np.array([s != "ok" for s in got.values()])
+    giver = np.where(h == 0, "right", "left")[bad]
+    for g, i_l, i_r in zip(giver, il[bad], ir[bad], strict=True):
+        r = "left" if g == "right" else "right"
+        q_g = out[f"{g}_q_grasp"][i_l if g == "left" else i_r]
+        q_r = out[f"{r}_q_pregrasp"][i_l if r == "left" else i_r]
+        q = robot.full_q({g: q_g[None], r: q_r[None]})
+        assert robot.check(q, jaw_m={g: JAW, r: JAW + 0.004})[0] == "arm_collision"
+
+
+def test_the_held_object_is_checked_against_the_receiver():
+    """:func:`pair_approach_status` attaches the object to the giver: a receiver whose closed
+    fingers are inside the held block collides with it, the same arms with the fingers open
+    around it (the grasp-grasp configuration of an ``ok`` pair) do not."""
+    from pipeline.feasibility.handover import pair_approach_status
+    from tests.motion.conftest import JAW, grasp_table, scene
+
+    robot, _ = scene()
+    _, out = _block_poses()
+    G = grasp_table()
+    gl, gr = 0, 4  # an ok pair at pose 0
+    q = {"left": out["left_q_grasp"][[gl]], "right": out["right_q_grasp"][[gr]]}
+    one = {a: np.array([JAW]) for a in ("left", "right")}
+    grasps = {"left": G[[gl]], "right": G[[gr]]}
+    for fingers, want in ((0.0, "object_collision"), (JAW, "ok")):
+        closed = {a: np.array([fingers]) for a in ("left", "right")}
+        st = pair_approach_status(robot, "block", q, q, one, closed, grasps)
+        assert st.tolist() == [want]
 
 
 def _fewest(graphs, inputs, tasks) -> list[tuple[str, bool, int | None]]:
