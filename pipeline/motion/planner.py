@@ -11,7 +11,7 @@
   events (grasp / release / preshape) as a check of the jaw moving.
 * :func:`plan_motion`: every segment of a plan (:func:`pipeline.motion.segments.expand`) and
   the :class:`~pipeline.motion.validate.Trajectory`, or the first blocked segment and the
-  graph edges to remove. :func:`plan_with_replanning`: Alg. 1 around it.
+  transition to blacklist. :func:`plan_with_replanning`: Alg. 1 around it.
 
 Deterministic for a seed: each segment reseeds OMPL's RNG and a numpy generator from
 ``(seed, segment index)``, so a segment's result does not depend on the ones before it.
@@ -31,6 +31,7 @@ from pipeline.motion.ddrrt import DDRRTParams, ddrrt_connect, rrt_connect
 from pipeline.motion.params import MotionParams
 from pipeline.motion.segments import KeyStep, Segment, build_trajectory, expand
 from pipeline.motion.validate import Trajectory
+from pipeline.regrasp.blacklist import Transition
 from pipeline.robot.robot import Robot
 from pipeline.vocab import MOTION_PLANNERS
 
@@ -335,14 +336,14 @@ class SegmentReport:
 
 @dataclass
 class MotionResult:
-    """A whole plan's motion: the trajectory, or the first blocked segment and its edges."""
+    """A whole plan's motion: the trajectory, or the first blocked segment and its transition."""
 
     success: bool
     trajectory: Trajectory | None
     segments: list[Segment]
     reports: list[SegmentReport] = field(default_factory=list)
     blocked: int = -1  # index of the blocked segment
-    blocked_edges: tuple[int, ...] = ()
+    blocked_by: Transition = field(default_factory=Transition)  # what Alg. 1 blacklists
     cause: str | None = None
     time_s: float = 0.0
 
@@ -373,7 +374,7 @@ def plan_motion(
         )
         if not res.ok:
             elapsed = time.perf_counter() - t0
-            return MotionResult(False, None, segs, reports, k, seg.edges, res.cause, elapsed)
+            return MotionResult(False, None, segs, reports, k, seg.block, res.cause, elapsed)
         assert res.path is not None
         paths.append(res.path)
     traj = build_trajectory(robot, segs, paths)

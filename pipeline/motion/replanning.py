@@ -19,6 +19,7 @@ from pipeline.motion.planner import MotionParams, MotionResult, plan_motion
 from pipeline.motion.segments import Grip, key_steps
 from pipeline.motion.validate import Validation, validate
 from pipeline.regrasp import search
+from pipeline.regrasp.blacklist import Blacklist, Transition
 from pipeline.regrasp.partial import ObjectGrasps, PartialGraph, make_query
 from pipeline.regrasp.search import PlanResult, SearchGraph
 from pipeline.robot.robot import Robot
@@ -142,16 +143,18 @@ def plan_task_motion(
     condition: str | None = None,
 ) -> TaskMotion:
     """Alg. 1 on a plan searched in ``graph`` under ``condition`` (None: any arms), then the
-    independent validator. Replans search the same graph under the same condition."""
+    independent validator. Replans search the same graph under the same condition, with every
+    transition blacklisted so far in this task."""
     query = make_query(init, goal)
     grip_of = grip_lookup(index, obj, init, goal)
-    pruned = [graph]
+    blacklist = [Blacklist()]
 
     def motion_of(result: PlanResult):  # noqa: ANN202 - MotionResult
         return plan_motion(robot, obj.name, key_steps(result.steps, grip_of), params, seed=seed)
 
-    def replan(edges: tuple[int, ...]) -> PlanResult | None:
-        pruned[0], res = search.replan(pruned[0], query, list(edges), condition)
+    def replan(block: Transition) -> PlanResult | None:
+        blacklist[0] = blacklist[0].add(block)
+        res = search.replan(graph, query, blacklist[0], condition)
         return res if res.success else None
 
     outcome = plan_with_replanning(first, motion_of, replan, params.max_replans)
@@ -172,15 +175,15 @@ def plan_task_motion(
 
 @dataclass
 class ReplanOutcome:
-    """Alg. 1's result: the plan whose motion was found (or why none), replans and blocked
-    edges by cause. failure: 'no_path' (the search found no other path), 'unblockable' (a
-    blocked segment had no edge to remove), 'max_replans'."""
+    """Alg. 1's result: the plan whose motion was found (or why none), replans and blacklisted
+    transitions by cause. failure: 'no_path' (the search found no other path), 'unblockable'
+    (a blocked segment had no transition to blacklist), 'max_replans'."""
 
     success: bool
     plan: Any
     motion: MotionResult | None
     n_replans: int
-    blocked: list[tuple[tuple[int, ...], str, str]]  # (edges, segment kind, cause)
+    blocked: list[tuple[Transition, str, str]]  # (transition, segment kind, cause)
     causes: dict[str, int]
     failure: str | None
     motion_s: float
@@ -189,22 +192,23 @@ class ReplanOutcome:
 def plan_with_replanning(
     plan: Any,
     motion_of: Callable[[Any], MotionResult],
-    replan: Callable[[tuple[int, ...]], Any | None],
+    replan: Callable[[Transition], Any | None],
     max_replans: int = 20,
 ) -> ReplanOutcome:
-    """The paper's Alg. 1: plan motion for ``plan``; while blocked, remove the blocked edges
-    and search again.
+    """The paper's Alg. 1: plan motion for ``plan``; while blocked, blacklist the failed
+    transition and search again.
 
     motion_of(plan) -> MotionResult (e.g. ``plan_motion`` on ``key_steps(plan.steps, ...)``);
-    replan(edges) -> the next plan, or None if no path remains -- with
-    :func:`pipeline.regrasp.search.replan` the caller keeps the pruned graph::
+    replan(transition) -> the next plan, or None if no path remains -- with
+    :func:`pipeline.regrasp.search.replan` the caller keeps the query's blacklist::
 
-        sg = [search_graph]
-        def replan_fn(edges):
-            sg[0], res = search.replan(sg[0], query, list(edges), condition)
+        bl = [Blacklist()]
+        def replan_fn(transition):
+            bl[0] = bl[0].add(transition)
+            res = search.replan(search_graph, query, bl[0], condition)
             return res if res.success else None
     """
-    blocked: list[tuple[tuple[int, ...], str, str]] = []
+    blocked: list[tuple[Transition, str, str]] = []
     causes: Counter[str] = Counter()
     total = 0.0
     n = 0
@@ -215,13 +219,13 @@ def plan_with_replanning(
             return ReplanOutcome(True, plan, res, n, blocked, dict(causes), None, total)
         kind = res.segments[res.blocked].kind if res.blocked >= 0 else "-"
         cause = res.cause or "unknown"
-        blocked.append((res.blocked_edges, kind, cause))
+        blocked.append((res.blocked_by, kind, cause))
         causes[cause] += 1
-        if not res.blocked_edges:
+        if not res.blocked_by:
             return ReplanOutcome(False, plan, res, n, blocked, dict(causes), "unblockable", total)
         if n >= max_replans:
             return ReplanOutcome(False, plan, res, n, blocked, dict(causes), "max_replans", total)
-        nxt = replan(res.blocked_edges)
+        nxt = replan(res.blocked_by)
         n += 1
         if nxt is None:
             return ReplanOutcome(False, plan, res, n, blocked, dict(causes), "no_path", total)

@@ -38,6 +38,7 @@ from typing import Protocol
 import numpy as np
 
 from pipeline.motion.validate import NONE, Trajectory
+from pipeline.regrasp.blacklist import Transition, handover_carry
 from pipeline.regrasp.steps import Step
 from pipeline.vocab import ARM_NAMES
 
@@ -97,13 +98,14 @@ class KeyStep:
     kind: a Step kind (STEP_KINDS). grip: ``pick`` the grip at the initial pose; ``transfer`` the
     target grip (same arm and grasp, new pose); ``regrasp-on-table`` / ``hand-over`` the new grip
     (next arm and grasp, same pose); ``place`` the goal grip (as the last transfer's).
-    edges: graph edge ids (compact or per-query) this step covers. A segment that releases the
-    current grip blocks ``edges[:1]``, one that acquires the step's grip blocks ``edges[-1:]``.
+    block: the step's transition (:class:`~pipeline.regrasp.blacklist.Transition`), what Alg. 1
+    blacklists when one of the step's segments fails: the pick's start grip, the literal edge
+    from the previous grip to this one, the place's goal grip.
     """
 
     kind: str
     grip: Grip
-    edges: tuple[int, ...] = ()
+    block: Transition = field(default_factory=Transition)
 
 
 @dataclass(frozen=True)
@@ -113,7 +115,9 @@ class Segment:
     arms: the moving arms (() for events). q_start, q_goal: (nq,) rad. jaw_m, grasp,
     tcp_T_obj: per robot arm, during the motion (events: after it); grasp -1 and tcp_T_obj None
     for an arm that does not hold. world_T_obj: (4, 4) the object pose at the segment start.
-    object_vs_table: check a held object against the table. edges: what to block on failure.
+    object_vs_table: check a held object against the table. block: what Alg. 1 blacklists when
+    the segment fails (its step's transition; the dual-arm carry to a hand-over: that pair
+    from that predecessor, :func:`~pipeline.regrasp.blacklist.handover_carry`).
     """
 
     kind: str
@@ -126,7 +130,7 @@ class Segment:
     tcp_T_obj: tuple[np.ndarray | None, ...]
     world_T_obj: np.ndarray
     object_vs_table: bool = True
-    edges: tuple[int, ...] = ()
+    block: Transition = field(default_factory=Transition)
 
     @property
     def cartesian(self) -> bool:
@@ -168,7 +172,7 @@ class _Builder:
     def _idx(self, arm: str) -> np.ndarray:
         return np.asarray(self.robot.arm(arm).q_idx)
 
-    def _emit(self, kind: str, arms: tuple[str, ...], q_goal: np.ndarray, edges, vs_table=True):
+    def _emit(self, kind: str, arms: tuple[str, ...], q_goal: np.ndarray, block, vs_table=True):
         s = self.s
         seg = Segment(
             kind,
@@ -181,23 +185,23 @@ class _Builder:
             tuple(s.tcp_T_obj),
             s.world_T_obj.copy(),
             vs_table,
-            tuple(edges),
+            block,
         )
         self.out.append(seg)
         s.q = q_goal.copy()
 
-    def move(self, kind: str, targets: dict[str, np.ndarray], edges, vs_table=True) -> None:
+    def move(self, kind: str, targets: dict[str, np.ndarray], block, vs_table=True) -> None:
         """A motion of the arms in ``targets`` (arm -> (dof,) rad); others stay."""
         q = self.s.q.copy()
         for arm, qa in targets.items():
             q[self._idx(arm)] = qa
-        self._emit(kind, tuple(a for a in self.arms if a in targets), q, edges, vs_table)
+        self._emit(kind, tuple(a for a in self.arms if a in targets), q, block, vs_table)
         holder = self.holder()
         if holder is not None and holder in targets:  # the object follows the holding TCP
             tcp_T_obj = self.s.tcp_T_obj[self._i(holder)]
             self.s.world_T_obj = self.robot.fk(holder, targets[holder]) @ tcp_T_obj
 
-    def event(self, kind: str, arm: str, jaw: float, grip: Grip | None, edges) -> None:
+    def event(self, kind: str, arm: str, jaw: float, grip: Grip | None, block) -> None:
         s, i = self.s, self._i(arm)
         s.jaw[i] = float(jaw)
         if kind == "grasp":
@@ -209,7 +213,7 @@ class _Builder:
         elif kind == "release":
             s.grasp[i], s.tcp_T_obj[i] = -1, None
             s.world_T_obj = s.grip[arm].world_T_obj.copy()
-        self._emit(kind, (), s.q, edges)
+        self._emit(kind, (), s.q, block)
 
     def holder(self) -> str | None:
         held = [a for a, g in zip(self.arms, self.s.grasp, strict=True) if g >= 0]
@@ -218,9 +222,9 @@ class _Builder:
     def arm_q(self, arm: str) -> np.ndarray:
         return self.s.q[self._idx(arm)]
 
-    def preshape(self, grip: Grip, edges) -> None:
+    def preshape(self, grip: Grip, block) -> None:
         if not np.isclose(self.s.jaw[self._i(grip.arm)], grip.open_jaw_m):
-            self.event("preshape", grip.arm, grip.open_jaw_m, None, edges)
+            self.event("preshape", grip.arm, grip.open_jaw_m, None, block)
 
 
 def expand(
@@ -256,7 +260,7 @@ def expand(
         for arm in robot.arm_names:
             home = b.q0[b._idx(arm)]
             if not np.allclose(b.arm_q(arm), home):
-                b.move("transit", {arm: home}, steps[-1].edges[-1:])
+                b.move("transit", {arm: home}, steps[-1].block)
     return b.out
 
 
@@ -266,7 +270,7 @@ def _pick(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None:
         raise ValueError(f"step {b.step}: pick while the object is held")
     if not np.allclose(b.s.world_T_obj, g.world_T_obj, atol=1e-6):
         raise ValueError(f"step {b.step}: the grip's object pose is not where the object rests")
-    e = ks.edges[-1:]
+    e = ks.block
     b.preshape(g, e)
     b.move("transit", {g.arm: g.q_pregrasp}, e)
     b.move("approach", {g.arm: g.q_grasp}, e)
@@ -280,7 +284,7 @@ def _transfer(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None
     held = b.s.grip.get(g.arm)
     if b.holder() != g.arm or held is None or held.grasp_id != g.grasp_id:
         raise ValueError(f"step {b.step}: transfer by {g.arm} g{g.grasp_id}, which does not hold")
-    e = ks.edges[-1:]
+    e = ks.block
     if b.s.low and held.q_lift is not None:
         b.move("lift", {g.arm: held.q_lift}, e, vs_table=False)
     b.s.low = False
@@ -291,20 +295,21 @@ def _transfer(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None
         b.s.low = True
     elif dual and nxt is not None and nxt.kind == "hand-over" and nxt.grip.arm != g.arm:
         r = nxt.grip
-        b.preshape(r, nxt.edges)
-        b.move("handover", {g.arm: g.q_grasp, r.arm: r.q_pregrasp}, nxt.edges)
+        carry = handover_carry(ks.block, nxt.block)
+        b.preshape(r, carry)
+        b.move("handover", {g.arm: g.q_grasp, r.arm: r.q_pregrasp}, carry)
     else:
         b.move("transfer", {g.arm: g.q_grasp}, e)
     b.s.world_T_obj = g.world_T_obj.copy()
     b.s.grip[g.arm] = g
 
 
-def _release(b: _Builder, arm: str, edges, go_home: bool) -> None:
+def _release(b: _Builder, arm: str, block, go_home: bool) -> None:
     held = b.s.grip[arm]
-    b.event("release", arm, held.open_jaw_m, None, edges)
-    b.move("retreat", {arm: held.q_pregrasp}, edges)
+    b.event("release", arm, held.open_jaw_m, None, block)
+    b.move("retreat", {arm: held.q_pregrasp}, block)
     if go_home:
-        b.move("transit", {arm: b.q0[b._idx(arm)]}, edges)
+        b.move("transit", {arm: b.q0[b._idx(arm)]}, block)
 
 
 def _regrasp(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None:
@@ -312,7 +317,7 @@ def _regrasp(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None:
     if a is None or not b.s.low:
         raise ValueError(f"step {b.step}: regrasp-on-table needs the object held at a table pose")
     b.s.low = False
-    _release(b, a, ks.edges[:1], go_home=ks.grip.arm != a)
+    _release(b, a, ks.block, go_home=ks.grip.arm != a)
     _pick(b, replace(ks, kind="pick"), nxt, dual)
 
 
@@ -320,7 +325,7 @@ def _handover(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None
     giver, r = b.holder(), ks.grip
     if giver is None or giver == r.arm:
         raise ValueError(f"step {b.step}: hand-over needs the object held by the other arm")
-    e = ks.edges
+    e = ks.block
     if not np.allclose(b.arm_q(r.arm), r.q_pregrasp):
         b.preshape(r, e)
         b.move("transit", {r.arm: r.q_pregrasp}, e)
@@ -337,7 +342,7 @@ def _place(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None:
     if a is None or a != ks.grip.arm or not b.s.low:
         raise ValueError(f"step {b.step}: place needs the object held by {ks.grip.arm} at the goal")
     b.s.low = False
-    _release(b, a, ks.edges[:1], go_home=False)
+    _release(b, a, ks.block, go_home=False)
 
 
 _HANDLERS: dict[str, Callable[[_Builder, KeyStep, KeyStep | None, bool], None]] = {
@@ -354,25 +359,15 @@ handover (as :class:`~pipeline.regrasp.steps.Step`)."""
 
 
 def key_steps(steps: Sequence[Step], grip_of: GripLookup) -> list[KeyStep]:
-    """KeyStep records of a searched plan (``PlanResult.steps``), with blocking edges.
-
-    A pick (which covers no edge) blocks the first edge of the next step, i.e. the edge out of
-    its start node; a place blocks the last edge of the previous step, the edge into its goal node.
-    """
+    """KeyStep records of a searched plan (``PlanResult.steps``), each with its step's
+    transition (``Step.block``) for Alg. 1."""
     out = []
-    for i, s in enumerate(steps):
+    for s in steps:
         if s.kind in ("regrasp-on-table", "hand-over"):
             grip = grip_of(ARM_NAMES[s.next_arm], s.next_grasp_id, s.at, s.pose_id, s.handover_id)
         else:
             grip = grip_of(ARM_NAMES[s.arm], s.grasp_id, s.at, s.pose_id, s.handover_id)
-        edges = tuple(s.edges)
-        if s.kind == "pick":
-            later = next((t.edges for t in steps[i + 1 :] if t.edges), ())
-            edges = tuple(later[:1])
-        elif s.kind == "place":
-            earlier = next((t.edges for t in reversed(steps[:i]) if t.edges), ())
-            edges = tuple(earlier[-1:])
-        out.append(KeyStep(s.kind, grip, edges))
+        out.append(KeyStep(s.kind, grip, s.block))
     return out
 
 

@@ -28,6 +28,12 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
+from pipeline.regrasp.blacklist import (
+    Blacklist,
+    expand_restricted,
+    restricted_csr,
+    step_transitions,
+)
 from pipeline.regrasp.contract import LIMIT, SearchGraph, contract
 from pipeline.regrasp.steps import Step, path_steps
 from pipeline.regrasp.super_graph import (
@@ -175,9 +181,15 @@ def plan(
     query: Query,
     condition: str | None = None,
     partial_regrasp: bool | None = None,
+    blacklist: Blacklist | None = None,
 ) -> PlanResult:
     """Fewest regrasps + hand-overs from G_i to G_g (ties: joint travel); never raises for an
-    infeasible task, returns ``PlanResult(success=False, failure=...)`` instead."""
+    infeasible task, returns ``PlanResult(success=False, failure=...)`` instead.
+
+    blacklist: Alg. 1's blacklisted transitions (:mod:`pipeline.regrasp.blacklist`), honoured
+    exactly during the search; a task whose every start (goal) grip is blacklisted is
+    ``disconnected``.
+    """
     graph = search_graph.graph
     arms = condition_arms(condition, graph)
     if arms is None:
@@ -189,7 +201,18 @@ def plan(
     if not len(targets):
         return PlanResult(False, NO_GOAL_GRASP)
     t0 = time.perf_counter()
-    csr = search_graph.csr(_query_costs(search_graph, query_edges(graph, query, partial_regrasp)))
+    if blacklist:
+        sources = sources[~np.isin(sources, list(blacklist.sources))]
+        targets = targets[~np.isin(targets, list(blacklist.targets))]
+        if not len(sources) or not len(targets):
+            return PlanResult(False, DISCONNECTED, timings={"connect_s": 0.0, "search_s": 0.0})
+    cost_k = _query_costs(search_graph, query_edges(graph, query, partial_regrasp))
+    restricted = None
+    if blacklist and (blacklist.turns or blacklist.exits):
+        restricted = restricted_csr(search_graph, cost_k, blacklist)
+        csr = restricted.csr
+    else:
+        csr = search_graph.csr(cost_k)
     t1 = time.perf_counter()
     hub0 = graph.hub0
     dist, pred, _ = dijkstra(
@@ -200,21 +223,24 @@ def plan(
     if not np.isfinite(cost):
         timings = {"connect_s": t1 - t0, "search_s": time.perf_counter() - t1}
         return PlanResult(False, DISCONNECTED, timings=timings)
-    nodes, edges = _expand(search_graph, _walk(pred, int(targets[best] - hub0)))
+    path = _walk(pred, int(targets[best] - hub0))
+    if restricted is None:
+        nodes, edges = _expand(search_graph, path)
+    else:
+        nodes, edges = expand_restricted(search_graph, restricted, path)
     timings = {"connect_s": t1 - t0, "search_s": time.perf_counter() - t1}
-    return replace(_result(graph, nodes, edges, cost), timings=timings)
+    return replace(_result(search_graph, nodes, edges, cost), timings=timings)
 
 
 def replan(
     search_graph: SearchGraph,
     query: Query,
-    blocked_edges: IntArray | list[int],
+    blacklist: Blacklist,
     condition: str | None = None,
     partial_regrasp: bool | None = None,
-) -> tuple[SearchGraph, PlanResult]:
-    """Alg. 1's inner step: remove blocked edges (compact or per-query ids) and search again."""
-    pruned = search_graph.without_edges(blocked_edges)
-    return pruned, plan(pruned, query, condition, partial_regrasp)
+) -> PlanResult:
+    """Alg. 1's inner step: search again with the query's blacklisted transitions."""
+    return plan(search_graph, query, condition, partial_regrasp, blacklist)
 
 
 def build_search_graphs(
@@ -399,7 +425,8 @@ def _expand(search_graph: SearchGraph, cpath: list[int]) -> tuple[IntArray, IntA
     return np.asarray(nodes, dtype=np.int64), np.asarray(edges, dtype=np.int64)
 
 
-def _result(graph: SuperGraph, nodes: IntArray, edges: IntArray, cost: float) -> PlanResult:
+def _result(search_graph: SearchGraph, nodes: IntArray, edges: IntArray, cost: float) -> PlanResult:
+    graph = search_graph.graph
     info = graph.node_info(nodes)
     _, _, kind = edge_endpoints(graph, edges)
     config = np.isin(info["kind"], [NodeKind.GRIP, NodeKind.HGRIP, NodeKind.START, NodeKind.GOAL])
@@ -409,7 +436,7 @@ def _result(graph: SuperGraph, nodes: IntArray, edges: IntArray, cost: float) ->
         n_regrasp=int(np.isin(info["kind"], REST_KINDS).sum()),
         n_handover=int(np.sum(kind == EdgeKind.HANDOVER)),
         arms_used=tuple(int(a) for a in np.unique(info["arm"][config])),
-        steps=tuple(path_steps(info, edges, kind)),
+        steps=tuple(path_steps(info, edges, kind, step_transitions(search_graph, nodes, edges))),
         nodes=nodes,
         edges=edges,
     )

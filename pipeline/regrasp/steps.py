@@ -9,8 +9,10 @@ goal). Each step lists the compact edge ids it covers, for blocking a failed mot
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
 
+from pipeline.regrasp.blacklist import Transition
 from pipeline.regrasp.super_graph import ARM_NAMES, REST_KINDS, EdgeKind, IntArray, NodeKind
 
 WHERE = {
@@ -35,6 +37,7 @@ class Step:
     next_arm: int = -1
     next_grasp_id: int = -1
     edges: tuple[int, ...] = ()
+    block: Transition = field(default_factory=Transition)
 
     def describe(self) -> str:
         """One line, e.g. ``hand-over right g12 -> left g40 at handover 311``."""
@@ -48,9 +51,15 @@ class Step:
         return f"{self.kind} {who} {'to' if self.kind == 'transfer' else 'at'} {place}"
 
 
-def path_steps(info: dict[str, IntArray], edges: IntArray, edge_kind: IntArray) -> list[Step]:
+def path_steps(
+    info: dict[str, IntArray],
+    edges: IntArray,
+    edge_kind: IntArray,
+    blocks: Sequence[Transition] | None = None,
+) -> list[Step]:
     """Steps of a path: node ``info`` from :meth:`SuperGraph.node_info` (k,), ``edges`` and
-    ``edge_kind`` (k-1,). The path starts at a START node and ends at a GOAL node."""
+    ``edge_kind`` (k-1,). The path starts at a START node and ends at a GOAL node.
+    blocks: each step's Alg. 1 transition (:func:`~pipeline.regrasp.blacklist.step_transitions`)."""
     kind, arm, grasp = info["kind"], info["arm"], info["grasp"]
     steps = [Step("pick", int(arm[0]), int(grasp[0]), "initial")]
     pending: list[int] = []
@@ -72,6 +81,10 @@ def path_steps(info: dict[str, IntArray], edges: IntArray, edge_kind: IntArray) 
         steps.append(replace(step, edges=tuple(pending)))
         pending = []
     steps.append(Step("place", int(arm[-1]), int(grasp[-1]), "goal"))
+    if blocks is not None:
+        if len(blocks) != len(steps):
+            raise ValueError(f"{len(blocks)} transitions for {len(steps)} steps")
+        steps = [replace(s, block=b) for s, b in zip(steps, blocks, strict=True)]
     return steps
 
 

@@ -12,6 +12,7 @@ import trimesh
 from pipeline.feasibility.grips import KeyPoseParams, handover_feasibility, table_feasibility
 from pipeline.motion.segments import Grip, KeyStep, Segment
 from pipeline.motion.validate import validate
+from pipeline.regrasp.blacklist import Transition
 from pipeline.robots import load_robot
 from tests.conftest import make_config, section
 
@@ -60,6 +61,11 @@ def grasp_table() -> np.ndarray:
             T[:3, 3] = (0, 0, z)
             out.append(T)
     return np.array(out)
+
+
+def mark(k: int) -> Transition:
+    """A stand-in transition (an exit edge id k) that tests can recognise on segments."""
+    return Transition(exits=((0, k),))
 
 
 JAW = BLOCK[0] + 0.004
@@ -126,9 +132,9 @@ def pick_place_plan(arm: str = "right") -> tuple[list[KeyStep], np.ndarray, np.n
     g = sorted(set(ga) & set(gb))[0]
     return (
         [
-            KeyStep("pick", ga[g], (10,)),
-            KeyStep("transfer", gb[g], (11,)),
-            KeyStep("place", gb[g], (12,)),
+            KeyStep("pick", ga[g], mark(10)),
+            KeyStep("transfer", gb[g], mark(11)),
+            KeyStep("place", gb[g], mark(12)),
         ],
         a,
         b,
@@ -167,11 +173,11 @@ def handover_plan() -> tuple[list[KeyStep], np.ndarray, np.ndarray]:
         break
     return (
         [
-            KeyStep("pick", pa[g1], (1,)),
-            KeyStep("transfer", hr[g1], (2,)),
-            KeyStep("hand-over", hl[g2], (3,)),
-            KeyStep("transfer", pb[g2], (4,)),
-            KeyStep("place", pb[g2], (5,)),
+            KeyStep("pick", pa[g1], mark(1)),
+            KeyStep("transfer", hr[g1], mark(2)),
+            KeyStep("hand-over", hl[g2], mark(3)),
+            KeyStep("transfer", pb[g2], mark(4)),
+            KeyStep("place", pb[g2], mark(5)),
         ],
         a,
         b,

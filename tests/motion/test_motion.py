@@ -20,12 +20,14 @@ from pipeline.motion.planner import (
 )
 from pipeline.motion.replanning import plan_with_replanning
 from pipeline.motion.segments import Grip, Segment, build_trajectory, expand, key_steps
+from pipeline.regrasp.blacklist import Transition
 from pipeline.regrasp.steps import Step
 from tests.conftest import default_config
 from tests.motion.conftest import (  # noqa: E402
     FAST,
     check_valid,
     handover_plan,
+    mark,
     over_block_segment,
     pick_place_plan,
     scene,
@@ -93,7 +95,7 @@ def test_expand_pick_transfer_place():
         "transit",
     ]
     segs = expand(robot, steps)
-    assert segs[0].edges == (10,) and segs[-1].edges == (12,)
+    assert segs[0].block == mark(10) and segs[-1].block == mark(12)
     assert segs[4].grasp[robot.arm_names.index("right")] == steps[0].grip.grasp_id
 
 
@@ -126,13 +128,14 @@ def test_handover_plan_moves_both_arms_and_validates():
     check_valid(res.trajectory, a, b)
 
 
-def test_key_steps_blocking_edges():
+def test_key_steps_carry_each_steps_transition():
+    marks = [Transition(sources=(1,)), mark(40), mark(42), mark(44), Transition(targets=(2,))]
     steps = [
-        Step("pick", 0, 3, "initial"),
-        Step("transfer", 0, 3, "table", 7, edges=(40, 41)),
-        Step("regrasp-on-table", 0, 3, "table", 7, -1, 1, 9, edges=(42, 43)),
-        Step("transfer", 1, 9, "goal", edges=(44, 45)),
-        Step("place", 1, 9, "goal"),
+        Step("pick", 0, 3, "initial", block=marks[0]),
+        Step("transfer", 0, 3, "table", 7, edges=(40, 41), block=marks[1]),
+        Step("regrasp-on-table", 0, 3, "table", 7, -1, 1, 9, edges=(42, 43), block=marks[2]),
+        Step("transfer", 1, 9, "goal", edges=(44, 45), block=marks[3]),
+        Step("place", 1, 9, "goal", block=marks[4]),
     ]
     seen = []
 
@@ -141,11 +144,25 @@ def test_key_steps_blocking_edges():
         return Grip(arm, grasp, np.eye(4), np.eye(4), 0.04, 0.044, np.zeros(6), np.zeros(6))
 
     ks = key_steps(steps, grip_of)
-    assert [k.edges for k in ks] == [(40,), (40, 41), (42, 43), (44, 45), (45,)]
+    assert [k.block for k in ks] == marks
     assert seen[2] == ("left", 9, "table", 7) and seen[0] == ("right", 3, "initial", -1)
 
 
-def test_alg1_removes_blocked_edges_until_a_motion_is_found():
+def test_a_carry_to_a_handover_blacklists_that_pair_from_that_predecessor():
+    """The dual-arm carry (giver to the hand-over pose, receiver to its pre-grasp) depends on
+    where the giver comes from: it blacklists the turn (transfer's leg in -> the pair)."""
+    robot, _ = scene()
+    steps, _, _ = handover_plan()
+    transfer = replace(steps[1], block=Transition(turns=((70, 11, 21),)))
+    handover = replace(steps[2], block=Transition(exits=((70, 99),)))
+    segs = expand(robot, [steps[0], transfer, handover, *steps[3:]])
+    carry = next(s for s in segs if s.kind == "handover")
+    assert carry.block == Transition(turns=((70, 11, 99),))
+    approach = next(s for s in segs if s.kind == "approach" and s.step == 2)
+    assert approach.block == handover.block
+
+
+def test_alg1_blacklists_until_a_motion_is_found():
     calls = []
 
     def motion_of(plan):
@@ -159,7 +176,7 @@ def test_alg1_removes_blocked_edges_until_a_motion_is_found():
             (-1, -1),
             (None, None),
             np.eye(4),
-            edges=(plan,),
+            block=mark(plan),
         )
         ok = plan == 3
         return MotionResult(
@@ -167,18 +184,18 @@ def test_alg1_removes_blocked_edges_until_a_motion_is_found():
             None,
             [seg],
             blocked=-1 if ok else 0,
-            blocked_edges=() if ok else (plan,),
+            blocked_by=Transition() if ok else mark(plan),
             cause=None if ok else "no_path",
             time_s=0.5,
         )
 
-    def replan(edges):
-        calls.append(edges)
-        return edges[0] + 1
+    def replan(block):
+        calls.append(block)
+        return block.exits[0][1] + 1
 
     out = plan_with_replanning(1, motion_of, replan)
     assert out.success and out.plan == 3 and out.n_replans == 2
-    assert calls == [(1,), (2,)] and out.causes == {"no_path": 2} and out.motion_s == 1.5
+    assert calls == [mark(1), mark(2)] and out.causes == {"no_path": 2} and out.motion_s == 1.5
     out = plan_with_replanning(1, motion_of, lambda e: None)
     assert not out.success and out.failure == "no_path" and out.n_replans == 1
 

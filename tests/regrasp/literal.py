@@ -9,7 +9,8 @@ poses (``("h", arm, h, grasp)``), plus the query's G_i (``("s", arm, grasp)``) a
 - G_i's and G_g's own transit cliques (weight 1), when ``partial_regrasp``;
 - transfer clique (weight 0): all grips, hand-over grips, start and goal nodes sharing
   (arm, grasp) -- this holds the connections G_i--G_x, G_g--G_x and G_i--G_g;
-- hand-over edges (weight 1): collision-free pairs at one hand-over pose.
+- hand-over edges (weight 1): collision-free pairs at one hand-over pose; a hand-over grip is a
+  node only if it has a pair (the paper's G(G_l, G_o, G_r)).
 
 (With unit weights on every edge, as a literal reading of the paper's "path length", a regrasp at
 the initial pose would cost 1 and one elsewhere 2; the weights above count regrasps and hand-overs
@@ -18,6 +19,7 @@ exactly, which is what the paper means by the fewest regrasps.)
 
 from __future__ import annotations
 
+import heapq
 import itertools
 from collections import defaultdict
 from collections.abc import Callable, Hashable, Iterable
@@ -51,7 +53,23 @@ def literal_graph(
     arms = {single_arm} if planner == "single" else {0, 1}
     graph = nx.Graph()
     grips = [("g", a, p, g) for a, p, g in _rows(table) if a in arms]
-    hgrips = [] if planner == "single" else [("h", a, h, g) for a, h, g in _rows(handover)]
+    feasible = set(_rows(handover))
+    paired = {
+        n
+        for h, gl, gr in zip(
+            pairs.handover_id.tolist(),
+            pairs.grasp_left.tolist(),
+            pairs.grasp_right.tolist(),
+            strict=True,
+        )
+        if (1, h, gl) in feasible and (0, h, gr) in feasible
+        for n in (("h", 1, h, gl), ("h", 0, h, gr))
+    }
+    hgrips = (
+        []
+        if planner == "single"
+        else [n for n in (("h", a, h, g) for a, h, g in _rows(handover)) if n in paired]
+    )
     starts = [
         ("s", a, g)
         for a, g in zip(query.start_arm.tolist(), query.start_grasp.tolist(), strict=True)
@@ -187,3 +205,59 @@ def literal_remove(graph: nx.Graph, compact: SuperGraph, edge_id: int) -> None:
         if d["weight"] == weight and not (keep_direct and n[0] in ("s", "t") and weight == 0.0)
     ]
     graph.remove_edges_from((node, n) for n in drop)
+
+
+# --- Alg. 1 on the literal graph: remove exactly one directed transition ----------------------
+
+
+def step_nodes(steps) -> list[tuple]:  # noqa: ANN001 - steps: Sequence[Step]
+    """The literal node each plan step ends at (the pick: its start node)."""
+
+    def node(arm: int, grasp: int, s) -> tuple:  # noqa: ANN001
+        if s.at == "table":
+            return ("g", arm, s.pose_id, grasp)
+        if s.at == "handover":
+            return ("h", arm, s.handover_id, grasp)
+        return ("s" if s.at == "initial" else "t", arm, grasp)
+
+    out = []
+    for s in steps:
+        if s.kind in ("regrasp-on-table", "hand-over"):
+            out.append(node(s.next_arm, s.next_grasp_id, s))
+        else:
+            out.append(node(s.arm, s.grasp_id, s))
+    return out
+
+
+def literal_cost_restricted(
+    graph: nx.Graph,
+    query: Query,
+    condition: str | None,
+    removed: set[tuple[tuple, tuple]],
+    forbidden: set[tuple[tuple, tuple, tuple]],
+    no_sources: set[tuple],
+    no_targets: set[tuple],
+) -> float:
+    """:func:`literal_cost` with directed literal edges ``removed`` (u, v), walks ``forbidden``
+    (p, u, v) and some start and goal nodes excluded: a Dijkstra over (previous, node) states,
+    so it needs no graph surgery."""
+    start_arms, goal_arms = CONDITIONS[condition] if condition else ((0, 1), (0, 1))
+    sources = [n for n in graph if n[0] == "s" and n[1] in start_arms and n not in no_sources]
+    targets = {n for n in graph if n[0] == "t" and n[1] in goal_arms and n not in no_targets}
+    heap: list[tuple[float, int, tuple | None, tuple]] = []
+    tick = itertools.count()
+    for s in sources:
+        heapq.heappush(heap, (0.0, next(tick), None, s))
+    done: set[tuple[tuple | None, tuple]] = set()
+    while heap:
+        d, _, p, u = heapq.heappop(heap)
+        if (p, u) in done:
+            continue
+        done.add((p, u))
+        if u in targets:
+            return d
+        for v, data in graph[u].items():
+            if (u, v) in removed or (p, u, v) in forbidden or (u, v) in done:
+                continue
+            heapq.heappush(heap, (d + data["weight"], next(tick), u, v))
+    return float("inf")

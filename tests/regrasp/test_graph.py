@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from pipeline.regrasp.blacklist import Blacklist, handover_carry
 from pipeline.regrasp.contract import contract
 from pipeline.regrasp.search import (
     DISCONNECTED,
@@ -30,7 +31,14 @@ from pipeline.regrasp.super_graph import (
     build_super_graph,
 )
 
-from .literal import literal_cost, literal_graph, literal_remove, random_instance
+from .literal import (
+    literal_cost,
+    literal_cost_restricted,
+    literal_graph,
+    literal_remove,
+    random_instance,
+    step_nodes,
+)
 
 GRAPHS = {"single-right": ("single", 0), "single-left": ("single", 1), "dual": ("dual", 0)}
 GRAPHS["auto"] = ("auto", 0)
@@ -114,8 +122,8 @@ def test_tie_break_never_changes_counts() -> None:
 
 
 @pytest.mark.parametrize("planner", ["single", "dual", "auto"])
-def test_blocked_edges_match_literal(planner: str) -> None:
-    """Alg. 1: remove an edge of the found path, search again; equal to the literal graph."""
+def test_removed_edges_match_literal(planner: str) -> None:
+    """Removing a compact edge (``without_edges``) equals removing what it stands for."""
     replans = 0
     for seed in range(30):
         rng = np.random.default_rng(seed)
@@ -126,7 +134,8 @@ def test_blocked_edges_match_literal(planner: str) -> None:
         while result.success:
             edge = int(rng.choice(result.edges))
             literal_remove(lit, graph, edge)
-            search, result = replan(search, query, [edge])
+            search = search.without_edges([edge])
+            result = plan(search, query)
             assert edge not in result.edges.tolist()
             got = result.n_regrasp + result.n_handover if result.success else math.inf
             assert got == literal_cost(lit, query, None), f"seed {seed}"
@@ -284,3 +293,59 @@ def test_arm_codes() -> None:
     assert arm_codes(["right", "left", "right"]).tolist() == [0, 1, 0]
     with pytest.raises(ValueError, match="arms are"):
         arm_codes(["up"])
+
+
+@pytest.mark.parametrize("planner", ["single", "dual", "auto"])
+def test_alg1_blacklists_exactly_the_failed_transition(planner: str) -> None:
+    """Alg. 1 as the paper states it: a failed step removes exactly its literal (directed)
+    edge -- the pick its start node, the place its goal node, a dual-arm carry to a hand-over
+    that pair from that predecessor -- for the rest of the query; equal to the literal graph
+    with that single edge removed, over a sequence of replans."""
+    replans = 0
+    seen: set[str] = set()
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        table, hand, pairs, query = random_instance(rng, p_table=0.5, p_hand=0.5, p_pair=0.5)
+        cond = CONDITIONS[seed % 5] if planner != "single" else None
+        graph = build_super_graph(table, hand, pairs, GraphConfig(planner), n_grasps=8)
+        sg = contract(graph)
+        lit = literal_graph(table, hand, pairs, query, planner)
+        no_src: set[tuple] = set()
+        no_tgt: set[tuple] = set()
+        removed: set[tuple[tuple, tuple]] = set()
+        forbidden: set[tuple[tuple, tuple, tuple]] = set()
+        bl = Blacklist()
+        result = plan(sg, query, cond)
+        for _ in range(8):
+            if not result.success:
+                break
+            steps, nodes = result.steps, step_nodes(result.steps)
+            # a transfer that ends where it starts is the search graph's way of pricing two
+            # hand-overs in a row at one pose (hold hub U-turn): no literal edge of its own
+            literal = [k for k in range(len(steps)) if k in (0, len(steps) - 1)]
+            literal += [k for k in range(1, len(steps) - 1) if nodes[k] != nodes[k - 1]]
+            k = int(rng.choice(literal))
+            carry = 0 < k < len(steps) - 1 and steps[k + 1].kind == "hand-over"
+            carry = carry and steps[k].at == "handover" and rng.random() < 0.5
+            if carry:
+                seen.add("carry")
+                bl = bl.add(handover_carry(steps[k].block, steps[k + 1].block))
+                forbidden.add((nodes[k - 1], nodes[k], nodes[k + 1]))
+            else:
+                seen.add(steps[k].kind)
+                bl = bl.add(steps[k].block)
+                if k == 0:
+                    no_src.add(nodes[0])
+                elif k == len(steps) - 1:
+                    no_tgt.add(nodes[-1])
+                else:
+                    removed.add((nodes[k - 1], nodes[k]))
+            result = replan(sg, query, bl, cond)
+            got = result.n_regrasp + result.n_handover if result.success else math.inf
+            want = literal_cost_restricted(lit, query, cond, removed, forbidden, no_src, no_tgt)
+            assert got == want, f"seed {seed}"
+            replans += 1
+    assert replans > 60
+    assert seen >= {"pick", "place", "transfer"} | (
+        {"hand-over", "carry"} if planner != "single" else {"regrasp-on-table"}
+    ), seen

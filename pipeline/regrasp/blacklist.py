@@ -1,0 +1,398 @@
+"""Alg. 1's blacklist: the exact transitions a failed motion removes, applied during the search.
+
+The paper's Alg. 1 removes the edge whose motion failed and searches again. In the paper's
+literal graph an edge joins two grips (a transit edge at one pose, a transfer edge between two
+poses, a hand-over edge between two hand-over grips). In the compact graph
+(:mod:`pipeline.regrasp.super_graph`) most of those edges are two legs through a hub
+(``grip(a, p, g1) — rest(a, p) — grip(a, p, g2)``), so removing one leg would remove every
+transition through it. A :class:`Transition` is therefore stated in the graph's own terms:
+
+=========== ===============================================================================
+sources     start slots that may not begin a plan (the pick at the initial pose failed)
+targets     goal slots that may not end a plan (the place, or the return home, failed)
+exits       ``(node, e)``: a path may not leave contracted-graph node ``node`` over compact
+            edge ``e`` -- a hand-over pair from the giver's hold hub, or a start—goal DIRECT
+            edge from the start slot (each is itself one literal edge, in that direction)
+turns       ``(hub, e_in, e_out)``: a path that reaches ``hub`` over compact edge ``e_in``
+            may not leave it over ``e_out`` -- the literal edge from ``e_in``'s grip to
+            ``e_out``'s grip, in that direction. ``e_out`` may be a HANDOVER edge beyond the
+            hub: "from this predecessor, not to this hand-over pair" (the dual-arm carry to a
+            hand-over depends on where the giver comes from)
+=========== ===============================================================================
+
+Everything is directed: the failed motion went one way. The search honours a blacklist exactly
+by node splitting on the contracted CSR (:func:`restricted_csr`): each restricted ``(hub, e_in)``
+gets a clone of the hub that is entered only over ``e_in`` and leaves over every arc of the hub
+except the forbidden ones (a hand-over group arc falls back to its next cheapest pair); a node
+with forbidden exits has those arcs rebuilt without them. Every other arc is the search graph's
+own, so an empty blacklist leaves the search unchanged.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+from pipeline.regrasp.contract import BIG, SearchGraph
+from pipeline.regrasp.super_graph import (
+    EdgeKind,
+    IntArray,
+    NodeKind,
+    QueryEdge,
+    SuperGraph,
+    edge_endpoints,
+    query_edge_id,
+)
+
+Turn = tuple[int, int, int]  # (hub compact node id, e_in, e_out compact edge ids)
+Exit = tuple[int, int]  # (compact node id, compact edge id)
+
+
+@dataclass(frozen=True)
+class Transition:
+    """What one failed plan step (or segment) blacklists; see the module docstring."""
+
+    sources: tuple[int, ...] = ()
+    targets: tuple[int, ...] = ()
+    exits: tuple[Exit, ...] = ()
+    turns: tuple[Turn, ...] = ()
+
+    def __bool__(self) -> bool:
+        return bool(self.sources or self.targets or self.exits or self.turns)
+
+    def describe(self) -> str:
+        parts = [
+            *(f"source {s}" for s in self.sources),
+            *(f"target {t}" for t in self.targets),
+            *(f"exit {n}->{e}" for n, e in self.exits),
+            *(f"turn {a}->{h}->{b}" for h, a, b in self.turns),
+        ]
+        return ", ".join(parts) or "nothing"
+
+
+@dataclass(frozen=True)
+class Blacklist:
+    """The union of a query's blacklisted transitions (Alg. 1 keeps adding to it)."""
+
+    sources: frozenset[int] = field(default_factory=frozenset)
+    targets: frozenset[int] = field(default_factory=frozenset)
+    exits: frozenset[Exit] = field(default_factory=frozenset)
+    turns: frozenset[Turn] = field(default_factory=frozenset)
+
+    def add(self, t: Transition) -> Blacklist:
+        return Blacklist(
+            self.sources | set(t.sources),
+            self.targets | set(t.targets),
+            self.exits | set(t.exits),
+            self.turns | set(t.turns),
+        )
+
+    def __bool__(self) -> bool:
+        return bool(self.sources or self.targets or self.exits or self.turns)
+
+
+def step_transitions(
+    search_graph: SearchGraph, nodes: IntArray, edges: IntArray
+) -> list[Transition]:
+    """One :class:`Transition` per plan step of the path ``nodes`` (k,), ``edges`` (k-1,).
+
+    The steps are those of :func:`pipeline.regrasp.steps.path_steps`: the pick (the start slot
+    as a source), one step per pair of consecutive grip-like nodes (grip, hgrip, start, goal),
+    the place (the goal slot as a target). A one-edge step is an exit (a hand-over pair leaves
+    the giver's hold hub, which precedes it on every expanded path; a DIRECT edge leaves its
+    start slot), a two-edge step a turn at its hub. A start(a, g) -> goal(a, g) step is one
+    literal edge with two realisations (DIRECT, or through hold(a, g)); it blacklists both.
+    """
+    graph = search_graph.graph
+    info = graph.node_info(nodes)
+    grip_like = np.isin(
+        info["kind"], [NodeKind.GRIP, NodeKind.HGRIP, NodeKind.START, NodeKind.GOAL]
+    )
+    at = np.flatnonzero(grip_like)
+    out = [Transition(sources=(int(nodes[0]),))]
+    for i, j in zip(at[:-1].tolist(), at[1:].tolist(), strict=True):
+        leg = [int(e) for e in edges[i:j]]
+        if len(leg) == 2:
+            t = Transition(turns=((int(nodes[i + 1]), leg[0], leg[1]),))
+        elif len(leg) == 1 and int(info["kind"][i]) == NodeKind.HGRIP:
+            if i == 0 or int(info["kind"][i - 1]) != NodeKind.HOLD:
+                raise ValueError("a hand-over step is not preceded by the giver's hold hub")
+            t = Transition(exits=((int(nodes[i - 1]), leg[0]),))
+        elif len(leg) == 1:
+            t = Transition(exits=((int(nodes[i]), leg[0]),))
+        else:
+            raise ValueError(f"a plan step spans {len(leg)} edges; expected 1 or 2")
+        out.append(_with_other_realisation(graph, t, info, i, j))
+    out.append(Transition(targets=(int(nodes[-1]),)))
+    return out
+
+
+def handover_carry(transfer: Transition, handover: Transition) -> Transition:
+    """The giver's carry to a hand-over pose while the receiver moves to its pre-grasp: the
+    transfer's turn with the hand-over pair as the forbidden exit (that pair, from that
+    predecessor). Falls back to the hand-over step's own transition otherwise."""
+    if len(transfer.turns) != 1 or len(handover.exits) != 1:
+        return handover
+    hub, e_in, _ = transfer.turns[0]
+    return Transition(turns=((hub, e_in, handover.exits[0][1]),))
+
+
+def _with_other_realisation(
+    graph: SuperGraph, t: Transition, info: dict[str, IntArray], i: int, j: int
+) -> Transition:
+    """start(a, g) <-> goal(a, g): block the DIRECT edge and the turn through hold(a, g)."""
+    ki, kj = int(info["kind"][i]), int(info["kind"][j])
+    if {ki, kj} != {NodeKind.START, NodeKind.GOAL}:
+        return t
+    a, g = info["arm"][i : i + 1], info["grasp"][i : i + 1]
+    direct = int(query_edge_id(graph, a, g, QueryEdge.DIRECT)[0])
+    side = {int(NodeKind.START): QueryEdge.START_HOLD, int(NodeKind.GOAL): QueryEdge.GOAL_HOLD}
+    e_in, e_out = (int(query_edge_id(graph, a, g, side[k])[0]) for k in (ki, kj))
+    node = int((graph.start_node if ki == NodeKind.START else graph.goal_node)(a, g)[0])
+    hold = int(graph.hold_of[a[0], g[0]])
+    exits = tuple(sorted(set(t.exits) | {(node, direct)}))
+    turns = t.turns if hold < 0 else tuple(sorted(set(t.turns) | {(hold, e_in, e_out)}))
+    return Transition(t.sources, t.targets, exits, turns)
+
+
+# --- the restricted search graph ---------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Restricted:
+    """The contracted CSR with clones (ids ``n ..``): ``origin`` (n + c,) maps every node to
+    its contracted id; ``witness`` holds the compact edges of every arc that is not the search
+    graph's own (keyed by (u, v) in augmented ids)."""
+
+    csr: sp.csr_array
+    origin: IntArray
+    witness: dict[tuple[int, int], tuple[int, ...]]
+
+
+def restricted_csr(sg: SearchGraph, cedge_cost: np.ndarray, blacklist: Blacklist) -> Restricted:
+    """The search graph's CSR (costs ``cedge_cost`` (K,)) with the blacklist's exits and turns
+    enforced (sources and targets are the caller's)."""
+    n = sg.n_nodes
+    graph = sg.graph
+    hub0 = graph.hub0
+    forbid: dict[tuple[int, int], set[int]] = defaultdict(set)
+    for hub, e_in, e_out in blacklist.turns:
+        forbid[(hub - hub0, e_in)].add(e_out)
+    no_exit: dict[int, set[int]] = defaultdict(set)
+    for node, e in blacklist.exits:
+        no_exit[node - hub0].add(e)
+    pairs = _Pairs(sg)
+    clones: dict[tuple[int, frozenset[int]], int] = {}  # (hub, forbidden exits) -> node id
+    todo: list[tuple[int, frozenset[int]]] = []
+
+    def clone_of(x: int, forbidden: frozenset[int]) -> int:
+        if not forbidden:
+            return x
+        key = (x, forbidden)
+        if key not in clones:
+            clones[key] = n + len(clones)
+            todo.append(key)
+        return clones[key]
+
+    def target(y: int, e_adj: int) -> int:
+        """The node an arc reaching contracted node y over compact edge e_adj enters."""
+        f = forbid.get((y, e_adj))
+        return y if f is None else clone_of(y, frozenset(f))
+
+    rows, cols, data = _base_arcs(sg, cedge_cost)
+    keep = np.ones(len(rows), dtype=bool)
+    extra: dict[tuple[int, int], tuple[float, tuple[int, ...]]] = {}
+
+    def add(u: int, v: int, cost: float, w: tuple[int, ...]) -> None:
+        old = extra.get((u, v))
+        if old is None or cost < old[0]:
+            extra[(u, v)] = (cost, w)
+
+    def arcs_from(src: int, x: int, c: int, excluded: set[int] | frozenset[int]) -> None:
+        """The arcs of cedge c from augmented node ``src``, a copy of contracted node ``x``."""
+        for y, cost, w in _arc_exits(sg, pairs, cedge_cost, x, c, excluded | no_exit.get(x, set())):
+            add(src, target(y, w[-1]), cost, w)
+
+    def rebuild(u: int, c: int) -> None:
+        """Replace u's own arc over cedge c by explicit arcs (redirected, exits removed)."""
+        keep[_arc_position(sg, u, _other_end(sg, c, u))] = False
+        arcs_from(u, u, c, set())
+
+    for x, e_in in forbid:  # arcs entering (x, e_in) go to its clone
+        for c in _cedges_entering(sg, pairs, x, e_in):
+            rebuild(_other_end(sg, c, x), c)
+    for x in list(no_exit):
+        for pos in range(sg.indptr[x], sg.indptr[x + 1]):
+            rebuild(x, int(sg.arc_cedge[pos]))
+    while todo:  # a clone leaves over every arc of its hub but the forbidden ones
+        x, forbidden = todo.pop()
+        cx = clones[(x, forbidden)]
+        for pos in range(sg.indptr[x], sg.indptr[x + 1]):
+            arcs_from(cx, x, int(sg.arc_cedge[pos]), forbidden)
+        if x < graph.n_rest + graph.n_hold and graph.node_kind[x + hub0] == NodeKind.HOLD:
+            for e_w, cost in _touch_downs(sg, x, forbidden | no_exit.get(x, set())):
+                # at w, having come from this clone's predecessor: w's own restrictions, and
+                # this clone's forbidden hand-over pairs that start at w
+                carried = {e for e in forbidden if pairs.leg_at(e, x) == e_w}
+                f = frozenset(forbid.get((x, e_w), set()) | carried)
+                add(cx, clone_of(x, f), cost, (e_w, e_w))
+    keys = np.asarray(list(extra), dtype=np.int64).reshape(-1, 2)
+    vals = np.asarray([v[0] for v in extra.values()], dtype=np.float64)
+    rows = np.concatenate([rows[keep], keys[:, 0]])
+    cols = np.concatenate([cols[keep], keys[:, 1]])
+    data = np.concatenate([data[keep], vals])
+    size = n + len(clones)
+    csr = sp.csr_array(sp.coo_array((data, (rows, cols)), shape=(size, size)).tocsr())
+    hubs = sorted(clones, key=clones.__getitem__)
+    origin = np.concatenate([np.arange(n), np.asarray([k[0] for k in hubs], dtype=np.int64)])
+    return Restricted(csr, origin.astype(np.int64), {k: v[1] for k, v in extra.items()})
+
+
+def _touch_downs(
+    sg: SearchGraph, x: int, excluded: set[int] | frozenset[int]
+) -> list[tuple[int, float]]:
+    """(leg, cost) of the members of hold hub ``x``'s transfer clique a walk may pass through:
+    carry the object to that grip and on (the literal walk u -> w -> v, two transfer edges, no
+    regrasp), as the arc clone -> (x entered over w's leg), cost twice the leg's.
+
+    Without a blacklist such a walk never beats u -> v; with u -> v forbidden it may be the
+    best way on. Grips and hgrips are contracted into arcs, so the search graph has no such
+    walk of its own; start and goal slots are nodes and need none.
+    """
+    g = sg.graph
+    legs = np.flatnonzero((g.edge_dst == x + g.hub0) & (g.edge_kind == EdgeKind.TRANSFER))
+    legs = legs[~sg.blocked[legs] & ~np.isin(legs, list(excluded))]
+    return [(int(e), 2.0 * float(g.edge_cost[e])) for e in legs]
+
+
+def expand_restricted(
+    sg: SearchGraph, r: Restricted, apath: list[int]
+) -> tuple[IntArray, IntArray]:
+    """Compact node ids (k,) and edge ids (k-1,) of an augmented path."""
+    edges: list[int] = []
+    for u, v in zip(apath[:-1], apath[1:], strict=True):
+        w = r.witness.get((u, v))
+        edges.extend(w if w is not None else sg.witness(int(r.origin[u]), int(r.origin[v])))
+    return _walk_edges(sg, int(r.origin[apath[0]]), edges)
+
+
+# --- helpers -----------------------------------------------------------------------------------
+
+
+class _Pairs:
+    """Hand-over pairs per contracted group arc: edge, legs and cost (under the blocked mask)."""
+
+    def __init__(self, sg: SearchGraph):
+        g = sg.graph
+        self.n_grip_cedges = g.n_table_edges
+        self.n_offline = sg.n_offline_cedges
+        hand0 = g.e_handover0
+        e_hand = hand0 + np.arange(g.n_edges - hand0)
+        first_hgrip = g.n_grip
+        tr_h = g.e_transfer_hgrip0
+        self.e_hand = e_hand
+        self.e_l = tr_h + g.edge_src[e_hand] - first_hgrip
+        self.e_r = tr_h + g.edge_dst[e_hand] - first_hgrip
+        cost, tie = g.edge_cost, g.edge_tie
+        self.cost = cost[e_hand] + tie[self.e_l] + tie[self.e_r]
+        self.hold = g.edge_dst - g.hub0  # contracted hold hub of a TRANSFER leg
+        b = sg.blocked
+        self.cost[b[e_hand] | b[self.e_l] | b[self.e_r]] = BIG
+        order = np.argsort(sg.pair_group, kind="stable")
+        self.order = order
+        self.start = np.searchsorted(sg.pair_group[order], np.arange(sg.n_offline_cedges + 1))
+
+    def of_group(self, c: int) -> np.ndarray:
+        k = c - self.n_grip_cedges
+        return self.order[self.start[k] : self.start[k + 1]]
+
+    def with_leg(self, e: int) -> np.ndarray:
+        return np.flatnonzero((self.e_l == e) | (self.e_r == e))
+
+    def leg_at(self, e_hand: int, x: int) -> int:
+        """The leg at contracted hold hub ``x`` of hand-over edge ``e_hand`` (-1: not one)."""
+        i = e_hand - int(self.e_hand[0]) if len(self.e_hand) else -1
+        if i < 0 or i >= len(self.e_hand):
+            return -1
+        for leg in (int(self.e_l[i]), int(self.e_r[i])):
+            if self.hold[leg] == x:
+                return leg
+        return -1
+
+
+def _is_group(sg: SearchGraph, c: int) -> bool:
+    return sg.graph.n_table_edges <= c < sg.n_offline_cedges
+
+
+def _other_end(sg: SearchGraph, c: int, x: int) -> int:
+    return int(sg.cedge_v[c] if sg.cedge_u[c] == x else sg.cedge_u[c])
+
+
+def _arc_position(sg: SearchGraph, u: int, v: int) -> int:
+    lo, hi = sg.indptr[u], sg.indptr[u + 1]
+    return int(lo + np.searchsorted(sg.indices[lo:hi], v))
+
+
+def _base_arcs(sg: SearchGraph, cedge_cost: np.ndarray) -> tuple[IntArray, IntArray, np.ndarray]:
+    rows = np.repeat(np.arange(sg.n_nodes, dtype=np.int64), np.diff(sg.indptr))
+    return rows, sg.indices.astype(np.int64), cedge_cost[sg.arc_cedge]
+
+
+def _cedges_entering(sg: SearchGraph, pairs: _Pairs, x: int, e_in: int) -> list[int]:
+    """Contracted edges whose leg at contracted node ``x`` is compact edge ``e_in``."""
+    g = sg.graph
+    if e_in >= g.n_edges:
+        c = int(sg.qedge_cedge[e_in - g.n_edges])
+        return [c] if c >= 0 else []
+    if e_in < 2 * g.n_table_edges:
+        return [e_in % g.n_table_edges] if g.n_table_edges else []
+    if g.edge_kind[e_in] == EdgeKind.TRANSFER:  # an hgrip's hold leg: the groups of its pairs
+        groups = np.unique(sg.pair_group[pairs.with_leg(e_in)])
+        return [int(pairs.n_grip_cedges + k) for k in groups]
+    return []
+
+
+def _arc_exits(
+    sg: SearchGraph,
+    pairs: _Pairs,
+    cedge_cost: np.ndarray,
+    x: int,
+    c: int,
+    excluded: set[int] | frozenset[int],
+) -> list[tuple[int, float, tuple[int, ...]]]:
+    """(other end y, cost, witness from x to y) of the ways to leave x over cedge c, without
+    the compact edges ``excluded``; a hand-over group gives its best pair per leg at y."""
+    y = _other_end(sg, c, x)
+    forward = int(sg.cedge_u[c]) == x
+    if not _is_group(sg, c):
+        w = [int(e) for e in sg.cedge_witness[c] if e >= 0]
+        w = w if forward else w[::-1]
+        if excluded & set(w) or cedge_cost[c] >= BIG:
+            return []
+        return [(y, float(cedge_cost[c]), tuple(w))]
+    members = pairs.of_group(c)
+    legs_x = pairs.e_l[members] if forward else pairs.e_r[members]
+    legs_y = pairs.e_r[members] if forward else pairs.e_l[members]
+    hand = pairs.e_hand[members]
+    ok = ~np.isin(legs_x, list(excluded)) & ~np.isin(hand, list(excluded))
+    out: dict[int, tuple[float, tuple[int, ...]]] = {}
+    ok &= pairs.cost[members] < BIG
+    for m in np.flatnonzero(ok):
+        cost = float(pairs.cost[members[m]])
+        ly = int(legs_y[m])
+        if ly not in out or cost < out[ly][0]:
+            out[ly] = (cost, (int(legs_x[m]), int(hand[m]), ly))
+    return [(y, cost, w) for cost, w in out.values()]
+
+
+def _walk_edges(sg: SearchGraph, start: int, edges: list[int]) -> tuple[IntArray, IntArray]:
+    graph = sg.graph
+    e = np.asarray(edges, dtype=np.int64)
+    src, dst, _ = edge_endpoints(graph, e)
+    nodes = [start + graph.hub0]
+    for s, d in zip(src, dst, strict=True):
+        nodes.append(int(d) if s == nodes[-1] else int(s))
+    return np.asarray(nodes, dtype=np.int64), e
