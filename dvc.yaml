@@ -281,6 +281,8 @@ stages:
     - pipeline/inputs/mesh.py
     - pipeline/inputs/plan_view.py
     - pipeline/motion/__init__.py
+    - pipeline/motion/independent.py
+    - pipeline/motion/params.py
     - pipeline/motion/validate.py
     - pipeline/report/__init__.py
     - pipeline/report/geometry.py

@@ -339,14 +339,18 @@ RESULTS = declare(
         "failure": pl.String,
         "motion_success": pl.Boolean,
         "n_replans": pl.Int32,
+        "min_clearance_m": pl.Float64,
+        "max_penetration_m": pl.Float64,
     },
     key=("task_id", "planner", "condition"),
-    version=4,
+    version=5,
     doc="per task and planner (single | dual | auto), under the task's condition: success = "
     "a validated trajectory of the plan (after Alg. 1's replans); graph_success = the graph "
     "search found a plan; the executed plan's counts, arms (right, left, right+left) and "
     "cost, or the failure (not_applicable, no_start_grasp, no_goal_grasp, disconnected, "
-    "motion: ...); motion_success and n_replans where motion was planned. Times are in "
+    "motion: ...); motion_success and n_replans where motion was planned; min_clearance_m and "
+    "max_penetration_m from the independent validator (metres; NaN where nothing was "
+    "validated). Times are in "
     "`online_timings`, so that rebuilds give byte-identical results",
 )
 
@@ -410,6 +414,7 @@ TRAJECTORIES = declare(
     "(m), held grasp ids (-1 none), world_T_obj the object pose",
 )
 
+
 def markdown_catalogue() -> str:
     """The README's table catalogue, generated from :data:`TABLES` (a test keeps them equal)."""
     lines = ["| table | key | columns | what |", "|---|---|---|---|"]
@@ -418,6 +423,7 @@ def markdown_catalogue() -> str:
         key = ", ".join(s.key)
         lines.append(f"| `{s.name}` (v{s.version}) | {key} | {cols} | {s.doc} |")
     return "\n".join(lines)
+
 
 if __name__ == "__main__":
     print(markdown_catalogue())

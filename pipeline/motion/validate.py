@@ -6,10 +6,16 @@ line, the jaws open or close linearly, and a held object follows its holding TCP
 checks, and reports every failure as a readable reason:
 
 * joint limits of every waypoint (straight lines between in-limit waypoints stay in limits);
-* collision-freedom of every waypoint and of the interpolated states at ``resolution_rad`` (max
-  joint step): self, table, arm–arm, and the object (resting: against the robot; held: against
-  everything but the holding gripper, and against the table unless its lowest point is within
-  ``rest_tol_m`` of the table top, i.e. it touches the table it is lifted from / put down on);
+* collision-freedom of every waypoint and of the interpolated states, at least 4 x denser than
+  the planner's final-path resolution (``ValidateParams.density``; ``resolution_rad`` without
+  the planner's parameters), with the validator's own collision model
+  (:mod:`pipeline.motion.independent`: its own URDF parse, kinematics, shapes and pair rule,
+  never ``robot.check``): self, table, arm–arm, and the object (resting: against the robot;
+  held: against everything but the holding gripper(s), and against the table unless its lowest
+  point is within ``rest_tol_m`` of the table top, i.e. it touches the table it is lifted from /
+  put down on). A state fails when a pair overlaps deeper than ``penetration_tol_m``; the
+  trajectory's minimum clearance (signed distance, with its pair) and deepest penetration are
+  reported, and a clearance below ``margin_m`` is a warning, not a failure;
 * holding: the TCP of each holding arm equals ``world_T_obj @ obj_T_grasp`` (a teleporting
   grasp fails here), the grasp does not change while held;
 * support: a resting object lies in a stable placement on the table (lowest point on the table
@@ -22,12 +28,17 @@ checks, and reports every failure as a readable reason:
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 import polars as pl
 
-from pipeline.robot.robot import Robot
+from pipeline.motion.independent import collision_model
+from pipeline.motion.params import MotionParams
+
+if TYPE_CHECKING:
+    from pipeline.robot.robot import Robot
 
 NONE, BOTH = "none", "both"
 
@@ -134,8 +145,18 @@ def trajectory_from_frame(df: pl.DataFrame, arm_names: Sequence[str]) -> Traject
 
 @dataclass(frozen=True)
 class ValidateParams:
-    resolution_rad: float = 0.005  # max joint step between collision-checked states
-    jaw_step_m: float = 0.002  # max jaw step between checked states at a grasp / release
+    """The validator's settings. Interpolation: with the planner's ``MotionParams`` given to
+    :func:`validate`, states are ``density`` times denser than its final-path resolution
+    (``verify_resolution_rad``, ``jaw_step_m``), or finer if ``resolution_rad`` / ``jaw_step_m``
+    here are finer; without them these two are used as they are (their defaults: 4 x the
+    default motion config's 0.005 rad and 2 mm)."""
+
+    resolution_rad: float = 0.00125  # max joint step between collision-checked states
+    jaw_step_m: float = 0.0005  # max jaw step between checked states at a grasp / release
+    density: float = 4.0  # times denser than the planner (at least 4: issue 14)
+    margin_m: float = 0.005  # clearance below it: a warning, not a rejection
+    penetration_tol_m: float = 1e-4  # a state collides when a pair is deeper than this
+    chunk_states: int = 2048  # states per batch (memory: ~30 shapes x 16 floats a state)
     limit_tol_rad: float = 1e-6
     tcp_tol_m: float = 1e-3  # TCP vs world_T_obj @ obj_T_grasp, and object pose continuity
     tcp_tol_rad: float = 1e-2
@@ -144,12 +165,33 @@ class ValidateParams:
     still_tol_rad: float = 1e-9  # "no motion" at events
     max_reasons: int = 20
 
+    def for_planner(self, motion: MotionParams | None) -> ValidateParams:
+        """These settings with the interpolation ``density`` times denser than ``motion``'s."""
+        if motion is None:
+            return self
+        return replace(
+            self,
+            resolution_rad=min(self.resolution_rad, motion.verify_resolution_rad / self.density),
+            jaw_step_m=min(self.jaw_step_m, motion.jaw_step_m / self.density),
+        )
+
 
 @dataclass
 class Validation:
+    """ok: every check passed. Clearance (metres) is the smallest signed distance of a checked
+    pair over the trajectory's states, leaving out intended contacts (a gripper and the object
+    in its approach / grasp / release / retreat, a held object and the table in lift / descend);
+    ``clearance_pair`` names its two shapes. max_penetration_m: the deepest overlap of any checked
+    pair (0 if none). warnings: clearance below ``margin_m`` and the shape pairs the independent
+    model does not check because they collide at home."""
+
     ok: bool
     reasons: list[str] = field(default_factory=list)
     n_checked: int = 0  # collision-checked states
+    min_clearance_m: float = float("nan")
+    max_penetration_m: float = float("nan")
+    clearance_pair: tuple[str, str] | None = None
+    warnings: list[str] = field(default_factory=list)
 
     def __bool__(self) -> bool:
         return self.ok
@@ -165,25 +207,49 @@ def validate(
     world_T_init: np.ndarray | None = None,
     world_T_goal: np.ndarray | None = None,
     params: ValidateParams | None = None,
+    motion: MotionParams | None = None,
 ) -> Validation:
     """Check a trajectory; ``ok`` only if every check passes.
 
-    robot: with ``obj`` registered (add_object). obj_T_grasp: per arm (n_grasps, 4, 4), the
-    grasp table of its gripper. object_vertices: (k, 3) object frame, metres. placements:
-    (p, 4, 4) ``table_T_obj`` stable placements (None: only lying on the table is checked).
-    world_T_init / world_T_goal: (4, 4) where the object must be at the first / last row.
+    robot: its layout, grippers and table (collisions use the independent model of
+    :mod:`pipeline.motion.independent`, never ``robot.check``). obj_T_grasp: per arm
+    (n_grasps, 4, 4), the grasp table of its gripper. object_vertices: (k, 3) object frame,
+    metres. placements: (p, 4, 4) ``table_T_obj`` stable placements (None: only lying on the
+    table is checked). world_T_init / world_T_goal: (4, 4) where the object must be at the
+    first / last row. motion: the planner's parameters (the interpolation is made
+    ``params.density`` times denser than its final-path resolution).
     """
-    p = params or ValidateParams()
+    p = (params or ValidateParams()).for_planner(motion)
     if len(traj) == 0:
         return Validation(False, ["empty trajectory"])
+    verts = np.asarray(object_vertices, dtype=np.float64)
     reasons: list[str] = []
     reasons += _limits(robot, traj, p)
     reasons += _holding(robot, traj, obj_T_grasp, p)
-    reasons += _resting(robot, traj, object_vertices, placements, p)
+    reasons += _resting(robot, traj, verts, placements, p)
     reasons += _transitions(traj, world_T_init, world_T_goal, p)
-    coll, n = _collisions(robot, obj, traj, obj_T_grasp, object_vertices, p)
+    coll, n, clear, skipped = _collisions(robot, obj, traj, obj_T_grasp, verts, p)
     reasons += coll
-    return Validation(not reasons, reasons[: p.max_reasons], n)
+    warnings = []
+    if clear.min_clearance_m < p.margin_m:
+        assert clear.pair is not None
+        warnings.append(
+            f"{clear.where}: clearance {clear.min_clearance_m * 1e3:.1f} mm between "
+            f"{clear.pair[0]} and {clear.pair[1]} is below the margin {p.margin_m * 1e3:.1f} mm"
+        )
+    if skipped:
+        warnings.append(
+            "not checked (in collision at home): " + ", ".join(f"{a} / {b}" for a, b in skipped)
+        )
+    return Validation(
+        not reasons,
+        reasons[: p.max_reasons],
+        n,
+        clear.min_clearance_m if np.isfinite(clear.min_clearance_m) else float("nan"),
+        clear.max_penetration_m,
+        clear.pair,
+        warnings,
+    )
 
 
 def _where(traj: Trajectory, i: int) -> str:
@@ -308,6 +374,22 @@ def _transitions(
     return out
 
 
+# segment kinds in which a gripper is meant to come close to the object (its moving arm's), and
+# those in which a held object leaves or reaches the table: left out of the clearance statistic
+# (never out of the collision check)
+CONTACT_KINDS = ("approach", "retreat", "grasp", "release", "preshape")
+TABLE_KINDS = ("lift", "descend")
+_CATEGORY_ORDER = ("self_collision", "table_collision", "arm_collision", "object_collision")
+
+
+@dataclass
+class _Clearance:
+    min_clearance_m: float = np.inf
+    pair: tuple[str, str] | None = None
+    where: str = ""
+    max_penetration_m: float = 0.0
+
+
 def _collisions(
     robot: Robot,
     obj: str,
@@ -315,49 +397,73 @@ def _collisions(
     obj_T_grasp: dict[str, np.ndarray],
     verts: np.ndarray,
     p: ValidateParams,
-) -> tuple[list[str], int]:
-    """Check waypoints and interpolated states, batched per object mode."""
+) -> tuple[list[str], int, _Clearance, list[tuple[str, str]]]:
+    """Check waypoints and interpolated states with the independent collision model
+    (:mod:`pipeline.motion.independent`), in chunks of states."""
+    model = collision_model(robot, obj, verts)
     src, frac, q, jaw, mode = _states(traj, p)
     names = traj.arm_names
-    status = np.full(len(q), "ok", dtype="<U16")
-
-    def run(rows: np.ndarray, **kw: object) -> np.ndarray:
-        jaws = {a: jaw[rows, k] for k, a in enumerate(names)}
-        return robot.check(q[rows], jaw_m=jaws, obj=obj, **kw)  # type: ignore[arg-type]
-
-    rows = np.flatnonzero(mode == NONE)
-    if len(rows):
-        status[rows] = run(rows, world_T_obj=traj.world_T_obj[src[rows]])
-    top = robot.table.height_m if robot.table is not None else -np.inf
-    held = {}  # arm -> status of the states where the arm holds (alone or with the other)
+    holder = np.full(len(q), -1)
     for k, a in enumerate(names):
-        rows = np.flatnonzero((mode == a) | (mode == BOTH))
-        st = np.full(len(q), "", dtype="<U16")
-        if len(rows):
-            tcp_T_obj = np.linalg.inv(obj_T_grasp[a][traj.grasp[src[rows], k]])
-            world = robot.fk(a, q[rows][:, robot.arm(a).q_idx]).reshape(-1, 4, 4) @ tcp_T_obj
-            low = (world[:, 2, :3] @ verts.T).min(axis=1) + world[:, 2, 3]
-            touching = low >= top - p.rest_tol_m  # on or above the table top: no table check
-            for vs, sel in ((False, touching), (True, ~touching)):
-                if sel.any():
-                    st[rows[sel]] = run(
-                        rows[sel], held_by=a, tcp_T_obj=tcp_T_obj[sel], object_vs_table=vs
-                    )
-            single = rows[mode[rows] == a]
-            status[single] = st[single]
-        held[a] = st
-    both = np.flatnonzero(mode == BOTH)
-    if len(both):  # both hold: fine if the object clears everything but one of the grippers
-        fine = np.any([held[a][both] == "ok" for a in names], axis=0)
-        status[both] = np.where(fine, "ok", held[names[0]][both])
+        holder[(mode == a) & (holder < 0)] = k
+    holder[mode == BOTH] = 0
+    obj_T = traj.world_T_obj[src].copy()
+    for k, a in enumerate(names):
+        sel = np.flatnonzero(holder == k)
+        if len(sel):
+            obj_T[sel] = np.linalg.inv(obj_T_grasp[a][traj.grasp[src[sel], k]])
+    pairs, cat = model.pairs, model.category
+    is_obj = cat == "object_collision"
+    other = np.where(pairs[:, 0] == model.object_index, pairs[:, 1], pairs[:, 0])
+    vs_table = is_obj & (other == model.table_index)
+    grip_arm = np.full(len(pairs), -1)
+    for k, a in enumerate(names):
+        f = model.gripper_first[a]
+        grip_arm[is_obj & (other >= f) & (other < f + 5)] = k
+    top = robot.table.height_m if robot.table is not None else -np.inf
+    kind, moving = traj.kind[src], traj.arm[src]
+    worst: dict[int, dict[str, tuple[float, str, str]]] = {}  # state -> category -> deepest
+    clear = _Clearance()
+    for c0 in range(0, len(q), p.chunk_states):
+        c = slice(c0, min(c0 + p.chunk_states, len(q)))
+        T = model.shape_poses(q[c], jaw[c], holder[c], obj_T[c])
+        world_T_obj = T[:, model.object_index]
+        low = (world_T_obj[:, 2, :3] @ verts.T).min(axis=1) + world_T_obj[:, 2, 3]
+        touching = np.abs(low - top) <= p.rest_tol_m
+        active = np.ones((len(T), len(pairs)), dtype=bool)
+        counted = np.ones_like(active)
+        m = mode[c]
+        for k, a in enumerate(names):
+            holds = (m == a) | (m == BOTH)
+            active[np.ix_(holds, grip_arm == k)] = False
+            near = np.isin(kind[c], CONTACT_KINDS) & ((moving[c] == a) | (moving[c] == BOTH))
+            counted[np.ix_(near, grip_arm == k)] = False
+        active[np.ix_((m == NONE) | touching, vs_table)] = False
+        counted[np.ix_(np.isin(kind[c], TABLE_KINDS), vs_table)] = False
+        got = model.check(T, active, counted & active, p.margin_m, p.penetration_tol_m)
+        for s, category, a_name, b_name, depth in got.colliding:
+            per = worst.setdefault(c0 + s, {})
+            if depth > per.get(category, (-1.0,))[0]:
+                per[category] = (depth, a_name, b_name)
+        clear.max_penetration_m = max(clear.max_penetration_m, got.max_penetration_m)
+        if got.min_clearance_m < clear.min_clearance_m:
+            clear.min_clearance_m, clear.pair = got.min_clearance_m, got.clearance_pair
+            clear.where = _state_where(traj, src, frac, c0 + got.clearance_state)
     out = []
-    for s in np.flatnonzero(status != "ok"):
-        i = int(src[s])
-        where = _where(traj, i)
-        if frac[s] > 0:
-            where += f" towards row {i + 1} at {frac[s]:.2f}"
-        out.append(f"{where}: {status[s]} (object held by {traj.attached[i]})")
-    return out, len(q)
+    for s in sorted(worst):
+        hits = "; ".join(
+            f"{c} {worst[s][c][1]} / {worst[s][c][2]} {worst[s][c][0] * 1e3:.1f} mm deep"
+            for c in _CATEGORY_ORDER
+            if c in worst[s]
+        )
+        out.append(f"{_state_where(traj, src, frac, s)}: {hits} (held by {traj.attached[src[s]]})")
+    return out, len(q), clear, list(model.home_colliding)
+
+
+def _state_where(traj: Trajectory, src: np.ndarray, frac: np.ndarray, s: int) -> str:
+    i = int(src[s])
+    where = _where(traj, i)
+    return where + (f" towards row {i + 1} at {frac[s]:.2f}" if frac[s] > 0 else "")
 
 
 def _states(

@@ -189,7 +189,8 @@ def success(results: pl.DataFrame) -> pl.DataFrame:
     """Successes per scope (``robot/object`` and ``pooled``), condition and planner.
 
     Columns: scope, condition, planner, successes (validated trajectories), graph_successes
-    (the graph search found a plan), tasks, applicable (False: the paper's ×).
+    (the graph search found a plan), tasks, applicable (False: the paper's ×), and where
+    ``results`` has it min_clearance_m (the smallest validator clearance of the successes, m).
     """
     df = results.filter(pl.col("condition").is_in(CONDITIONS)).with_columns(
         (pl.col("failure").fill_null("") != "not_applicable").alias("applicable"),
@@ -201,6 +202,9 @@ def success(results: pl.DataFrame) -> pl.DataFrame:
         pl.len().cast(pl.Int64).alias("tasks"),
         pl.col("applicable").any().alias("applicable"),
     ]
+    if "min_clearance_m" in df.columns:  # the validator's, over the counted trajectories
+        counted = pl.col("min_clearance_m").fill_nan(None).filter(pl.col("success"))
+        aggs.append(counted.min().alias("min_clearance_m"))
     per = df.group_by("scope", "condition", "planner").agg(aggs)
     pooled = (
         df.group_by("condition", "planner").agg(aggs).with_columns(pl.lit("pooled").alias("scope"))
@@ -288,6 +292,13 @@ def success_markdown(
     ]
     pooled = table.filter(pl.col("scope") == "pooled")
     lines += _success_block(pooled, with_paper=True)
+    if "min_clearance_m" in pooled.columns and pooled["min_clearance_m"].drop_nulls().len():
+        lines += [
+            "",
+            "Every counted trajectory passed the independent validator (its own collision model, "
+            "4 x denser interpolation than the planner); the smallest clearance among them is "
+            f"{float(pooled['min_clearance_m'].min()) * 1e3:.1f} mm.",  # type: ignore[arg-type]
+        ]
     lines += [
         "",
         "### Graph-level successes (the search found a plan; no motion)",

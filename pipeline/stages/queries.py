@@ -248,9 +248,19 @@ def results_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
                     "failure": row.failure(),
                     "motion_success": None if row.motion is None else row.motion.success,
                     "n_replans": None if row.motion is None else row.motion.outcome.n_replans,
+                    **_clearance(row.motion),
                 }
             )
     return pl.DataFrame(rows, schema=schemas.RESULTS.columns)
+
+
+def _clearance(motion: TaskMotion | None) -> dict[str, float]:
+    """The validator's clearance and penetration (metres), NaN where nothing was validated."""
+    v = None if motion is None else motion.validation
+    return {
+        "min_clearance_m": float("nan") if v is None else v.min_clearance_m,
+        "max_penetration_m": float("nan") if v is None else v.max_penetration_m,
+    }
 
 
 def trajectories_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:

@@ -1,4 +1,5 @@
-"""The plan validator accepts planned trajectories and rejects corrupted ones, with a reason."""
+"""The plan validator accepts planned trajectories and rejects corrupted ones, with a reason;
+its collision model (pipeline/motion/independent.py) is checked against its own oracles."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import numpy as np
 import pytest
 
 from pipeline import io
+from pipeline.motion.independent import collision_model, gripper_boxes
 from pipeline.motion.planner import plan_motion
 from pipeline.motion.validate import (
     Trajectory,
@@ -17,7 +19,16 @@ from pipeline.motion.validate import (
     trajectory_from_frame,
     validate,
 )
-from tests.motion.conftest import FAST, grasp_table, handover_plan, pick_place_plan, scene
+from pipeline.robot.gripper import tcp_T_shapes
+from tests.motion.conftest import (
+    FAST,
+    JAW,
+    grasp_table,
+    handover_plan,
+    over_block_segment,
+    pick_place_plan,
+    scene,
+)
 
 
 @lru_cache(maxsize=2)
@@ -29,7 +40,7 @@ def planned(kind: str) -> tuple[Trajectory, np.ndarray, np.ndarray]:
     return res.trajectory, a, b
 
 
-def run(traj: Trajectory, init=None, goal=None, **kw):
+def run(traj: Trajectory, init=None, goal=None, motion=None, **kw):
     robot, mesh = scene()
     G = grasp_table()
     return validate(
@@ -42,7 +53,47 @@ def run(traj: Trajectory, init=None, goal=None, **kw):
         init,
         goal,
         ValidateParams(**kw),
+        motion=motion,
     )
+
+
+def held_trajectory(arm: str, grasps: list[int], world_T_obj: list[np.ndarray]) -> Trajectory:
+    """Rows where ``arm`` holds the block with grasp ``grasps[i]`` at ``world_T_obj[i]``, its
+    configuration from IK (each row seeded by the previous one); the other arm at home."""
+    robot, _ = scene()
+    G = grasp_table()
+    k = robot.arm_names.index(arm)
+    q, seed = [], None
+    for g, W in zip(grasps, world_T_obj, strict=True):
+        qa, st = robot.ik(arm, (W @ G[g])[None], seed=seed)
+        assert st[0] == "ok"
+        q.append(robot.full_q({arm: qa[0]})[0])
+        seed = qa[0]
+    n = len(q)
+    grasp = np.full((n, len(robot.arm_names)), -1)
+    grasp[:, k] = grasps
+    jaw = np.full((n, len(robot.arm_names)), 0.085)
+    jaw[:, k] = JAW
+    return Trajectory(
+        robot.arm_names,
+        np.array(q),
+        jaw,
+        grasp,
+        np.array(world_T_obj),
+        np.zeros(n, dtype=int),
+        np.zeros(n, dtype=int),
+        np.arange(n),
+        np.full(n, "transfer"),
+        np.full(n, arm),
+    )
+
+
+def upright(x: float, y: float, z: float, yaw: float) -> np.ndarray:
+    T = np.eye(4)
+    c, s = np.cos(yaw), np.sin(yaw)
+    T[:3, :3] = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
+    T[:3, 3] = (x, y, z)
+    return T
 
 
 def copy(traj: Trajectory) -> Trajectory:
@@ -59,6 +110,8 @@ def test_planned_trajectories_pass(kind):
     v = run(traj, a, b)
     assert v.ok, v.reasons
     assert v.n_checked > len(traj)  # interpolated states were checked too
+    assert 0.0 < v.min_clearance_m < 0.1 and v.clearance_pair is not None
+    assert v.max_penetration_m <= ValidateParams().penetration_tol_m
 
 
 def test_colliding_waypoint_is_rejected():
@@ -76,6 +129,7 @@ def test_colliding_waypoint_is_rejected():
     v = run(bad, a, b)
     assert not v.ok
     assert any(f"row {i} " in r and "table_collision" in r for r in v.reasons), v.reasons
+    assert v.max_penetration_m > 0.005  # the pads' tips 1 cm below the table top
 
 
 def test_dropped_object_is_rejected():
@@ -155,3 +209,137 @@ def test_finer_resolution_checks_more_states():
     coarse, fine = run(traj, resolution_rad=0.02), run(traj, resolution_rad=0.005)
     assert fine.n_checked > coarse.n_checked and coarse.ok and fine.ok
     assert replace(ValidateParams(), resolution_rad=0.01).resolution_rad == 0.01
+
+
+def test_held_object_through_the_torso_is_rejected():
+    """The right arm carries the block (side grasp 4, gripper in front of it) 2 cm deep into
+    the torso (the holding check passes on every row)."""
+    traj = held_trajectory(
+        "right",
+        [4, 4],
+        [upright(0.20, -0.05, 0.15, np.pi / 2), upright(0.06, -0.05, 0.10, np.pi / 2)],
+    )
+    v = run(traj)
+    assert not v.ok
+    at_1 = [r for r in v.reasons if r.startswith("row 1 ")]
+    assert at_1 and "object_collision WAIST/box_1 / object 20.0 mm deep" in at_1[0], v.reasons
+    assert v.max_penetration_m == pytest.approx(0.02, abs=1e-4)
+
+
+def test_waypoint_jump_through_the_block_is_rejected():
+    """Two collision-free waypoints whose straight joint line sweeps the gripper through the
+    resting block: nothing semantic is wrong, only the interpolated states collide."""
+    robot, _ = scene()
+    seg = over_block_segment()
+    n = len(robot.arm_names)
+    traj = Trajectory(
+        robot.arm_names,
+        np.stack([seg.q_start, seg.q_goal]),
+        np.full((2, n), 0.085),
+        np.full((2, n), -1),
+        np.stack([seg.world_T_obj] * 2),
+        np.zeros(2, dtype=int),
+        np.zeros(2, dtype=int),
+        np.arange(2),
+        np.full(2, "transit"),
+        np.full(2, "right"),
+    )
+    v = run(traj)
+    assert not v.ok
+    assert all("towards row 1" in r and "object_collision" in r for r in v.reasons), v.reasons
+    assert run(traj.rows(np.array([0]))).ok and run(traj.rows(np.array([1]))).ok
+
+
+def test_grasp_change_in_the_air_is_rejected():
+    """The hand switches from grasp 4 to grasp 5 while carrying, each row consistent."""
+    W = [upright(0.20, -0.10, 0.15, np.pi / 2), upright(0.20, -0.05, 0.15, np.pi / 2)]
+    traj = held_trajectory("right", [4, 4, 5], [W[0], W[1], W[1]])
+    v = run(traj)
+    assert not v.ok
+    assert any("row 2 " in r and "grasp changes while held" in r for r in v.reasons), v.reasons
+
+
+def test_interpolation_is_four_times_denser_than_the_planner():
+    traj, _, _ = planned("pick")
+    steps = np.abs(np.diff(traj.q, axis=0)).max(axis=1)
+    for res in (0.005, 0.02):
+        motion = replace(FAST, verify_resolution_rad=res)
+        v = run(traj, motion=motion, resolution_rad=1.0)
+        assert v.n_checked >= np.ceil(steps / (res / 4)).sum()
+        assert v.n_checked < np.ceil(steps / (res / 4)).sum() + len(traj) * 3
+
+
+def test_clearance_below_the_margin_warns_only():
+    traj, a, b = planned("pick")
+    v = run(traj, a, b, margin_m=0.5)
+    assert v.ok and v.warnings and "below the margin" in v.warnings[0]
+    assert v.clearance_pair is not None and v.clearance_pair[0] in v.warnings[0]
+    assert not run(traj, a, b, margin_m=0.0).warnings
+
+
+def test_checker_is_independent_of_the_planners_collision_code(monkeypatch):
+    """No import of pipeline.robot.collision, and validation never calls the Robot's checks."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, pipeline.motion.independent, pipeline.motion.validate; "
+        "bad = [m for m in sys.modules if m in "
+        "('pipeline.robot.collision', 'pipeline.robot.pairs', 'pipeline.robot.robot')]; "
+        "assert not bad, bad"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
+    robot, _ = scene()
+    traj, a, b = planned("pick")
+
+    def forbidden(*args, **kw):
+        raise AssertionError("the validator used the planner's collision check")
+
+    monkeypatch.setattr(type(robot), "check", forbidden)
+    monkeypatch.setattr(type(robot), "scene", property(forbidden))
+    assert run(traj, a, b).ok
+
+
+def test_own_kinematics_match_the_robot():
+    """FK oracle: the URDF parsed here gives the planner's TCP poses at random configurations."""
+    robot, mesh = scene()
+    model = collision_model(robot, "block", mesh.vertices)
+    rng = np.random.default_rng(3)
+    q = np.tile(robot.q_home, (50, 1))
+    for a in robot.arm_names:
+        arm = robot.arm(a)
+        q[:, arm.q_idx] = rng.uniform(arm.lower, arm.upper, (50, arm.dof))
+    tcp = model.tcp_poses(model.link_poses(q))
+    for a in robot.arm_names:
+        assert np.allclose(tcp[a], robot.fk(a, q[:, robot.arm(a).q_idx]), atol=1e-9)
+
+
+def test_own_gripper_boxes_match_the_gripper_module():
+    robot, _ = scene()
+    g = robot.grippers["right"]
+    w = np.array([0.0, 0.03, g.stroke_max_m])
+    _, mine = gripper_boxes(g, w)
+    assert np.allclose(mine, tcp_T_shapes(g, w))
+
+
+def test_own_collision_verdicts_match_the_planners_at_random_configurations():
+    """Two independent models of the same URDF and grippers agree on self / arm / table
+    collisions (the planner's disabled pairs drop none that collide here)."""
+    robot, mesh = scene()
+    model = collision_model(robot, "block", mesh.vertices)
+    assert model.home_colliding == []
+    rng = np.random.default_rng(5)
+    n = 150
+    q = np.tile(robot.q_home, (n, 1))
+    for a in robot.arm_names:
+        arm = robot.arm(a)
+        q[:, arm.q_idx] = rng.uniform(arm.lower, arm.upper, (n, arm.dof))
+    theirs = robot.check(q, jaw_m={a: 0.085 for a in robot.arm_names}) != "ok"
+    T = model.shape_poses(q, np.full((n, 2), 0.085), np.full(n, -1), np.tile(np.eye(4), (n, 1, 1)))
+    active = np.broadcast_to(model.category != "object_collision", (n, len(model.pairs)))
+    mine = np.zeros(n, dtype=bool)
+    for s in range(n):  # state by state: check() walks consecutive states
+        got = model.check(T[s : s + 1], active[s : s + 1], active[s : s + 1], 0.0, 0.0)
+        mine[s] = bool(got.colliding)
+    assert 0 < theirs.sum() < n
+    assert np.array_equal(mine, theirs)
