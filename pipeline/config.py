@@ -89,10 +89,24 @@ class BoxConfig:
 
 
 @dataclass
+class RobotCollisionConfig:
+    """How the URDF's collision meshes become shapes (pipeline/robot/meshes.py); primitives
+    are used as they are. Defaults here, not in every robot's YAML: a user's config need not
+    mention meshes."""
+
+    mesh_mode: str = "hull"  # hull (one convex hull per mesh) | coacd (convex parts) | bvh
+
+
+@dataclass
 class RobotConfig:
     name: str = MISSING
     urdf: str = MISSING  # relative to the project root, or absolute
     disabled_pairs: str | None = None  # a file of link pairs never checked for collision
+    srdf: str | None = None  # robot_setup imports its disabled collision pairs
+    # folders that hold the packages of package:// mesh paths (relative to the project root,
+    # or absolute); installed description packages (example-robot-data) are searched after
+    package_dirs: list[str] = field(default_factory=list)
+    collision: RobotCollisionConfig = field(default_factory=RobotCollisionConfig)
     arms: dict[str, ArmConfig] = field(default_factory=dict)  # "right", "left"
     locked: dict[str, float] = field(default_factory=dict)  # joint -> value, rad; others: 0
     table: TableConfig = field(default_factory=TableConfig)

@@ -24,6 +24,7 @@ from pipeline.config import GripperConfig, RobotConfig
 from pipeline.errors import ConfigError, RobotModelError
 from pipeline.robot.collision import TableSpec
 from pipeline.robot.gripper import Gripper, flange_T_tcp
+from pipeline.robot.meshes import search_dirs
 from pipeline.robot.model import ArmSpec, build_robot_model
 from pipeline.robot.pairs import disabled_pairs_text, parse_pairs
 from pipeline.robot.robot import Box3, Robot
@@ -92,14 +93,24 @@ def build_from_config(robot: dict, gripper: dict, n_threads: int = 1) -> Robot:
                 flange_T_tcp=flange_T_tcp(g),
             )
         )
+    dirs = search_dirs(robot.get("package_dirs") or [])
     model = build_robot_model(
-        name, xml, specs, {k: float(v) for k, v in robot["locked"].items()}, where=str(path)
+        name,
+        xml,
+        specs,
+        {k: float(v) for k, v in robot["locked"].items()},
+        where=str(path),
+        urdf_dir=path.parent,
+        package_dirs=dirs,
+        mesh_mode=(robot.get("collision") or {}).get("mesh_mode", "hull"),
     )
     if robot.get("disabled_pairs"):
         model.disabled = _read_pairs(Path(robot["disabled_pairs"]), model, xml)
     table = _table(name, robot["table"])
     box = _box(name, robot["handover_box"])
     out = Robot(model, mounted, table, box, n_threads=n_threads)
+    out.urdf_path = str(path)  # the independent validator parses the same file itself
+    out.package_dirs = (*dirs, path.parent, path.parent.parent)
     hits = out.scene.table_body_overlap()
     if hits:
         raise ConfigError(

@@ -5,13 +5,15 @@ Built from the URDF text (no file access here). Every joint that is not an arm j
 placements with ``pinocchio.buildReducedModel``, so ``q`` holds exactly the arm joints, in the
 model's (depth-first) order; each :class:`Arm` knows its indices ``q_idx`` into it.
 Collision geometry from the URDF becomes a ``pinocchio.GeometryModel`` on the reduced model; a
-``<collision name="capsule...">`` cylinder becomes a ``coal.Capsule`` (URDF has no capsule).
+``<collision name="capsule...">`` cylinder becomes a ``coal.Capsule`` (URDF has no capsule), and a
+mesh becomes a convex hull, convex parts or a BVH (``mesh_mode``, :mod:`pipeline.robot.meshes`).
 """
 
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import coal
 import numpy as np
@@ -19,6 +21,7 @@ import pinocchio as pin
 
 from pipeline.errors import RobotModelError
 from pipeline.robot.chain import SerialChain, extract_chain
+from pipeline.robot.meshes import mesh_shapes, with_resolved_meshes
 
 BODY = "body"
 
@@ -95,13 +98,27 @@ def _capsule_names(root: ET.Element) -> dict[str, list[str]]:
     }
 
 
-def _geometry(model: pin.Model, urdf_xml: str, root: ET.Element, where: str) -> pin.GeometryModel:
+def _geometry(
+    model: pin.Model,
+    urdf_xml: str,
+    root: ET.Element,
+    where: str,
+    urdf_dir: Path = Path("."),
+    package_dirs: tuple[Path, ...] = (),
+    mesh_mode: str = "hull",
+) -> pin.GeometryModel:
+    """The URDF's collision geometry on ``model``: primitives as they are (capsule-named
+    cylinders as capsules), meshes (found from ``urdf_dir`` and ``package_dirs``) per
+    ``mesh_mode``. RobotModelError / ConfigError when something does not load."""
+    xml = with_resolved_meshes(urdf_xml, root, urdf_dir, package_dirs, where)
     try:
-        geom = pin.buildGeomFromUrdfString(model, urdf_xml, pin.COLLISION)
+        geom = pin.buildGeomFromUrdfString(model, xml, pin.COLLISION)
     except (RuntimeError, ValueError) as exc:
-        raise RobotModelError(f"{where}: collision geometry does not load ({exc})") from None
+        msg = str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__
+        raise RobotModelError(f"{where}: collision geometry does not load ({msg})") from None
     names = _capsule_names(root)
     counters: dict[str, int] = {}
+    meshes = False
     for go in geom.geometryObjects:
         link = model.frames[go.parentFrame].name
         i = counters.get(link, 0)
@@ -110,12 +127,26 @@ def _geometry(model: pin.Model, urdf_xml: str, root: ET.Element, where: str) -> 
         if i < len(tag) and tag[i].startswith("capsule") and isinstance(go.geometry, coal.Cylinder):
             cyl = go.geometry
             go.geometry = coal.Capsule(cyl.radius, 2.0 * cyl.halfLength)
-        if isinstance(go.geometry, coal.BVHModelBase):
-            raise RobotModelError(
-                f"{where}: link '{link}' has mesh collision geometry; use primitives "
-                "(box, cylinder, sphere, capsule-named cylinder)"
+        meshes |= isinstance(go.geometry, coal.BVHModelBase)
+    return _mesh_geometry(geom, mesh_mode) if meshes else geom
+
+
+def _mesh_geometry(geom: pin.GeometryModel, mode: str) -> pin.GeometryModel:
+    """A copy of ``geom`` with each mesh replaced by its shapes in ``mode`` (parts of one mesh
+    keep its placement and are named ``<name>_<k>``)."""
+    out = pin.GeometryModel()
+    for go in geom.geometryObjects:
+        if not isinstance(go.geometry, coal.BVHModelBase):
+            out.addGeometryObject(go)
+            continue
+        shapes = mesh_shapes(go.geometry, go.meshPath, np.asarray(go.meshScale), mode)
+        for k, shape in enumerate(shapes):
+            name = go.name if len(shapes) == 1 else f"{go.name}_{k}"
+            part = pin.GeometryObject(
+                name, go.parentJoint, go.parentFrame, go.placement, shape, go.meshPath, go.meshScale
             )
-    return geom
+            out.addGeometryObject(part)
+    return out
 
 
 def _arm_joint_ids(model: pin.Model, spec: ArmSpec, where: str) -> list[int]:
@@ -209,14 +240,19 @@ def build_robot_model(
     locked: dict[str, float] | None = None,
     disabled: set[frozenset[str]] | None = None,
     where: str | None = None,
+    urdf_dir: Path = Path("."),
+    package_dirs: tuple[Path, ...] = (),
+    mesh_mode: str = "hull",
 ) -> RobotModel:
     """The reduced model of a robot from its URDF text and arm descriptions.
 
-    ``where`` names the input in error messages (the URDF path). Raises RobotModelError.
+    ``where`` names the input in error messages (the URDF path); collision meshes are looked
+    up from ``urdf_dir`` and ``package_dirs`` and built per ``mesh_mode``
+    (:mod:`pipeline.robot.meshes`). Raises RobotModelError (ConfigError for a missing mesh).
     """
     where = where or name
     full, root = parse_urdf(urdf_xml, where)
-    full_geom = _geometry(full, urdf_xml, root, where)
+    full_geom = _geometry(full, urdf_xml, root, where, urdf_dir, package_dirs, mesh_mode)
     if not arms:
         raise RobotModelError(f"{where}: no arms configured")
     arm_ids = {spec.name: _arm_joint_ids(full, spec, where) for spec in arms}

@@ -8,6 +8,7 @@ never pickle a Robot: ship the config and rebuild it in the worker.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -46,9 +47,12 @@ class Robot:
         self.handover_box = handover_box
         self.ik_params = ik_params or IKParams()
         self.n_threads = n_threads
+        self.urdf_path: str | None = None  # the description file, when built from one
         self._ik: dict[tuple[str, IKParams], IKSolver] = {}
         self._scene: CollisionScene | None = None
         self._reach = {a: _reach_bound(arm) for a, arm in model.arms.items()}
+        # folders of package:// mesh paths (set by pipeline.robots; read by the validator)
+        self.package_dirs: tuple[Path, ...] = ()
 
     # ------------------------------------------------------------------ layout
     @property
