@@ -15,8 +15,8 @@ robot links       the URDF's ``<collision>`` elements: box, cylinder (a ``capsul
 gripper           five boxes per arm (palm, fingers, pads) from the gripper's sizes, the pads and
                   fingers placed for each state's jaw opening (``Trajectory.jaw_m``)
 table             a box from the robot's table spec
-object            the convex hull of the object's mesh vertices (conservative for a non-convex
-                  object: it is never smaller than the mesh)
+object            the object's triangle mesh (BVH), or the convex hull of its vertices when no
+                  faces are given (conservative for a non-convex object)
 ================  ==============================================================================
 
 Pairs (its own adjacency rule): links joined by a joint that never moves in a trajectory (fixed
@@ -240,6 +240,26 @@ def gripper_boxes(g: Any, jaw_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 # ---------------------------------------------------------------------------- the model
+def mesh_model(vertices: np.ndarray, faces: np.ndarray) -> coal.BVHModelOBBRSS:
+    """A coal triangle mesh (BVH) of vertices (k, 3) metres and faces (f, 3): the object's own
+    surface, not a convex stand-in. Its distances are to the surface; a part can only get
+    inside by crossing it, which the dense interpolation sees as a negative distance."""
+    bvh = coal.BVHModelOBBRSS()
+    v = np.ascontiguousarray(vertices, dtype=np.float64).reshape(-1, 3)
+    f = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
+    bvh.beginModel(len(f), len(v))
+    bvh.addVertices(v)
+    bvh.addTriangles(f)
+    bvh.endModel()
+    return bvh
+
+
+def _points_sphere(points: np.ndarray) -> tuple[np.ndarray, float]:
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    c = (pts.min(axis=0) + pts.max(axis=0)) / 2.0
+    return c, float(np.linalg.norm(pts - c, axis=1).max())
+
+
 def _sphere(geom: coal.CollisionGeometry) -> tuple[np.ndarray, float]:
     """A bounding sphere (centre in the shape frame (3,), radius) of a coal shape, metres."""
     if isinstance(geom, coal.Box):
@@ -315,11 +335,13 @@ class CollisionModel:
         object_vertices: np.ndarray,
         urdf_xml: str | None = None,
         urdf_path: str | Path | None = None,
+        object_faces: np.ndarray | None = None,
     ) -> CollisionModel:
         """Build from the robot's URDF (text, or the file ``urdf_path``, default the Robot's
         ``urdf_path`` attribute or ``data/raw/robots/<name>/<name>.urdf``) and the object's
-        mesh vertices (k, 3) object frame, metres. Raises ValueError when the URDF's kinematics
-        do not reproduce the Robot's TCP at home (a different file)."""
+        mesh vertices (k, 3) object frame, metres, and faces (f, 3) (the object is then that
+        triangle mesh; without faces, the convex hull of the vertices). Raises ValueError when
+        the URDF's kinematics do not reproduce the Robot's TCP at home (a different file)."""
         path = Path(urdf_path or getattr(robot, "urdf_path", None) or _default_urdf(robot.name))
         if urdf_xml is None:
             urdf_xml = path.read_text()
@@ -381,9 +403,14 @@ class CollisionModel:
             table_index = len(shapes)
             box = coal.Box(*t.size_xy_m, t.thickness_m)
             shapes.append(Shape("table", "table", body[0], box, *_sphere(box)))
-        obj = convex_hull(object_vertices)
+        if object_faces is None:
+            obj = convex_hull(object_vertices)
+            sphere = _sphere(obj)
+        else:
+            obj = mesh_model(object_vertices, object_faces)
+            sphere = _points_sphere(object_vertices)
         object_index = len(shapes)
-        shapes.append(Shape("object", "object", -1, obj, *_sphere(obj)))
+        shapes.append(Shape("object", "object", -1, obj, *sphere))
         pairs: list[tuple[int, int]] = []
         cats: list[str] = []
         robot_shapes = [i for i, sh in enumerate(shapes) if sh.owner not in ("table", "object")]
@@ -637,11 +664,14 @@ _CACHE: weakref.WeakKeyDictionary[Any, dict[tuple[str, bytes], CollisionModel]] 
 )
 
 
-def collision_model(robot: Robot, obj: str, object_vertices: np.ndarray) -> CollisionModel:
+def collision_model(
+    robot: Robot, obj: str, object_vertices: np.ndarray, object_faces: np.ndarray | None = None
+) -> CollisionModel:
     """The robot's independent model with object ``obj``, built once per (robot, object)."""
     verts = np.ascontiguousarray(object_vertices, dtype=np.float64)
+    faces = None if object_faces is None else np.ascontiguousarray(object_faces, dtype=np.int64)
     per_robot = _CACHE.setdefault(robot, {})
-    key = (obj, verts.tobytes())
+    key = (obj, verts.tobytes() + (b"" if faces is None else faces.tobytes()))
     if key not in per_robot:
-        per_robot[key] = CollisionModel.for_robot(robot, verts)
+        per_robot[key] = CollisionModel.for_robot(robot, verts, object_faces=faces)
     return per_robot[key]

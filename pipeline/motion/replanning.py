@@ -141,9 +141,11 @@ def plan_task_motion(
     object_vertices: np.ndarray,
     seed: int,
     condition: str | None = None,
+    object_faces: np.ndarray | None = None,
 ) -> TaskMotion:
     """Alg. 1 on a plan searched in ``graph`` under ``condition`` (None: any arms), then the
-    independent validator. Replans search the same graph under the same condition, with every
+    independent validator (object_vertices (k, 3) m and object_faces (f, 3): the object's mesh).
+    Replans search the same graph under the same condition, with every
     transition blacklisted so far in this task."""
     query = make_query(init, goal)
     grip_of = grip_lookup(index, obj, init, goal)
@@ -169,6 +171,8 @@ def plan_task_motion(
             obj.table_T_obj,
             init.world_T_obj,
             goal.world_T_obj,
+            motion=params,
+            object_faces=object_faces,
         )
     return TaskMotion(outcome, validation)
 

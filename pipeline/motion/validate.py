@@ -208,14 +208,17 @@ def validate(
     world_T_goal: np.ndarray | None = None,
     params: ValidateParams | None = None,
     motion: MotionParams | None = None,
+    object_faces: np.ndarray | None = None,
 ) -> Validation:
     """Check a trajectory; ``ok`` only if every check passes.
 
     robot: its layout, grippers and table (collisions use the independent model of
     :mod:`pipeline.motion.independent`, never ``robot.check``). obj_T_grasp: per arm
     (n_grasps, 4, 4), the grasp table of its gripper. object_vertices: (k, 3) object frame,
-    metres. placements: (p, 4, 4) ``table_T_obj`` stable placements (None: only lying on the
-    table is checked). world_T_init / world_T_goal: (4, 4) where the object must be at the
+    metres; object_faces: (f, 3) the mesh's triangles (the collision model then uses the mesh
+    itself, else the convex hull of the vertices, which is too big for a non-convex object).
+    placements: (p, 4, 4) ``table_T_obj`` stable placements (None: only lying on the table is
+    checked). world_T_init / world_T_goal: (4, 4) where the object must be at the
     first / last row. motion: the planner's parameters (the interpolation is made
     ``params.density`` times denser than its final-path resolution).
     """
@@ -228,7 +231,7 @@ def validate(
     reasons += _holding(robot, traj, obj_T_grasp, p)
     reasons += _resting(robot, traj, verts, placements, p)
     reasons += _transitions(traj, world_T_init, world_T_goal, p)
-    coll, n, clear, skipped = _collisions(robot, obj, traj, obj_T_grasp, verts, p)
+    coll, n, clear, skipped = _collisions(robot, obj, traj, obj_T_grasp, verts, object_faces, p)
     reasons += coll
     warnings = []
     if clear.min_clearance_m < p.margin_m:
@@ -396,11 +399,12 @@ def _collisions(
     traj: Trajectory,
     obj_T_grasp: dict[str, np.ndarray],
     verts: np.ndarray,
+    faces: np.ndarray | None,
     p: ValidateParams,
 ) -> tuple[list[str], int, _Clearance, list[tuple[str, str]]]:
     """Check waypoints and interpolated states with the independent collision model
     (:mod:`pipeline.motion.independent`), in chunks of states."""
-    model = collision_model(robot, obj, verts)
+    model = collision_model(robot, obj, verts, faces)
     src, frac, q, jaw, mode = _states(traj, p)
     names = traj.arm_names
     holder = np.full(len(q), -1)

@@ -161,12 +161,15 @@ def stratum_of(
 
 
 def compute(
-    cfg: Config, inputs: OnlineInputs, index: GripIndex | None, vertices: np.ndarray | None
+    cfg: Config,
+    inputs: OnlineInputs,
+    index: GripIndex | None,
+    mesh: tuple[np.ndarray, np.ndarray] | None,
 ) -> list[TaskOutcome]:
     """``scale.n_queries`` tasks per condition of ``queries.conditions``: sampled, solved by
     every planner, and each plan's motion planned and validated (``index``: the offline grips'
-    configurations, ``vertices``: the object mesh's (n, 3) metres; both None when
-    ``queries.motion`` is off)."""
+    configurations, ``mesh``: the object mesh's vertices (n, 3) metres and faces (f, 3), for
+    the validator; both None when ``queries.motion`` is off)."""
     assert cfg.robot is not None and cfg.object is not None
     margin, tries = cfg.poses.table_margin_m, cfg.queries.max_tries
     planners = list(cfg.queries.planners)
@@ -185,7 +188,7 @@ def compute(
         rows = []
         for k, tp in enumerate(plans):
             motion = None
-            if index is not None and vertices is not None and tp.success:
+            if index is not None and mesh is not None and tp.success:
                 motion = plan_task_motion(
                     inputs.robot,
                     inputs.obj,
@@ -195,9 +198,10 @@ def compute(
                     gg,
                     tp.result,
                     cfg.motion,
-                    vertices,
+                    mesh[0],
                     seed=cfg.seed * 100_003 + i * 7 + k,
                     condition=cond,
+                    object_faces=mesh[1],
                 )
             rows.append(Row(tp, motion))
         stratum = stratum_of(inputs, gi, gg, cond)
@@ -318,13 +322,14 @@ def run(cfg: Config) -> None:
     robot, obj = cfg.robot.name, cfg.object.name
     assert cfg.gripper is not None
     inputs = load_online(cfg)
-    index, vertices = None, None
+    index, mesh = None, None
     if cfg.queries.motion:
         index = grip_index(cfg, inputs)
-        vertices = np.asarray(load_mesh_outputs(cfg, obj).mesh.vertices)
+        m = load_mesh_outputs(cfg, obj).mesh
+        mesh = (np.asarray(m.vertices, dtype=np.float64), np.asarray(m.faces, dtype=np.int64))
     dof = sum(inputs.robot.arm(a).dof for a in inputs.robot.arm_names)
     with timed(cfg, "queries", robot, obj, gripper=cfg.gripper.name, dof=dof) as info:
-        outcomes = compute(cfg, inputs, index, vertices)
+        outcomes = compute(cfg, inputs, index, mesh)
         results = results_frame(outcomes)
         timings = timings_frame(outcomes)
         meta = {"robot": robot, "object": obj, "seed": cfg.seed, "n_queries": cfg.scale.n_queries}

@@ -343,3 +343,46 @@ def test_own_collision_verdicts_match_the_planners_at_random_configurations():
         mine[s] = bool(got.colliding)
     assert 0 < theirs.sum() < n
     assert np.array_equal(mine, theirs)
+
+
+def test_the_object_is_its_mesh_not_its_hull():
+    """A part in the notch of a U-shaped object is clear of the object's mesh (the validator's
+    model when it has the faces) but inside its convex hull (the fallback without faces)."""
+    import coal
+    import trimesh
+
+    from pipeline.motion.independent import convex_hull, mesh_model
+
+    bars = [
+        trimesh.creation.box(
+            (0.02, 0.1, 0.1), transform=trimesh.transformations.translation_matrix((x, 0, 0))
+        )
+        for x in (-0.04, 0.04)
+    ]
+    base = trimesh.creation.box(
+        (0.1, 0.1, 0.02), transform=trimesh.transformations.translation_matrix((0, 0, -0.04))
+    )
+    u = trimesh.util.concatenate([*bars, base])
+    probe = coal.Box(0.02, 0.02, 0.02)  # in the notch, 2 cm from each wall
+    at = coal.Transform3s()
+    at.setTranslation(np.array([0.0, 0.0, 0.01]))
+    req = coal.DistanceRequest()
+    d_mesh = coal.distance(
+        mesh_model(u.vertices, u.faces), coal.Transform3s(), probe, at, req, coal.DistanceResult()
+    )
+    d_hull = coal.distance(
+        convex_hull(u.vertices), coal.Transform3s(), probe, at, req, coal.DistanceResult()
+    )
+    assert d_mesh == pytest.approx(0.02, abs=1e-6) and d_hull < 0
+    at.setTranslation(np.array([0.035, 0.0, 0.01]))  # now into a wall
+    assert (
+        coal.distance(
+            mesh_model(u.vertices, u.faces),
+            coal.Transform3s(),
+            probe,
+            at,
+            req,
+            coal.DistanceResult(),
+        )
+        < 0
+    )
