@@ -222,11 +222,12 @@ HANDOVER_PAIRS = declare(
     "handover_pairs",
     {"handover_id": ID, "grasp_left": ID, "grasp_right": ID, "status": pl.String},
     key=("handover_id", "grasp_left", "grasp_right"),
-    version=2,
+    version=3,
     doc="every (left grasp, right grasp) pair both arms reach at a hand-over pose: `ok` "
     "(grippers and arms clear), `gripper_collision` (the grippers collide, checked first), "
-    "`arm_collision`, or `not_checked` (left out by handover.max_pairs_per_pose; none by "
-    "default)",
+    "`arm_collision` (at the two grasps), `approach_collision` (an arm at its pre-grasp hits "
+    "the other arm holding the object at its grasp, either way round), or `not_checked` "
+    "(left out by handover.max_pairs_per_pose; none by default)",
 )
 
 
