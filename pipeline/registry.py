@@ -53,6 +53,7 @@ TOOLS: dict[str, Command] = {
     "plan": _tool("plan", RO, "plan one task (task.init, task.goal)"),
     "view": _tool("view", RO, "interactive 3-D replay of a plan (viser)"),
     "show_robot": _tool("show_robot", ("robot",), "PNG of a robot at home with its table"),
+    "robot_setup": _tool("robot_setup", ("robot",), "write a robot's collision filter"),
     "show": _tool("show", ("gripper", "object"), "PNG of an object's grasps/placements"),
 }
 COMMANDS: dict[str, Command] = {**STAGES, **TOOLS}

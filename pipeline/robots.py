@@ -5,8 +5,8 @@ configuration (one clear line per problem: RobotModelError / ConfigError), mount
 both arms and returns a :class:`pipeline.robot.robot.Robot`. Built robots are cached per process,
 keyed on the config values and the URDF file's path, size and modification time; never pickle one.
 
-``python -m pipeline.robots nextage hrp2kai ...`` rewrites ``data/raw/robots/<name>/
-disabled_pairs.txt`` (adjacent + always-touching links) from the URDF.
+``python -m pipeline stage=robot_setup robot=<name>`` writes the robot's collision filter
+(:mod:`pipeline.tools.robot_setup`); ``python -m pipeline.robots <name> ...`` does the same.
 """
 
 from __future__ import annotations
@@ -19,18 +19,18 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 
 from pipeline.config import GripperConfig, RobotConfig
 from pipeline.errors import ConfigError, RobotModelError
 from pipeline.robot.collision import TableSpec
 from pipeline.robot.gripper import Gripper, flange_T_tcp
 from pipeline.robot.meshes import search_dirs
-from pipeline.robot.model import ArmSpec, build_robot_model
-from pipeline.robot.pairs import disabled_pairs_text, parse_pairs
+from pipeline.robot.model import ArmSpec, build_robot_model, collision_geometry, parse_urdf
+from pipeline.robot.pairs import parse_pairs
 from pipeline.robot.robot import Box3, Robot
 
 log = logging.getLogger(__name__)
-RAW_ROBOTS = Path("data/raw/robots")
 
 
 def load_robot(cfg: RobotConfig, gripper: GripperConfig | None, n_threads: int = 1) -> Robot:
@@ -67,13 +67,7 @@ def _load(key: str) -> Robot:
 def build_from_config(robot: dict, gripper: dict, n_threads: int = 1) -> Robot:
     """Build (uncached) from plain dicts shaped like RobotConfig and GripperConfig."""
     name = robot["name"]
-    path = Path(robot["urdf"])
-    if not path.is_file():
-        raise RobotModelError(f"{path}: URDF file not found (robot '{name}')")
-    try:
-        xml = path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RobotModelError(f"{path}: cannot read the URDF ({exc})") from None
+    path, xml = read_urdf(robot)
     arms = robot["arms"]
     if set(arms) != {"right", "left"}:
         raise ConfigError(
@@ -121,6 +115,28 @@ def build_from_config(robot: dict, gripper: dict, n_threads: int = 1) -> Robot:
     return out
 
 
+def read_urdf(robot: dict) -> tuple[Path, str]:
+    """The URDF path and text of a robot config (as a dict); RobotModelError if unreadable."""
+    path = Path(robot["urdf"])
+    if not path.is_file():
+        raise RobotModelError(f"{path}: URDF file not found (robot '{robot['name']}')")
+    try:
+        return path, path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RobotModelError(f"{path}: cannot read the URDF ({exc})") from None
+
+
+def full_geometry(robot: dict) -> tuple[pin.Model, pin.GeometryModel, str, Path]:
+    """The full (unreduced) model of a robot config's URDF, its collision geometry in the
+    config's mesh mode, the URDF text and path."""
+    path, xml = read_urdf(robot)
+    model, root = parse_urdf(xml, str(path))
+    dirs = search_dirs(robot.get("package_dirs") or [])
+    mode = (robot.get("collision") or {}).get("mesh_mode", "hull")
+    geom = collision_geometry(model, xml, root, str(path), path.parent, dirs, mode)
+    return model, geom, xml, path
+
+
 def _read_pairs(path: Path, model, xml: str) -> set[frozenset[str]]:
     if not path.is_file():
         raise RobotModelError(f"{path}: disabled-pairs file not found")
@@ -152,15 +168,21 @@ def _box(robot: str, b: dict) -> Box3:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description="write disabled_pairs.txt for robot URDFs")
-    parser.add_argument("robots", nargs="+", help="robot names under data/raw/robots/")
-    parser.add_argument("--samples", type=int, default=2000)
+    """``python -m pipeline.robots <name> ...``: ``stage=robot_setup`` for each robot."""
+    import subprocess
+    import sys
+
+    parser = argparse.ArgumentParser(description="write disabled_pairs.txt of robots")
+    parser.add_argument("robots", nargs="+", help="robot names of conf/robot/")
+    parser.add_argument("--samples", type=int, default=None, help="random configurations")
     args = parser.parse_args(argv)
     for name in args.robots:
-        urdf = RAW_ROBOTS / name / f"{name}.urdf"
-        out = urdf.parent / "disabled_pairs.txt"
-        out.write_text(disabled_pairs_text(urdf.read_text(), args.samples))
-        print(f"wrote {out}")
+        cmd = [sys.executable, "-m", "pipeline", "stage=robot_setup", f"robot={name}"]
+        if args.samples:
+            cmd.append(f"stage.n_samples={args.samples}")
+        code = subprocess.call(cmd)
+        if code:
+            raise SystemExit(code)
 
 
 if __name__ == "__main__":

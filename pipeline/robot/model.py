@@ -98,7 +98,7 @@ def _capsule_names(root: ET.Element) -> dict[str, list[str]]:
     }
 
 
-def _geometry(
+def collision_geometry(
     model: pin.Model,
     urdf_xml: str,
     root: ET.Element,
@@ -252,7 +252,7 @@ def build_robot_model(
     """
     where = where or name
     full, root = parse_urdf(urdf_xml, where)
-    full_geom = _geometry(full, urdf_xml, root, where, urdf_dir, package_dirs, mesh_mode)
+    full_geom = collision_geometry(full, urdf_xml, root, where, urdf_dir, package_dirs, mesh_mode)
     if not arms:
         raise RobotModelError(f"{where}: no arms configured")
     arm_ids = {spec.name: _arm_joint_ids(full, spec, where) for spec in arms}

@@ -224,6 +224,19 @@ class Robot:
             q, jaw_m, obj, world_T_obj, held_by, tcp_T_obj, object_vs_table, categories
         )
 
+    def colliding_links(self, q: np.ndarray | None = None) -> list[tuple[str, str, str]]:
+        """(status, link_a, link_b) of every colliding pair at one configuration q (nq,) rad
+        (default home), grippers open: self, table and other-arm collisions; gripper shapes
+        are named ``<arm>_gripper``."""
+        q = self.q_home if q is None else np.asarray(q, dtype=np.float64)
+        link = {g.name: g.link for g in self.scene.info}
+        out = set()
+        for cat in ("self_collision", "table_collision", "arm_collision"):
+            for a, b in self.scene.colliding_pairs(q, cat):
+                la, lb = sorted((link[a], link[b]))
+                out.add((cat, la, lb))
+        return sorted(out)
+
 
 def _take(value: object, rows: np.ndarray, n: int) -> object:
     """Rows of per-row arguments (arrays with leading axis n, also inside dicts)."""

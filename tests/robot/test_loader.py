@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from pipeline.errors import ConfigError, RobotModelError
-from pipeline.robot.pairs import disabled_pairs_text
+from pipeline.robot.model import urdf_adjacent_links
 from pipeline.robot.robot import Robot
 from pipeline.robots import build_from_config, load_robot
 
@@ -51,11 +51,7 @@ def test_user_urdf_loads_the_same_way() -> None:
 def test_disabled_pairs_files_list_every_adjacent_pair(name: str) -> None:
     urdf = ROOT / "data" / "raw" / "robots" / name / f"{name}.urdf"
     text = (urdf.parent / "disabled_pairs.txt").read_text()
-    expected = [
-        ln
-        for ln in disabled_pairs_text(urdf.read_text(), n_samples=1).splitlines()
-        if ln.endswith("# adjacent")
-    ]
+    expected = [f"{a} {b}  # adjacent" for a, b in urdf_adjacent_links(urdf.read_text())]
     assert expected and all(ln in text.splitlines() for ln in expected)
 
 
