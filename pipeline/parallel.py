@@ -22,9 +22,9 @@ from typing import Any, TypeVar
 
 import numpy as np
 from joblib import Parallel, delayed, effective_n_jobs, parallel_config
-from tqdm.auto import tqdm
 
 from pipeline import io
+from pipeline.common import Progress
 from pipeline.config import ComputeConfig
 from pipeline.errors import ConfigError
 
@@ -108,9 +108,10 @@ def map_chunks(
 ) -> list[T]:
     """Run ``fn(lo, hi, chunk_seed, *args)`` over chunks of ``range(n_items)``, in order.
 
-    ``skip(index)`` may return an already-finished chunk's result (resuming a killed run); such
-    chunks are not recomputed. ``on_result(index, result)`` sees each computed chunk as it
-    arrives (to store it for resuming).
+    ``progress``: report ``done/total, rate, ETA`` (:class:`pipeline.common.Progress`: a bar on a
+    terminal, a plain line every 30 s in a log). ``skip(index)`` may return an already-finished
+    chunk's result (resuming a killed run); such chunks are not recomputed.
+    ``on_result(index, result)`` sees each computed chunk as it arrives (to store it for resuming).
     """
     bounds = chunk_bounds(n_items, chunk_size or compute.chunk_size)
     results: list[T | None] = [None] * len(bounds)
@@ -121,7 +122,8 @@ def map_chunks(
             todo.append(i)
         else:
             results[i] = done
-    bar = tqdm(total=len(bounds), desc=desc, disable=not progress, initial=len(bounds) - len(todo))
+    n_done = len(bounds) - len(todo)
+    bar = Progress(len(bounds), desc, enabled=progress, initial=n_done, unit="chunks")
     with bar, backend(compute) as n_jobs:
         calls = [delayed(fn)(*bounds[i], chunk_seed(seed, i), *args) for i in todo]
         if n_jobs == 1:
