@@ -9,12 +9,28 @@ vars:
 - conf/config.yaml:dataset
 # which gripper each robot's config chooses (conf/robot/<name>.yaml defaults; a test keeps them equal)
 - robots:
-  - name: nextage
-    gripper: robotiq85
-  - name: hrp2kai
-    gripper: hrp5p_hand
-  - name: hrp5p
-    gripper: hrp5p_hand
+    nextage: &nextage {name: nextage, gripper: robotiq85}
+    hrp2kai: &hrp2kai {name: hrp2kai, gripper: hrp5p_hand}
+    hrp5p: &hrp5p {name: hrp5p, gripper: hrp5p_hand}
+# the robot x object rows of the per-robot stages, dataset.robots x dataset.objects (a test keeps
+# them equal). `foreach` over a mapping names each stage by its key (ikcd@nextage-ttube); a
+# `matrix` over the robot mappings would name it by position (ikcd@robot0-ttube).
+- pairs:
+    nextage-ttube: {robot: *nextage, object: ttube}
+    nextage-drill: {robot: *nextage, object: drill}
+    nextage-workpiece: {robot: *nextage, object: workpiece}
+    nextage-connector: {robot: *nextage, object: connector}
+    nextage-planerear: {robot: *nextage, object: planerear}
+    hrp2kai-ttube: {robot: *hrp2kai, object: ttube}
+    hrp2kai-drill: {robot: *hrp2kai, object: drill}
+    hrp2kai-workpiece: {robot: *hrp2kai, object: workpiece}
+    hrp2kai-connector: {robot: *hrp2kai, object: connector}
+    hrp2kai-planerear: {robot: *hrp2kai, object: planerear}
+    hrp5p-ttube: {robot: *hrp5p, object: ttube}
+    hrp5p-drill: {robot: *hrp5p, object: drill}
+    hrp5p-workpiece: {robot: *hrp5p, object: workpiece}
+    hrp5p-connector: {robot: *hrp5p, object: connector}
+    hrp5p-planerear: {robot: *hrp5p, object: planerear}
 stages:
   mesh:
     matrix:
@@ -88,230 +104,224 @@ stages:
     outs:
     - data/processed/grasps/${item.gripper}/${item.object}
   poses:
-    matrix:
-      robot: ${robots}
-      object: ${dataset.objects}
-    cmd: python -m pipeline stage=poses robot=${item.robot.name} object=${item.object}
-    deps:
-    - data/processed/placements/${item.object}
-    - data/processed/grasps/${item.robot.gripper}/${item.object}
-    - data/raw/robots/${item.robot.name}
-    - conf/robot/${item.robot.name}.yaml
-    - conf/gripper/${item.robot.gripper}.yaml
-    - pipeline/geometry/__init__.py
-    - pipeline/geometry/poses.py
-    - pipeline/robot
-    - pipeline/stages/poses.py
-    - pipeline/catalog.py
-    - pipeline/common.py
-    - pipeline/errors.py
-    - pipeline/io.py
-    - pipeline/robots.py
-    - pipeline/schemas.py
-    - pipeline/vocab.py
-    params:
-    - conf/stage/poses.yaml:
-    - conf/scale/default.yaml:
-    - conf/config.yaml:
-      - seed
-    outs:
-    - data/processed/poses/${item.robot.name}/${item.object}
+    foreach: ${pairs}
+    do:
+      cmd: python -m pipeline stage=poses robot=${item.robot.name} object=${item.object}
+      deps:
+      - data/processed/placements/${item.object}
+      - data/processed/grasps/${item.robot.gripper}/${item.object}
+      - data/raw/robots/${item.robot.name}
+      - conf/robot/${item.robot.name}.yaml
+      - conf/gripper/${item.robot.gripper}.yaml
+      - pipeline/geometry/__init__.py
+      - pipeline/geometry/poses.py
+      - pipeline/robot
+      - pipeline/stages/poses.py
+      - pipeline/catalog.py
+      - pipeline/common.py
+      - pipeline/errors.py
+      - pipeline/io.py
+      - pipeline/robots.py
+      - pipeline/schemas.py
+      - pipeline/vocab.py
+      params:
+      - conf/stage/poses.yaml:
+      - conf/scale/default.yaml:
+      - conf/config.yaml:
+        - seed
+      outs:
+      - data/processed/poses/${item.robot.name}/${item.object}
   ikcd:
-    matrix:
-      robot: ${robots}
-      object: ${dataset.objects}
-    cmd: python -m pipeline stage=ikcd robot=${item.robot.name} object=${item.object}
-    deps:
-    - data/processed/poses/${item.robot.name}/${item.object}
-    - data/processed/grasps/${item.robot.gripper}/${item.object}
-    - data/processed/mesh/${item.object}
-    - data/raw/robots/${item.robot.name}
-    - conf/robot/${item.robot.name}.yaml
-    - conf/gripper/${item.robot.gripper}.yaml
-    - pipeline/feasibility
-    - pipeline/inputs/__init__.py
-    - pipeline/inputs/mesh.py
-    - pipeline/inputs/robot.py
-    - pipeline/robot
-    - pipeline/stages/ikcd.py
-    - pipeline/catalog.py
-    - pipeline/common.py
-    - pipeline/errors.py
-    - pipeline/frames.py
-    - pipeline/io.py
-    - pipeline/parallel.py
-    - pipeline/robots.py
-    - pipeline/schemas.py
-    - pipeline/vocab.py
-    params:
-    - conf/stage/ikcd.yaml:
-    - conf/scale/default.yaml:
-    - conf/config.yaml:
-      - seed
-    outs:
-    - data/processed/ikcd/${item.robot.name}/${item.object}
+    foreach: ${pairs}
+    do:
+      cmd: python -m pipeline stage=ikcd robot=${item.robot.name} object=${item.object}
+      deps:
+      - data/processed/poses/${item.robot.name}/${item.object}
+      - data/processed/grasps/${item.robot.gripper}/${item.object}
+      - data/processed/mesh/${item.object}
+      - data/raw/robots/${item.robot.name}
+      - conf/robot/${item.robot.name}.yaml
+      - conf/gripper/${item.robot.gripper}.yaml
+      - pipeline/feasibility
+      - pipeline/inputs/__init__.py
+      - pipeline/inputs/mesh.py
+      - pipeline/inputs/robot.py
+      - pipeline/robot
+      - pipeline/stages/ikcd.py
+      - pipeline/catalog.py
+      - pipeline/common.py
+      - pipeline/errors.py
+      - pipeline/frames.py
+      - pipeline/io.py
+      - pipeline/parallel.py
+      - pipeline/robots.py
+      - pipeline/schemas.py
+      - pipeline/vocab.py
+      params:
+      - conf/stage/ikcd.yaml:
+      - conf/scale/default.yaml:
+      - conf/config.yaml:
+        - seed
+      outs:
+      - data/processed/ikcd/${item.robot.name}/${item.object}
   handover:
-    matrix:
-      robot: ${robots}
-      object: ${dataset.objects}
-    cmd: python -m pipeline stage=handover robot=${item.robot.name} object=${item.object}
-    deps:
-    - data/processed/grasps/${item.robot.gripper}/${item.object}
-    - data/processed/mesh/${item.object}
-    - data/raw/robots/${item.robot.name}
-    - conf/robot/${item.robot.name}.yaml
-    - conf/gripper/${item.robot.gripper}.yaml
-    - pipeline/feasibility
-    - pipeline/geometry/__init__.py
-    - pipeline/geometry/poses.py
-    - pipeline/inputs/__init__.py
-    - pipeline/inputs/mesh.py
-    - pipeline/inputs/robot.py
-    - pipeline/robot
-    - pipeline/stages/handover.py
-    - pipeline/catalog.py
-    - pipeline/common.py
-    - pipeline/errors.py
-    - pipeline/frames.py
-    - pipeline/io.py
-    - pipeline/parallel.py
-    - pipeline/robots.py
-    - pipeline/schemas.py
-    - pipeline/vocab.py
-    params:
-    - conf/stage/handover.yaml:
-    - conf/stage/ikcd.yaml:
-    - conf/scale/default.yaml:
-    - conf/config.yaml:
-      - seed
-    outs:
-    - data/processed/handover/${item.robot.name}/${item.object}
+    foreach: ${pairs}
+    do:
+      cmd: python -m pipeline stage=handover robot=${item.robot.name} object=${item.object}
+      deps:
+      - data/processed/grasps/${item.robot.gripper}/${item.object}
+      - data/processed/mesh/${item.object}
+      - data/raw/robots/${item.robot.name}
+      - conf/robot/${item.robot.name}.yaml
+      - conf/gripper/${item.robot.gripper}.yaml
+      - pipeline/feasibility
+      - pipeline/geometry/__init__.py
+      - pipeline/geometry/poses.py
+      - pipeline/inputs/__init__.py
+      - pipeline/inputs/mesh.py
+      - pipeline/inputs/robot.py
+      - pipeline/robot
+      - pipeline/stages/handover.py
+      - pipeline/catalog.py
+      - pipeline/common.py
+      - pipeline/errors.py
+      - pipeline/frames.py
+      - pipeline/io.py
+      - pipeline/parallel.py
+      - pipeline/robots.py
+      - pipeline/schemas.py
+      - pipeline/vocab.py
+      params:
+      - conf/stage/handover.yaml:
+      - conf/stage/ikcd.yaml:
+      - conf/scale/default.yaml:
+      - conf/config.yaml:
+        - seed
+      outs:
+      - data/processed/handover/${item.robot.name}/${item.object}
   graph:
-    matrix:
-      robot: ${robots}
-      object: ${dataset.objects}
-    cmd: python -m pipeline stage=graph robot=${item.robot.name} object=${item.object}
-    deps:
-    - data/processed/ikcd/${item.robot.name}/${item.object}
-    - data/processed/handover/${item.robot.name}/${item.object}
-    - data/processed/grasps/${item.robot.gripper}/${item.object}
-    - conf/robot/${item.robot.name}.yaml
-    - pipeline/feasibility
-    - pipeline/geometry/__init__.py
-    - pipeline/geometry/poses.py
-    - pipeline/regrasp
-    - pipeline/robot/__init__.py
-    - pipeline/robot/chain.py
-    - pipeline/robot/collision.py
-    - pipeline/robot/gripper.py
-    - pipeline/robot/ik.py
-    - pipeline/robot/model.py
-    - pipeline/robot/robot.py
-    - pipeline/stages/graph.py
-    - pipeline/catalog.py
-    - pipeline/common.py
-    - pipeline/errors.py
-    - pipeline/frames.py
-    - pipeline/io.py
-    - pipeline/schemas.py
-    - pipeline/vocab.py
-    params:
-    - conf/stage/graph.yaml:
-    - conf/config.yaml:
-      - seed
-    outs:
-    - data/processed/graph/${item.robot.name}/${item.object}
+    foreach: ${pairs}
+    do:
+      cmd: python -m pipeline stage=graph robot=${item.robot.name} object=${item.object}
+      deps:
+      - data/processed/ikcd/${item.robot.name}/${item.object}
+      - data/processed/handover/${item.robot.name}/${item.object}
+      - data/processed/grasps/${item.robot.gripper}/${item.object}
+      - conf/robot/${item.robot.name}.yaml
+      - pipeline/feasibility
+      - pipeline/geometry/__init__.py
+      - pipeline/geometry/poses.py
+      - pipeline/regrasp
+      - pipeline/robot/__init__.py
+      - pipeline/robot/chain.py
+      - pipeline/robot/collision.py
+      - pipeline/robot/gripper.py
+      - pipeline/robot/ik.py
+      - pipeline/robot/model.py
+      - pipeline/robot/robot.py
+      - pipeline/stages/graph.py
+      - pipeline/catalog.py
+      - pipeline/common.py
+      - pipeline/errors.py
+      - pipeline/frames.py
+      - pipeline/io.py
+      - pipeline/schemas.py
+      - pipeline/vocab.py
+      params:
+      - conf/stage/graph.yaml:
+      - conf/config.yaml:
+        - seed
+      outs:
+      - data/processed/graph/${item.robot.name}/${item.object}
   queries:
-    matrix:
-      robot: ${robots}
-      object: ${dataset.objects}
-    cmd: python -m pipeline stage=queries robot=${item.robot.name} object=${item.object}
-    deps:
-    - data/processed/graph/${item.robot.name}/${item.object}
-    - data/processed/poses/${item.robot.name}/${item.object}
-    - data/processed/placements/${item.object}
-    - data/processed/grasps/${item.robot.gripper}/${item.object}
-    - data/processed/handover/${item.robot.name}/${item.object}
-    - data/processed/ikcd/${item.robot.name}/${item.object}
-    - data/processed/mesh/${item.object}
-    - data/raw/robots/${item.robot.name}
-    - conf/robot/${item.robot.name}.yaml
-    - conf/gripper/${item.robot.gripper}.yaml
-    - pipeline/feasibility
-    - pipeline/geometry/__init__.py
-    - pipeline/geometry/poses.py
-    - pipeline/inputs/__init__.py
-    - pipeline/inputs/mesh.py
-    - pipeline/inputs/online.py
-    - pipeline/inputs/robot.py
-    - pipeline/motion
-    - pipeline/regrasp
-    - pipeline/robot
-    - pipeline/stages/queries.py
-    - pipeline/catalog.py
-    - pipeline/common.py
-    - pipeline/errors.py
-    - pipeline/frames.py
-    - pipeline/io.py
-    - pipeline/robots.py
-    - pipeline/schemas.py
-    - pipeline/vocab.py
-    params:
-    - conf/stage/queries.yaml:
-    - conf/stage/graph.yaml:
-    - conf/stage/ikcd.yaml:
-    - conf/motion/default.yaml:
-    - conf/stage/poses.yaml:
-    - conf/scale/default.yaml:
-    - conf/config.yaml:
-      - seed
-    outs:
-    - data/processed/queries/${item.robot.name}/${item.object}
+    foreach: ${pairs}
+    do:
+      cmd: python -m pipeline stage=queries robot=${item.robot.name} object=${item.object}
+      deps:
+      - data/processed/graph/${item.robot.name}/${item.object}
+      - data/processed/poses/${item.robot.name}/${item.object}
+      - data/processed/placements/${item.object}
+      - data/processed/grasps/${item.robot.gripper}/${item.object}
+      - data/processed/handover/${item.robot.name}/${item.object}
+      - data/processed/ikcd/${item.robot.name}/${item.object}
+      - data/processed/mesh/${item.object}
+      - data/raw/robots/${item.robot.name}
+      - conf/robot/${item.robot.name}.yaml
+      - conf/gripper/${item.robot.gripper}.yaml
+      - pipeline/feasibility
+      - pipeline/geometry/__init__.py
+      - pipeline/geometry/poses.py
+      - pipeline/inputs/__init__.py
+      - pipeline/inputs/mesh.py
+      - pipeline/inputs/online.py
+      - pipeline/inputs/robot.py
+      - pipeline/motion
+      - pipeline/regrasp
+      - pipeline/robot
+      - pipeline/stages/queries.py
+      - pipeline/catalog.py
+      - pipeline/common.py
+      - pipeline/errors.py
+      - pipeline/frames.py
+      - pipeline/io.py
+      - pipeline/robots.py
+      - pipeline/schemas.py
+      - pipeline/vocab.py
+      params:
+      - conf/stage/queries.yaml:
+      - conf/stage/graph.yaml:
+      - conf/stage/ikcd.yaml:
+      - conf/motion/default.yaml:
+      - conf/stage/poses.yaml:
+      - conf/scale/default.yaml:
+      - conf/config.yaml:
+        - seed
+      outs:
+      - data/processed/queries/${item.robot.name}/${item.object}
   render:
-    matrix:
-      robot: ${robots}
-    cmd: python -m pipeline stage=render robot=${item.robot.name} object=ttube
-    deps:
-    - data/processed/queries/${item.robot.name}/ttube
-    - data/processed/mesh/ttube
-    - data/raw/robots/${item.robot.name}
-    - conf/robot/${item.robot.name}.yaml
-    - conf/gripper/${item.robot.gripper}.yaml
-    - pipeline/inputs/__init__.py
-    - pipeline/inputs/mesh.py
-    - pipeline/inputs/plan_view.py
-    - pipeline/motion/__init__.py
-    - pipeline/motion/independent.py
-    - pipeline/motion/params.py
-    - pipeline/motion/validate.py
-    - pipeline/report/__init__.py
-    - pipeline/report/geometry.py
-    - pipeline/report/scene.py
-    - pipeline/report/strips.py
-    - pipeline/robot
-    - pipeline/stages/render.py
-    - pipeline/catalog.py
-    - pipeline/common.py
-    - pipeline/errors.py
-    - pipeline/io.py
-    - pipeline/robots.py
-    - pipeline/schemas.py
-    - pipeline/vocab.py
-    params:
-    - conf/stage/render.yaml:
-    - conf/config.yaml:
-      - seed
-    outs:
-    - reports/figures/plans/${item.robot.name}_ttube_example.png:
-        cache: false
-    - reports/figures/plans/${item.robot.name}_ttube_example.gif:
-        cache: false
+    foreach: ${robots}
+    do:
+      cmd: python -m pipeline stage=render robot=${item.name} object=ttube
+      deps:
+      - data/processed/queries/${item.name}/ttube
+      - data/processed/mesh/ttube
+      - data/raw/robots/${item.name}
+      - conf/robot/${item.name}.yaml
+      - conf/gripper/${item.gripper}.yaml
+      - pipeline/inputs/__init__.py
+      - pipeline/inputs/mesh.py
+      - pipeline/inputs/plan_view.py
+      - pipeline/motion/__init__.py
+      - pipeline/motion/independent.py
+      - pipeline/motion/params.py
+      - pipeline/motion/validate.py
+      - pipeline/report/__init__.py
+      - pipeline/report/geometry.py
+      - pipeline/report/scene.py
+      - pipeline/report/strips.py
+      - pipeline/robot
+      - pipeline/stages/render.py
+      - pipeline/catalog.py
+      - pipeline/common.py
+      - pipeline/errors.py
+      - pipeline/io.py
+      - pipeline/robots.py
+      - pipeline/schemas.py
+      - pipeline/vocab.py
+      params:
+      - conf/stage/render.yaml:
+      - conf/config.yaml:
+        - seed
+      outs:
+      - reports/figures/plans/${item.name}_ttube_example.png:
+          cache: false
+      - reports/figures/plans/${item.name}_ttube_example.gif:
+          cache: false
   report:
     cmd: python -m pipeline stage=report
     deps:
     - data/processed/queries
     - reports/figures/plans
-    - reports/timings
     - pipeline/report/__init__.py
     - pipeline/report/figures.py
     - pipeline/report/paper.py
@@ -324,17 +334,9 @@ stages:
     params:
     - conf/stage/report.yaml:
     outs:
-    - reports/time_cost.md:
-        cache: false
-    - reports/time_cost.csv:
-        cache: false
     - reports/success.md:
         cache: false
     - reports/figures/success.png:
-        cache: false
-    - reports/figures/online_time.png:
-        cache: false
-    - reports/figures/offline_time.png:
         cache: false
     - reports/figures/counts.png:
         cache: false

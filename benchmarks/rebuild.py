@@ -4,9 +4,11 @@
 (no outputs, no DVC cache), runs ``dvc repro`` there and times it, runs ``dvc repro`` a second
 time (it must run nothing), and compares the md5 of every output in the clone's new
 ``dvc.lock`` with the committed ``dvc.lock``, which came from an earlier clean build. Equal
-hashes mean byte-identical tables and figures. The files that hold measured seconds (``TIMED``)
-are listed but not required to match. Exit status 1 if a data output differs or the second
-``dvc repro`` ran a stage.
+hashes mean byte-identical tables and figures; ``git status`` of the clone must then be clean.
+The report files that hold measured seconds (``TIMED``) are neither DVC outputs nor committed;
+this script copies the clone's into ``reports/reference/`` (the committed reference numbers,
+written by nothing else). Exit status 1 if a data output differs, the clone's tree is not
+clean or the second ``dvc repro`` ran a stage.
 """
 
 from __future__ import annotations
@@ -25,13 +27,15 @@ from machine import load, machine
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "reports/benchmarks/rebuild.json"
-# Outputs that hold wall-clock measurements, so they differ between two honest builds.
+REFERENCE = ROOT / "reports/reference"
+# The report files that hold wall-clock measurements (pipeline.stages.report.TIMED_FILES, a test
+# keeps them equal), relative to reports/: git-ignored, not DVC outputs, copied to REFERENCE.
 TIMED = (
-    "reports/time_cost.md",
-    "reports/time_cost.csv",
-    "reports/metrics.json",
-    "reports/figures/online_time.png",
-    "reports/figures/offline_time.png",
+    "time_cost.md",
+    "time_cost.csv",
+    "time_cost.json",
+    "figures/online_time.png",
+    "figures/offline_time.png",
 )
 
 
@@ -72,8 +76,17 @@ def main() -> int:
         ).stdout.strip()
         want, got = outs(ROOT / "dvc.lock"), outs(clone / "dvc.lock")
         differ = sorted(p for p in want.keys() | got.keys() if want.get(p) != got.get(p))
-        data_differ = [p for p in differ if p not in TIMED]
         second_ran = "Running stage" in second_log
+        git_status = subprocess.run(
+            ["git", "status", "--porcelain"],
+            cwd=clone,
+            check=True,
+            text=True,
+            stdout=subprocess.PIPE,
+        ).stdout.strip()
+        for rel in TIMED:
+            (REFERENCE / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(clone / "reports" / rel, REFERENCE / rel)
         result = {
             "commit": head,
             "first_repro_s": first_s,
@@ -81,9 +94,10 @@ def main() -> int:
             "second_repro_ran_a_stage": second_ran,
             "dvc_status_after": status,
             "outputs_compared": len(want),
-            "data_outputs_differing": data_differ,
-            "timed_outputs_differing": [p for p in differ if p in TIMED],
-            "byte_identical": not data_differ,
+            "data_outputs_differing": differ,
+            "byte_identical": not differ,
+            "git_status_after": git_status,
+            "reference_written": [f"reports/reference/{rel}" for rel in TIMED],
             "machine": machine(start_load),
         }
     finally:
@@ -92,7 +106,8 @@ def main() -> int:
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
     print(json.dumps(result, indent=1))
-    return 0 if result["byte_identical"] and not second_ran else 1
+    ok = result["byte_identical"] and not result["git_status_after"] and not second_ran
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":

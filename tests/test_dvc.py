@@ -10,13 +10,16 @@ Its parameters are the config sections its code reads (``cfg.<section>``): each 
 
 from __future__ import annotations
 
+import importlib
 import re
+import subprocess
 from functools import cache
 
 import pytest
 import yaml
 
 from pipeline.registry import STAGES
+from pipeline.runner import build_stages
 from tests.conftest import ROOT, imports_of, module_file
 
 DISPATCH = {"pipeline", "pipeline.config", "pipeline.__main__", "pipeline.runner"}
@@ -52,8 +55,14 @@ def dvc_stages() -> dict:
     return yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
 
 
+def stage_body(stage: str) -> dict:
+    """A stage's fields (under ``do:`` for a ``foreach`` stage)."""
+    body = dvc_stages()[stage]
+    return body.get("do", body)
+
+
 def code_deps(stage: str) -> list[str]:
-    deps = dvc_stages()[stage]["deps"]
+    deps = stage_body(stage)["deps"]
     return [d for d in deps if d.startswith("pipeline")]
 
 
@@ -85,7 +94,7 @@ def sections_read(stage: str) -> set[str]:
 
 def params_of(stage: str) -> dict[str, object]:
     out: dict[str, object] = {}
-    for entry in dvc_stages()[stage].get("params", []):
+    for entry in stage_body(stage).get("params", []):
         if isinstance(entry, dict):
             out.update(entry)
         else:
@@ -106,18 +115,97 @@ def test_params_cover_the_sections_the_stage_reads(stage):
         )
         assert (ROOT / path).is_file(), f"{stage} reads cfg.{section}: no {path}"
         assert path in params, f"dvc.yaml stage {stage} reads cfg.{section}: add params {path}"
-    assert not any(d.startswith("conf/stage/") for d in dvc_stages()[stage]["deps"])
+    assert not any(d.startswith("conf/stage/") for d in stage_body(stage)["deps"])
+
+
+def _vars() -> dict:
+    doc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
+    return {k: v for entry in doc["vars"] if isinstance(entry, dict) for k, v in entry.items()}
+
+
+def _dataset() -> dict:
+    return yaml.safe_load((ROOT / "conf/config.yaml").read_text())["dataset"]
 
 
 def test_robot_gripper_vars_match_the_robot_configs():
-    doc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
-    robots = next(v["robots"] for v in doc["vars"] if isinstance(v, dict) and "robots" in v)
-    for entry in robots:
-        cfg = yaml.safe_load((ROOT / "conf/robot" / f"{entry['name']}.yaml").read_text())
+    robots = _vars()["robots"]
+    for name, entry in robots.items():
+        assert entry["name"] == name
+        cfg = yaml.safe_load((ROOT / "conf/robot" / f"{name}.yaml").read_text())
         chosen = [d for d in cfg["defaults"] if isinstance(d, dict)]
         assert chosen == [{"override /gripper@_global_.gripper": entry["gripper"]}], entry
-    dataset = yaml.safe_load((ROOT / "conf/config.yaml").read_text())["dataset"]
-    assert [r["name"] for r in robots] == dataset["robots"]
+    assert list(robots) == _dataset()["robots"]
+
+
+def test_pairs_are_the_dataset_robots_by_objects():
+    v, dataset = _vars(), _dataset()
+    want = {
+        f"{r}-{o}": {"robot": v["robots"][r], "object": o}
+        for r in dataset["robots"]
+        for o in dataset["objects"]
+    }
+    assert v["pairs"] == want and list(v["pairs"]) == list(want)
+
+
+def test_stage_names_carry_the_robot_and_object_names():
+    """``dvc stage list`` names (ikcd@nextage-ttube), in build order, as the runner counts them."""
+    listed = subprocess.run(
+        ["dvc", "stage", "list", "--name-only"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()
+    assert listed == build_stages(ROOT / "dvc.yaml")
+    dataset = _dataset()
+    for stage, c in STAGES.items():
+        rows = [n.partition("@")[2] for n in listed if n.partition("@")[0] == stage]
+        if c.axes == ("robot", "object"):
+            want = [f"{r}-{o}" for r in dataset["robots"] for o in dataset["objects"]]
+            assert rows == (dataset["robots"] if stage == "render" else want), stage
+    assert "ikcd@nextage-ttube" in listed and "render@hrp5p" in listed and "report" in listed
+
+
+def _outs_and_deps() -> set[str]:
+    paths = set()
+    for body in dvc_stages().values():
+        body = body.get("do", body)
+        for field in ("deps", "outs", "metrics", "plots"):
+            for entry in body.get(field, []):
+                paths.add(next(iter(entry)) if isinstance(entry, dict) else entry)
+    return paths
+
+
+def test_wall_times_are_neither_dvc_outputs_nor_committed(monkeypatch):
+    """A rebuild leaves ``git status`` clean: every DVC output and dependency hash in dvc.lock is
+    the same on every build, so nothing holding wall times is one; those files are git-ignored,
+    not tracked, and their reference copies are committed in reports/reference/."""
+    from pipeline.stages.report import TIMED_FILES
+
+    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
+    assert importlib.import_module("rebuild").TIMED == TIMED_FILES
+    timed = [f"reports/{rel}" for rel in TIMED_FILES]
+    paths = _outs_and_deps()
+    assert not [p for p in paths if p in timed or p.startswith("reports/timings")], paths
+    probe = [*timed, "reports/timings/mesh/ttube.json", "reports/timings/queries/x/y.parquet"]
+    ignored = subprocess.run(
+        ["git", "check-ignore", "--no-index", *probe], cwd=ROOT, capture_output=True, text=True
+    ).stdout.split()
+    assert ignored == probe
+    tracked = subprocess.run(
+        ["git", "ls-files", "reports"], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.split()
+    assert not [p for p in tracked if p in timed or p.startswith("reports/timings/")]
+    assert {f"reports/reference/{rel}" for rel in TIMED_FILES} <= set(tracked)
+    # the committed report outputs of dvc.yaml are not git-ignored (they are committed)
+    report_outs = [p for p in paths if p.startswith("reports/") and "." in p.rsplit("/", 1)[-1]]
+    kept = subprocess.run(
+        ["git", "check-ignore", "--no-index", *report_outs],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    ).stdout.split()
+    assert not kept, f"DVC outputs under reports/ that git ignores: {kept}"
 
 
 def test_closure_follows_function_level_imports_and_packages():

@@ -2,10 +2,18 @@
 
 Reads, for every robot x object of ``dataset`` that has them, ``queries/<robot>/<object>/
 results.parquet`` (with the tasks' strata), ``reports/timings/queries/<robot>/<object>.parquet``
-and the offline stage timings ``reports/timings/<stage>/...json``; writes ``reports/time_cost.md``,
-``reports/time_cost.csv``, ``reports/success.md``, ``reports/figures/{success,online_time,
-offline_time,counts}.png`` and ``reports/metrics.json``. Robot x object pairs without results are
-listed as not available in both Markdown files; with none at all the stage fails (run
+and the offline stage timings ``reports/timings/<stage>/...json``. Writes two kinds of file:
+
+- from the results alone, so byte-identical on every rebuild (the DVC outputs, committed):
+  ``reports/success.md``, ``reports/figures/{success,counts}.png``, ``reports/metrics.json``;
+- from wall times (:data:`TIMED_FILES`, git-ignored and not DVC outputs: an output's hash is in
+  ``dvc.lock``, which would then change on every build): ``reports/time_cost.{md,csv,json}``,
+  ``reports/figures/{online,offline}_time.png``. Copies from the last clean rebuild are committed
+  in ``reports/reference/`` (``benchmarks/rebuild.py`` writes them).
+
+The timings are not DVC dependencies either, so rerunning a stage by hand (which rewrites its
+timing) does not make ``report`` stale. Robot x object pairs without results (or, in Table I,
+without timings) are listed as not available; with no results at all the stage fails (run
 ``stage=queries`` first).
 """
 
@@ -18,13 +26,21 @@ from pathlib import Path
 
 import polars as pl
 
-from pipeline import io
+from pipeline import io, schemas
 from pipeline.config import Config
 from pipeline.errors import InputError
 from pipeline.report import figures, tables
 
 log = logging.getLogger(__name__)
 FIGURE_NAMES = ("success.png", "online_time.png", "offline_time.png", "counts.png")
+# report files that hold wall-clock times, relative to paths.reports (see the module docstring)
+TIMED_FILES = (
+    "time_cost.md",
+    "time_cost.csv",
+    "time_cost.json",
+    "figures/online_time.png",
+    "figures/offline_time.png",
+)
 
 
 @dataclass
@@ -35,6 +51,7 @@ class ReportInputs:
     dofs: dict[str, int]
     available: list[str]  # "robot/object" with results
     missing: list[str]  # "robot/object" of the dataset without results
+    untimed: list[str]  # "robot/object" with results but no queries timings (not in Table I)
 
 
 def offline_frame(reports: Path, robot: str, gripper: str, obj: str) -> pl.DataFrame:
@@ -61,52 +78,71 @@ def load_inputs(
     processed: Path, reports: Path, robots: list[str], objects: list[str]
 ) -> ReportInputs:
     """Everything the report needs, for the robot x object pairs that have results."""
-    results, online, offline, available, missing = [], [], [], [], []
+    results, online, offline, available, missing, untimed = [], [], [], [], [], []
     dofs: dict[str, int] = {}
     for robot in robots:
         for obj in objects:
             name = f"{robot}/{obj}"
             rpath = processed / "queries" / robot / obj / "results.parquet"
-            tpath = reports / "timings" / "queries" / robot / f"{obj}.parquet"
-            run = reports / "timings" / "queries" / robot / f"{obj}.json"
-            if not rpath.is_file() or not tpath.is_file() or not run.is_file():
+            if not rpath.is_file():
                 missing.append(name)
                 continue
-            # the queries run records the robot's gripper and degrees of freedom
-            info = json.loads(run.read_text())
-            gripper, dofs[robot] = str(info["gripper"]), int(info["dof"])
             tag = [pl.lit(robot).alias("robot"), pl.lit(obj).alias("object")]
             strata = io.read_table(rpath.with_name("tasks.parquet"), "tasks")
             res = io.read_table(rpath, "results").join(
                 strata.select("task_id", "stratum"), on="task_id", how="left"
             )
             results.append(res.with_columns(tag))
+            available.append(name)
+            tpath = reports / "timings" / "queries" / robot / f"{obj}.parquet"
+            run = tpath.with_suffix(".json")
+            if not tpath.is_file() or not run.is_file():
+                untimed.append(name)
+                continue
+            # the queries run records the robot's gripper and degrees of freedom
+            info = json.loads(run.read_text())
+            gripper, dofs[robot] = str(info["gripper"]), int(info["dof"])
             online.append(io.read_table(tpath, "online_timings").with_columns(tag))
             offline.append(offline_frame(reports, robot, gripper, obj))
-            available.append(name)
     if not results:
         raise InputError(
             f"{processed}/queries: no queries results for any of robots {robots} x objects "
             f"{objects}; run stage=queries first"
         )
+    if untimed:
+        log.warning("report: no queries timings for %s: not in Table I", ", ".join(untimed))
     return ReportInputs(
-        pl.concat(results), pl.concat(online), pl.concat(offline), dofs, available, missing
+        pl.concat(results),
+        pl.concat(online) if online else _empty("online_timings"),
+        pl.concat(offline) if offline else offline_frame(reports, "", "", ""),
+        dofs,
+        available,
+        missing,
+        untimed,
     )
+
+
+def _empty(table: str) -> pl.DataFrame:
+    cols = schemas.get(table).columns
+    return pl.DataFrame(schema={**cols, "robot": pl.String, "object": pl.String})
 
 
 def build(inputs: ReportInputs, dpi: int = 120) -> dict[str, object]:
     """Every report file's content by relative path: str, DataFrame (CSV), dict (JSON) or
-    Figure (PNG)."""
+    Figure (PNG). The keys of :data:`TIMED_FILES` hold wall times, the others results only."""
     cost = tables.time_cost(inputs.online, inputs.offline, inputs.dofs)
     succ = tables.success(inputs.results)
+    metrics = tables.metrics(inputs.results, inputs.online, succ)
+    timed = {k: v for k, v in metrics.items() if k.startswith("median_")}
     return {
-        "time_cost.md": tables.time_cost_markdown(cost, inputs.missing),
+        "time_cost.md": tables.time_cost_markdown(cost, inputs.missing + inputs.untimed),
         "time_cost.csv": tables.time_cost_csv(cost),
+        "time_cost.json": {**timed, "untimed": inputs.untimed},
         "success.md": tables.success_markdown(
             succ, inputs.missing, tables.strata(inputs.results), tables.failures(inputs.results)
         ),
         "metrics.json": {
-            **tables.metrics(inputs.results, inputs.online, succ),
+            **{k: v for k, v in metrics.items() if k not in timed},
             "available": inputs.available,
             "missing": inputs.missing,
         },
