@@ -21,6 +21,7 @@ log = logging.getLogger(__name__)
 
 UNITS_TO_M = {"m": 1.0, "cm": 0.01, "mm": 0.001, "um": 1e-6, "in": 0.0254}
 MIN_THICKNESS_M = 1e-5  # a mesh thinner than this along any axis is flat
+MIN_EXTENT_M = 1e-3  # an object smaller than this across is a units mistake (m read as mm)
 
 
 @dataclass
@@ -119,6 +120,11 @@ def mass_properties(mesh: trimesh.Trimesh, density_kg_m3: float) -> MassProperti
     """
     if density_kg_m3 <= 0:
         raise ConfigError(f"density must be positive, got {density_kg_m3}")
+    if float(np.max(mesh.extents)) < MIN_EXTENT_M:  # before "flat": a tiny mesh is thin too
+        raise InputError(
+            f"mesh is {float(np.max(mesh.extents)):.2g} m across, volume "
+            f"{abs(float(mesh.volume)):.2g} m³: is object.units right?"
+        )
     if float(np.min(mesh.extents)) < MIN_THICKNESS_M:
         raise InputError(f"mesh is flat (extents {np.round(mesh.extents, 6).tolist()} m)")
     if mesh.is_watertight:

@@ -21,6 +21,7 @@ import trimesh
 from tests.conftest import ROOT, run_cli
 
 TTUBE = ROOT / "data/raw/objects/ttube.stl"
+TTUBE_SIZE = TTUBE.stat().st_size
 NEXTAGE = ROOT / "data/raw/robots/nextage/nextage.urdf"
 
 
@@ -94,6 +95,24 @@ def _nan_stl(tmp: Path) -> list[str]:
     return _mesh_args(_stl(tmp, data))
 
 
+def _half_stl(tmp: Path) -> list[str]:
+    data = TTUBE.read_bytes()
+    return _mesh_args(_stl(tmp, data[: len(data) // 2]))
+
+
+def _metres_as_mm(tmp: Path) -> list[str]:
+    mesh = trimesh.load(TTUBE, force="mesh")
+    mesh.apply_scale(0.001)  # the file in metres, the config still says mm
+    return _mesh_args(_stl(tmp, trimesh.exchange.stl.export_stl(mesh)), "object.units=mm")
+
+
+def _missing_collision_mesh(tmp: Path) -> list[str]:
+    box = '<geometry><box size="0.588 0.588 0.82"/></geometry>'
+    assert box in NEXTAGE.read_text()
+    mesh = f'<geometry><mesh filename="{tmp}/gone/waist.stl"/></geometry>'
+    return _urdf_args(tmp, NEXTAGE.read_text().replace(box, mesh, 1))
+
+
 def _urdf_without_joint(tmp: Path) -> list[str]:
     text = NEXTAGE.read_text().replace('name="RARM_JOINT3"', 'name="RARM_JOINTX"')
     return _urdf_args(tmp, text)
@@ -113,7 +132,14 @@ CASES = [
     Case(
         "truncated STL", lambda t: _mesh_args(_stl(t, TTUBE.read_bytes()[:5000])), 1, ("part.stl",)
     ),
+    Case(
+        "half-truncated STL",
+        _half_stl,
+        1,
+        ("part.stl", f"truncated file: {TTUBE_SIZE // 2:,} of {TTUBE_SIZE:,} bytes?"),
+    ),
     Case("NaN vertices", _nan_stl, 1, ("part.stl",)),
+    Case("mesh in metres declared as mm", _metres_as_mm, 1, ("part.stl", "m³", "object.units")),
     Case(
         "flat mesh",
         lambda t: _mesh_args(
@@ -150,6 +176,12 @@ CASES = [
         "URDF does not parse", lambda t: _urdf_args(t, "<robot><link></robot"), 1, ("robot.urdf",)
     ),
     Case("URDF without a named joint", _urdf_without_joint, 1, ("RARM_JOINT3",)),
+    Case(
+        "missing collision mesh (absolute path)",
+        _missing_collision_mesh,
+        2,
+        ("robot.urdf", "collision mesh", "gone/waist.stl' not found"),
+    ),
     Case("broken arm chain", _broken_chain, 1, ("robot.urdf",)),
     Case(
         "home outside limits",
