@@ -194,6 +194,24 @@ def write_json(path: str | os.PathLike[str], obj: Any) -> Path:
     return Path(path)
 
 
+def _check_binary_stl_size(path: Path) -> None:
+    """A binary STL is 84 + 50 n bytes for the n triangles its header declares: a shorter one
+    was cut off (a copy or download stopped), which trimesh reports as holding no triangles."""
+    size = path.stat().st_size
+    with open(path, "rb") as fh:
+        head = fh.read(1084)
+    body = head[84:]
+    text = all(32 <= b < 127 or b in b"\r\n\t" for b in body)  # ASCII STL or not an STL
+    if size < 84 or not body or text:
+        return
+    n = int.from_bytes(head[80:84], "little")
+    if size < 84 + 50 * n:
+        raise InputError(
+            f"{path}: truncated file: {size:,} of {84 + 50 * n:,} bytes? (its header declares "
+            f"{n:,} triangles)"
+        )
+
+
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".glb", ".gltf", ".off")
 
 
@@ -210,6 +228,8 @@ def load_mesh_file(path: str | os.PathLike[str]) -> trimesh.Trimesh:
         raise InputError(f"{path}: unsupported mesh format '{path.suffix}'; use one of {formats}")
     if path.stat().st_size == 0:
         raise InputError(f"{path}: mesh file is empty")
+    if path.suffix.lower() == ".stl":
+        _check_binary_stl_size(path)
     try:
         loaded = trimesh.load(path, force="mesh", process=False)
     except Exception as exc:  # trimesh raises many types for malformed files
