@@ -231,6 +231,7 @@ class IkcdStageConfig:
     ik_table_seeds: int = MISSING  # restarts from the nearest FK-table samples after the first try
     ik_table_iters: int = MISSING  # iterations per restart (fewer, shorter than online IK's 8 x 40)
     grasps_per_chunk: int = MISSING  # unit of parallel work and of resuming
+    allow_empty: bool = MISSING  # write the table even when no row is feasible (else exit 2)
 
 
 @dataclass
@@ -243,6 +244,7 @@ class HandoverStageConfig:
     # spread over distinct grasp pairs (the rest are stored as not_checked)
     max_pairs_per_pose: int | None = MISSING
     poses_per_chunk: int = MISSING  # unit of parallel work and of resuming
+    allow_empty: bool = MISSING  # write the tables even when no grasp is feasible (else exit 2)
 
 
 @dataclass

@@ -25,7 +25,7 @@ from pipeline.config import GripperConfig, RobotConfig
 from pipeline.errors import ConfigError, RobotModelError
 from pipeline.robot.collision import TableSpec
 from pipeline.robot.gripper import Gripper, flange_T_tcp
-from pipeline.robot.meshes import search_dirs
+from pipeline.robot.meshes import resolve, search_dirs
 from pipeline.robot.model import ArmSpec, build_robot_model, collision_geometry, parse_urdf
 from pipeline.robot.pairs import parse_pairs
 from pipeline.robot.robot import Box3, Robot
@@ -43,7 +43,7 @@ def load_robot(cfg: RobotConfig, gripper: GripperConfig | None, n_threads: int =
             f"robot '{cfg.name}' names no gripper: add `defaults: [{{override "
             f"/gripper@_global_.gripper: <name>}}]` to its config, or give gripper=<name>"
         )
-    path = Path(cfg.urdf)
+    path = description_path(asdict(cfg), cfg.urdf)
     stat = path.stat() if path.is_file() else None
     key = json.dumps(
         {
@@ -99,7 +99,7 @@ def build_from_config(robot: dict, gripper: dict, n_threads: int = 1) -> Robot:
         mesh_mode=(robot.get("collision") or {}).get("mesh_mode", "hull"),
     )
     if robot.get("disabled_pairs"):
-        model.disabled = _read_pairs(Path(robot["disabled_pairs"]), model, xml)
+        model.disabled = _read_pairs(description_path(robot, robot["disabled_pairs"]), model, xml)
     table = _table(name, robot["table"])
     box = _box(name, robot["handover_box"])
     out = Robot(model, mounted, table, box, n_threads=n_threads)
@@ -115,9 +115,26 @@ def build_from_config(robot: dict, gripper: dict, n_threads: int = 1) -> Robot:
     return out
 
 
+def description_path(robot: dict, name: str) -> Path:
+    """A config's file path; ``package://...`` found like a mesh (:mod:`pipeline.robot.meshes`)."""
+    if not name.startswith("package://"):
+        return Path(name)
+    found, tried = resolve(name, Path("."), search_dirs(robot.get("package_dirs") or []))
+    if found is None:
+        raise ConfigError(
+            f"robot '{robot['name']}': '{name}' not found (tried: "
+            f"{', '.join(str(t) for t in tried[:4])}); install the package that ships it "
+            "(pip install example-robot-data) or add its folder to robot.package_dirs"
+        )
+    return found
+
+
 def read_urdf(robot: dict) -> tuple[Path, str]:
-    """The URDF path and text of a robot config (as a dict); RobotModelError if unreadable."""
-    path = Path(robot["urdf"])
+    """The URDF path and text of a robot config (as a dict); RobotModelError if unreadable.
+
+    ``urdf`` may be a ``package://`` path (robot.package_dirs, installed description packages).
+    """
+    path = description_path(robot, robot["urdf"])
     if not path.is_file():
         raise RobotModelError(f"{path}: URDF file not found (robot '{robot['name']}')")
     try:

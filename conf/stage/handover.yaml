@@ -8,3 +8,4 @@ approach_cone_deg: 60.0  # the paper's prefilter; null checks every grasp
 # are stored as not_checked (a cap can drop solutions: tests/stages/test_handover.py measures it).
 max_pairs_per_pose: null
 poses_per_chunk: 8  # unit of parallel work and of resuming
+allow_empty: false  # true: write the tables even when no row is feasible for either arm

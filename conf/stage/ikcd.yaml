@@ -7,3 +7,4 @@ ik_attempts: 2  # IK solutions tried per target before a collision counts
 ik_table_seeds: 3  # restarts from the nearest FK-table samples after the first try
 ik_table_iters: 20  # iterations per restart (fewer, shorter than online IK's 8 x 40)
 grasps_per_chunk: 16  # unit of parallel work and of resuming
+allow_empty: false  # true: write the tables even when no row is feasible for either arm

@@ -235,7 +235,7 @@ class Robot:
             for a, b in self.scene.colliding_pairs(q, cat):
                 la, lb = sorted((link[a], link[b]))
                 out.add((cat, la, lb))
-        return sorted(out)
+        return sorted(out, key=lambda h: (CATEGORIES.index(h[0]), h[1], h[2]))
 
 
 def _take(value: object, rows: np.ndarray, n: int) -> object:

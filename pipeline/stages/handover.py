@@ -30,6 +30,7 @@ import polars as pl
 from pipeline import catalog, io, schemas
 from pipeline.common import show_progress, timed
 from pipeline.config import Config, GripperConfig, RobotConfig
+from pipeline.errors import ConfigError
 from pipeline.feasibility.handover import (
     HandoverSpec,
     pair_clearance_rows,
@@ -41,9 +42,10 @@ from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.robot import key_pose_params, robot_with_object
 from pipeline.parallel import ResumableChunks, fingerprint, map_chunks
 from pipeline.robot.collision import OK
+from pipeline.robot.diagnose import why_empty
 from pipeline.robot.gripper import Gripper
 from pipeline.robots import load_robot
-from pipeline.vocab import ARM_NAMES
+from pipeline.vocab import APPROACH_CONE, ARM_NAMES
 
 log = logging.getLogger(__name__)
 
@@ -199,6 +201,17 @@ def run(cfg: Config) -> None:
         pairs_df = (
             pair_table(parts) if parts else pl.DataFrame(schema=schemas.HANDOVER_PAIRS.columns)
         )
+        if (
+            (grasps_df["status"] != APPROACH_CONE).any()
+            and not (grasps_df["status"] == OK).any()
+            and not hcfg.allow_empty
+        ):
+            checked = grasps_df.filter(pl.col("status") != APPROACH_CONE)  # the prefilter's
+            counts = dict(checked.group_by("status").len().sort("status").iter_rows())
+            raise ConfigError(
+                f"handover {robot_name}/{obj}: no feasible hand-over grasp for either arm: "
+                f"{why_empty(counts, robot)} (handover.allow_empty=true writes the empty tables)"
+            )
         meta = {
             "robot": robot_name,
             "object": obj,

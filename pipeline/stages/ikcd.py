@@ -20,12 +20,14 @@ import polars as pl
 from pipeline import catalog, io, schemas
 from pipeline.common import show_progress, timed
 from pipeline.config import Config, GripperConfig, RobotConfig
+from pipeline.errors import ConfigError
 from pipeline.feasibility.grips import KeyPoseParams
 from pipeline.feasibility.waves import table_feasibility_in_waves
 from pipeline.frames import q_series
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.robot import key_pose_params, robot_with_object
 from pipeline.parallel import ResumableChunks, fingerprint, map_chunks
+from pipeline.robot.diagnose import why_empty
 from pipeline.robot.gripper import Gripper
 from pipeline.robots import load_robot
 
@@ -189,6 +191,14 @@ def run(cfg: Config) -> None:
             )
             frames.append(to_frame(arm, parts))
         table = pl.concat(frames) if frames else pl.DataFrame(schema=schemas.IKCD.columns)
+        counts = dict(table.group_by("status").len().sort("status").iter_rows())
+        n_ok = int(counts.get("ok", 0))
+        if table.height and n_ok == 0 and not cfg.ikcd.allow_empty:
+            raise ConfigError(
+                f"ikcd {robot_name}/{obj}: no feasible (pose, grasp) for either arm: "
+                f"{why_empty(counts, load_robot(cfg.robot, cfg.gripper))} "
+                "(ikcd.allow_empty=true writes the empty table)"
+            )
         io.write_table(
             table,
             "ikcd",
@@ -196,8 +206,6 @@ def run(cfg: Config) -> None:
             {"robot": robot_name, "object": obj, **asdict(params)},
         )
         shutil.rmtree(partial, ignore_errors=True)
-        counts = dict(table.group_by("status").len().sort("status").iter_rows())
-        n_ok = int(counts.get("ok", 0))
         info.update(rows=table.height, feasible=n_ok, ik_solves=ik_solves(counts), statuses=counts)
     if n_ok == 0:
         log.warning(

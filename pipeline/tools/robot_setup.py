@@ -20,7 +20,7 @@ from pipeline import io
 from pipeline.config import Config
 from pipeline.errors import ConfigError, RobotModelError
 from pipeline.robot.pairs import collision_filter, srdf_pairs
-from pipeline.robots import build_from_config, full_geometry, load_robot
+from pipeline.robots import build_from_config, description_path, full_geometry, load_robot
 
 log = logging.getLogger(__name__)
 FILE = "disabled_pairs.txt"
@@ -35,7 +35,7 @@ def run(cfg: Config) -> None:
     links = {f.name for f in model.frames}
     srdf = []
     if robot["srdf"]:
-        path = Path(robot["srdf"])
+        path = description_path(robot, robot["srdf"])
         if not path.is_file():
             raise RobotModelError(f"{path}: SRDF not found (robot.srdf of '{cfg.robot.name}')")
         srdf = srdf_pairs(path.read_text(), links, str(path))

@@ -15,6 +15,7 @@ import polars as pl
 import pytest
 
 from pipeline import catalog, io
+from pipeline.errors import ConfigError
 from pipeline.feasibility.grips import offset_local_z, offset_world_z
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.robots import load_robot
@@ -121,8 +122,10 @@ def test_table_out_of_reach_gives_empty_feasibility(smoke_data, tmp_path, caplog
     for stage in ("mesh", "grasps", "placements"):
         shutil.copytree(src / "processed" / stage, tmp_path / "processed" / stage)
     run_stage(tmp_path, "poses", far)
+    with pytest.raises(ConfigError, match="100 % out_of_reach"):  # stops, naming the cause
+        run_stage(tmp_path, "ikcd", far)
     with caplog.at_level(logging.WARNING):
-        cfg = run_stage(tmp_path, "ikcd", far)
+        cfg = run_stage(tmp_path, "ikcd", [*far, "ikcd.allow_empty=true"])
     table = io.read_table(catalog.path(cfg, "ikcd", robot="nextage", object="ttube"), "ikcd")
     assert table.height > 0 and (table["status"] == "out_of_reach").all()
     assert "no feasible" in caplog.text
