@@ -217,6 +217,7 @@ stages:
       - pipeline/robot/collision.py
       - pipeline/robot/gripper.py
       - pipeline/robot/ik.py
+      - pipeline/robot/meshes.py
       - pipeline/robot/model.py
       - pipeline/robot/robot.py
       - pipeline/stages/graph.py
