@@ -3,8 +3,9 @@
 Every table of :mod:`pipeline.schemas` lives at
 ``<paths.processed>/<stage>/<key...>/<file>``, with the key axes in the order below (the
 ``online_timings`` table, which holds wall times, lives under ``<paths.reports>/timings/``
-instead, so that no other stage depends on it). Stages and tools read and locate tables only
-through here::
+instead: git-ignored and neither a DVC output nor a dependency, so that its wall times never
+reach ``dvc.lock`` and rerunning a stage by hand makes nothing stale; the ``report`` stage reads
+it for Table I only). Stages and tools read and locate tables only through here::
 
     catalog.read(cfg, "ikcd")                       # the composed robot and object
     catalog.read(cfg, "grasps", gripper="robotiq85", object="ttube")

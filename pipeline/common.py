@@ -28,7 +28,7 @@ def processed_dir(cfg: Config, stage: str, *key: str) -> Path:
 
 
 def timing_path(cfg: Config, stage: str, *key: str) -> Path:
-    """``reports/timings/<stage>/<key...>.json`` (never a dependency of another stage)."""
+    """``reports/timings/<stage>/<key...>.json``: git-ignored, not a DVC output or dependency."""
     *head, last = key
     return Path(cfg.paths.reports, "timings", stage, *head, f"{last}.json")
 
