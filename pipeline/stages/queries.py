@@ -35,7 +35,7 @@ import numpy as np
 import polars as pl
 
 from pipeline import catalog, io, schemas
-from pipeline.common import rng, show_progress, timed
+from pipeline.common import progress, rng, show_progress, timed
 from pipeline.config import Config
 from pipeline.frames import steps_frame
 from pipeline.inputs.mesh import load_mesh_outputs
@@ -175,12 +175,9 @@ def compute(
     planners = list(cfg.queries.planners)
     jobs = [(c, j) for c in cfg.queries.conditions for j in range(cfg.scale.n_queries)]
     gens = {c: rng(cfg, "queries", cfg.robot.name, cfg.object.name, c) for c in CONDITIONS}
-    if show_progress(cfg):
-        from tqdm import tqdm
-
-        jobs = tqdm(jobs, desc=f"queries {cfg.robot.name}/{cfg.object.name}")
+    desc = f"queries {cfg.robot.name}/{cfg.object.name}"
     outcomes = []
-    for i, (cond, _) in enumerate(jobs):
+    for i, (cond, _) in enumerate(progress(jobs, desc, enabled=show_progress(cfg), unit="tasks")):
         start, goal_arms = CONDITIONS[cond]
         gi, ti = sample_feasible(gens[cond], inputs, margin, tries, start)
         gg, tg = sample_feasible(gens[cond], inputs, margin, tries, goal_arms)

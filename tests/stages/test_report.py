@@ -14,6 +14,7 @@ from tests.conftest import ensure_queries, run_stage
 FILES = [
     "time_cost.md",
     "time_cost.csv",
+    "time_cost.json",
     "success.md",
     "metrics.json",
     "figures/success.png",
@@ -97,7 +98,9 @@ def test_metrics(report):
     _, reports = report
     m = json.loads((reports / "metrics.json").read_text())
     assert m["tasks"] == 12 and set(m["success_rate"]) == {"single", "dual", "auto"}
-    assert m["median_online_s"] > 0 and m["median_search_s"] >= 0
+    assert not [k for k in m if k.startswith("median_")]  # wall times: not in the DVC metrics
+    t = json.loads((reports / "time_cost.json").read_text())
+    assert t["median_online_s"] > 0 and t["median_search_s"] >= 0 and t["untimed"] == []
     assert m["available"] == ["nextage/ttube"] and "hrp2kai/ttube" in m["missing"]
 
 
