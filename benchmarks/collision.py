@@ -1,11 +1,17 @@
 """Time batched full-robot collision checks -> ``reports/benchmarks/collision.json``.
 
-Run: ``python benchmarks/collision.py [--n 50000] [--threads 2]``. A full-robot check is one
-configuration of both arms, grippers mounted, against itself (minus disabled pairs), the table
-and the other arm. Two batches per robot: ``near_home`` (home + N(0, 0.3 rad) noise: mostly
-free, so every pair runs the broad and often the narrow phase: the slow case) and ``uniform``
-(uniform in the joint limits: mostly colliding, early exit). ``checks_per_s`` is the slower.
-Target (issue 4): >= 20,000 checks/s on 2 cores.
+Run: ``python benchmarks/collision.py [--n 50000] [--threads 2] [--no-meshes]``. A full-robot
+check is one configuration of both arms, grippers mounted, against itself (minus disabled
+pairs), the table and the other arm. Two batches per robot: ``near_home`` (home + N(0, 0.3 rad)
+noise: mostly free, so every pair runs the broad and often the narrow phase: the slow case) and
+``uniform`` (uniform in the joint limits: mostly colliding, early exit). ``checks_per_s`` is the
+slower. Target (issue 4): >= 20,000 checks/s on 2 cores.
+
+``mesh_robot``: the same on a robot with mesh collision geometry, once per
+``robot.collision.mesh_mode`` (hull, coacd, bvh; target for hull, issue 17: >= 20,000/s): the
+TALOS humanoid of ``example-robot-data`` when installed (its URDF as published, 14 arm joints,
+its SRDF's and robot_setup's disabled pairs, Robotiq grippers mounted pointing out of the
+wrists), else the mesh version of the test robot (``tests/robot/meshy.py``).
 """
 
 from __future__ import annotations
@@ -13,7 +19,10 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
+import tempfile
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -21,9 +30,13 @@ from hydra import compose, initialize_config_dir
 from tqdm import tqdm
 
 from pipeline import io
-from pipeline.config import CONF_DIR, register_configs
-from pipeline.robots import load_robot
+from pipeline.config import CONF_DIR, RobotConfig, register_configs
+from pipeline.robot.pairs import collision_filter, srdf_pairs
+from pipeline.robots import build_from_config, description_path, full_geometry, load_robot
 from pipeline.runner import to_config
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from machine import load, machine  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -37,13 +50,115 @@ def rate(robot, Q: np.ndarray) -> tuple[float, float, float]:
     return len(Q) / wall, len(Q) / cpu, float((status == "ok").mean())
 
 
+TALOS = "package://example-robot-data/robots/talos_data"
+
+
+def talos_config() -> dict | None:
+    """TALOS as a robot config (plain dict), or None when example-robot-data is missing."""
+    arms = {}
+    for side, sign in (("right", -1.0), ("left", 1.0)):
+        home = [0.25847 * sign, 0.173046 * sign, -0.0002 * sign, -0.525366, 0.0, 0.0, 0.1]
+        arms[side] = {
+            "joints": [f"arm_{side}_{i}_joint" for i in range(1, 8)],
+            "flange": f"gripper_{side}_base_link",
+            "home": home,
+        }
+    cfg = asdict(RobotConfig(name="talos", urdf=f"{TALOS}/robots/talos_reduced.urdf"))
+    cfg.update(
+        srdf=f"{TALOS}/srdf/talos.srdf",
+        arms=arms,
+        table={"height_m": -0.05, "center_xy_m": [0.55, 0.0], "size_xy_m": [0.35, 0.7]},
+        handover_box={"min_m": [0.35, -0.1, 0.1], "max_m": [0.5, 0.1, 0.3]},
+    )
+    cfg["table"]["thickness_m"] = 0.05
+    try:
+        description_path(cfg, cfg["urdf"])
+    except Exception:
+        return None
+    return cfg
+
+
+def meshy_config(tmp: Path) -> dict:
+    sys.path.insert(0, str(ROOT))
+    from tests.robot.meshy import meshy_config as mc
+    from tests.robot.meshy import write_meshy
+
+    return asdict(mc(write_meshy(tmp)))
+
+
+def mesh_robot_rows(n: int, threads: int, gripper: dict) -> dict:
+    """Checks/s of the mesh robot per mesh mode, with the time to build its filter."""
+    tmp = Path(tempfile.mkdtemp())
+    cfg = talos_config() or meshy_config(tmp)
+    out: dict = {"robot": cfg["name"], "urdf": cfg["urdf"], "modes": {}}
+    # the TCP's z must point out of the hand: TALOS's wrist frames have z along the forearm
+    grip = {**gripper, "flange_T_tcp_rpy": [3.141592653589793, 0.0, 0.0]}
+    grip["flange_T_tcp_xyz"] = [0.0, 0.0, -gripper["flange_T_tcp_xyz"][2]]
+    for mode in ("hull", "coacd", "bvh"):
+        cfg["collision"] = {"mesh_mode": mode}
+        t0 = time.perf_counter()
+        model, geom, xml, _ = full_geometry(cfg)
+        build_s = time.perf_counter() - t0
+        srdf = []
+        if cfg.get("srdf"):
+            text = description_path(cfg, cfg["srdf"]).read_text()
+            srdf = srdf_pairs(text, {f.name for f in model.frames}, "srdf")
+        t0 = time.perf_counter()
+        filt = collision_filter(model, geom, xml, srdf, 10_000, 0.95, 0)
+        setup_s = time.perf_counter() - t0
+        pairs = tmp / f"pairs_{mode}.txt"
+        pairs.write_text(filt.text(0.95))
+        robot = build_from_config({**cfg, "disabled_pairs": str(pairs)}, grip, threads)
+        row = {
+            "geometry_build_s": round(build_s, 2),
+            "robot_setup_s": round(setup_s, 2),
+            "disabled": {
+                "adjacent": len(filt.adjacent),
+                "srdf": len(filt.srdf),
+                "always": len(filt.always),
+                "never": len(filt.never),
+            },
+            "pairs_sampled": filt.n_checked,
+            "home_collisions": [list(h) for h in robot.colliding_links()],
+        }
+        row |= bench_robot(robot, n, threads)
+        out["modes"][mode] = row
+        tqdm.write(f"mesh robot {cfg['name']} {mode:5s} {row['checks_per_s']:7d} checks/s")
+    return out
+
+
+def bench_robot(robot, n: int, threads: int) -> dict:
+    lo = robot.model.model.lowerPositionLimit
+    hi = robot.model.model.upperPositionLimit
+    gen = np.random.default_rng(0)
+    batches = {
+        "near_home": np.clip(robot.q_home + gen.normal(0, 0.3, (n, robot.nq)), lo, hi),
+        "uniform": gen.uniform(lo, hi, (n, robot.nq)),
+    }
+    row: dict = {"threads": threads, "n": n}
+    for key, Q in batches.items():
+        wall, cpu, free = rate(robot, Q)
+        row[key] = {
+            "checks_per_s": round(wall),
+            "checks_per_cpu_s": round(cpu),
+            "fraction_ok": round(free, 4),
+        }
+    row["checks_per_s"] = min(row[k]["checks_per_s"] for k in batches)
+    scene = robot.scene
+    row["n_geometries"] = len(scene.info)
+    row["n_pairs"] = sum(len(p) for p in scene._pair_sets.values())
+    return row
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--n", type=int, default=50_000)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--no-meshes", action="store_true", help="skip the mesh robot")
     args = parser.parse_args()
     os.chdir(ROOT)
     register_configs()
+    load_start = load()
     out: dict[str, dict] = {}
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
         names = list(compose(config_name="config").dataset.robots)
@@ -51,32 +166,23 @@ def main() -> None:
             cfg = to_config(compose(config_name="config", overrides=[f"robot={name}"]))
             assert cfg.robot is not None
             robot = load_robot(cfg.robot, cfg.gripper, n_threads=args.threads)
-            lo = robot.model.model.lowerPositionLimit
-            hi = robot.model.model.upperPositionLimit
-            gen = np.random.default_rng(0)
-            batches = {
-                "near_home": np.clip(robot.q_home + gen.normal(0, 0.3, (args.n, robot.nq)), lo, hi),
-                "uniform": gen.uniform(lo, hi, (args.n, robot.nq)),
-            }
-            row: dict = {"threads": args.threads, "n": args.n}
-            for key, Q in batches.items():
-                wall, cpu, free = rate(robot, Q)
-                row[key] = {
-                    "checks_per_s": round(wall),
-                    "checks_per_cpu_s": round(cpu),
-                    "fraction_ok": round(free, 4),
-                }
-            row["checks_per_s"] = min(row[k]["checks_per_s"] for k in batches)
-            scene = robot.scene
-            row["n_geometries"] = len(scene.info)
-            row["n_pairs"] = sum(len(p) for p in scene._pair_sets.values())
+            row = bench_robot(robot, args.n, args.threads)
             out[name] = row
             tqdm.write(
                 f"{name:8s} {row['checks_per_s']:7d} checks/s "
                 f"(near home {row['near_home']}, uniform {row['uniform']})"
             )
+        if not args.no_meshes:
+            grip = asdict(
+                to_config(compose(config_name="config", overrides=["gripper=robotiq85"])).gripper
+            )
+            out["mesh_robot"] = mesh_robot_rows(args.n, args.threads, grip)
+    out["machine"] = machine(load_start)
     io.write_json(ROOT / "reports/benchmarks/collision.json", out)
-    print(json.dumps({r: v["checks_per_s"] for r, v in out.items()}))
+    summary = {r: v["checks_per_s"] for r, v in out.items() if "checks_per_s" in v}
+    if "mesh_robot" in out:
+        summary |= {f"mesh_{m}": v["checks_per_s"] for m, v in out["mesh_robot"]["modes"].items()}
+    print(json.dumps(summary))
 
 
 if __name__ == "__main__":
