@@ -114,6 +114,7 @@ stages:
       - conf/robot/${item.robot.name}.yaml
       - conf/gripper/${item.robot.gripper}.yaml
       - pipeline/geometry/__init__.py
+      - pipeline/geometry/obstacles.py
       - pipeline/geometry/poses.py
       - pipeline/robot
       - pipeline/stages/poses.py
@@ -143,6 +144,8 @@ stages:
       - conf/robot/${item.robot.name}.yaml
       - conf/gripper/${item.robot.gripper}.yaml
       - pipeline/feasibility
+      - pipeline/geometry/__init__.py
+      - pipeline/geometry/obstacles.py
       - pipeline/inputs/__init__.py
       - pipeline/inputs/mesh.py
       - pipeline/inputs/robot.py
@@ -176,6 +179,7 @@ stages:
       - conf/gripper/${item.robot.gripper}.yaml
       - pipeline/feasibility
       - pipeline/geometry/__init__.py
+      - pipeline/geometry/obstacles.py
       - pipeline/geometry/poses.py
       - pipeline/inputs/__init__.py
       - pipeline/inputs/mesh.py
@@ -210,6 +214,7 @@ stages:
       - conf/robot/${item.robot.name}.yaml
       - pipeline/feasibility
       - pipeline/geometry/__init__.py
+      - pipeline/geometry/obstacles.py
       - pipeline/geometry/poses.py
       - pipeline/regrasp
       - pipeline/robot/__init__.py
@@ -251,11 +256,13 @@ stages:
       - conf/gripper/${item.robot.gripper}.yaml
       - pipeline/feasibility
       - pipeline/geometry/__init__.py
+      - pipeline/geometry/obstacles.py
       - pipeline/geometry/poses.py
       - pipeline/inputs/__init__.py
       - pipeline/inputs/mesh.py
       - pipeline/inputs/online.py
       - pipeline/inputs/robot.py
+      - pipeline/inputs/scene.py
       - pipeline/motion
       - pipeline/regrasp
       - pipeline/robot
@@ -275,6 +282,7 @@ stages:
       - conf/motion/default.yaml:
       - conf/stage/poses.yaml:
       - conf/scale/default.yaml:
+      - conf/scene/empty.yaml:
       - conf/config.yaml:
         - seed
       outs:
@@ -289,6 +297,8 @@ stages:
       - data/raw/robots/${item.name}
       - conf/robot/${item.name}.yaml
       - conf/gripper/${item.gripper}.yaml
+      - pipeline/geometry/__init__.py
+      - pipeline/geometry/obstacles.py
       - pipeline/inputs/__init__.py
       - pipeline/inputs/mesh.py
       - pipeline/inputs/plan_view.py

@@ -23,6 +23,7 @@ defaults:
   - gripper: null  # before robot: a robot's config chooses its gripper (cfg.gripper)
   - robot: null
   - scale: default
+  - scene: empty  # the cell at query time (plan, queries, render, view): conf/scene/<name>.yaml
   - compute: loky
   - _self_
   - override hydra/job_logging: stdout

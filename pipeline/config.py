@@ -114,6 +114,41 @@ class RobotConfig:
 
 
 @dataclass
+class ObstacleConfig:
+    """One obstacle of a scene (pipeline/geometry/obstacles.py)."""
+
+    name: str = MISSING
+    shape: str = MISSING  # box | cylinder | mesh
+    size_m: list[float] | None = None  # box: full extents along its x, y, z
+    radius_m: float | None = None  # cylinder (its axis is its z)
+    length_m: float | None = None
+    path: str | None = None  # mesh: any file trimesh reads (relative to the project root)
+    units: str = "m"  # mesh: m | mm
+    frame: str = "table"  # table: xyz from the table top's centre (z up); world: the robot's
+    xyz: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # its centre, metres
+    rpy: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # rad, fixed x, y, z
+
+
+@dataclass
+class SceneTableConfig:
+    """Changes to the robot's table; a field left null keeps the robot's value."""
+
+    height_m: float | None = None
+    center_xy_m: list[float] | None = None
+    size_xy_m: list[float] | None = None
+
+
+@dataclass
+class SceneConfig:
+    """The cell at query time (conf/scene/<name>.yaml): the table and obstacles. The offline
+    stages never see it; plan, queries, render and view do."""
+
+    name: str = MISSING
+    table: SceneTableConfig = field(default_factory=SceneTableConfig)
+    obstacles: list[ObstacleConfig] = field(default_factory=list)
+
+
+@dataclass
 class ScaleConfig:
     """How finely the pipeline discretises: smoke (tests), default, paper."""
 
@@ -314,6 +349,7 @@ class Config:
     robot: RobotConfig | None = None
     gripper: GripperConfig | None = None
     scale: ScaleConfig = field(default_factory=ScaleConfig)
+    scene: SceneConfig = field(default_factory=SceneConfig)
     compute: ComputeConfig = field(default_factory=ComputeConfig)
     dataset: DatasetConfig = field(default_factory=DatasetConfig)
     paths: PathsConfig = field(default_factory=PathsConfig)

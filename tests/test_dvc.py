@@ -26,6 +26,7 @@ DISPATCH = {"pipeline", "pipeline.config", "pipeline.__main__", "pipeline.runner
 DISPATCH |= {"pipeline.names", "pipeline.registry"}
 # config sections whose values live in a params file, and that file
 SECTION_FILES = {"scale": "conf/scale/default.yaml", "motion": "conf/motion/default.yaml"}
+SECTION_FILES["scene"] = "conf/scene/empty.yaml"  # the default cell (the queries' scene)
 STAGE_SECTIONS = {"task": "plan"}  # section -> conf/stage/<name>.yaml, where they differ
 IGNORED = {"paths", "compute", "progress", "dataset", "robot", "object", "gripper", "stage"}
 IGNORED |= {"name", "urdf"}  # fields of a RobotConfig that robots.py calls `cfg`

@@ -19,6 +19,7 @@ from pipeline.feasibility.grips import KeyPoseParams
 from pipeline.frames import q_matrix
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.robot import robot_with_object
+from pipeline.inputs.scene import Scene, load_scene, robot_in_scene
 from pipeline.motion.replanning import ArmGrips, GripIndex
 from pipeline.regrasp.contract import SearchGraph
 from pipeline.regrasp.kinds import EdgeKind, Grips, HandoverPairs, NodeKind
@@ -36,9 +37,10 @@ class OnlineInputs:
     graphs: dict[str, SearchGraph]
     obj: ObjectGrasps
     params: KeyPoseParams
-    table: TableConfig
+    table: TableConfig  # the scene's table (the robot's unless the scene changes it)
     pose_T: np.ndarray  # (n, 4, 4) the graph's table poses (poses.world_T_obj)
     handover_T: np.ndarray  # (h, 4, 4) hand-over poses
+    scene: Scene | None = None  # the cell (cfg.scene); its obstacles are in robot.scene
 
 
 def load_online(cfg: Config) -> OnlineInputs:
@@ -66,17 +68,26 @@ def load_online(cfg: Config) -> OnlineInputs:
         accessible=accessible,
         table_height_m=cfg.robot.table.height_m,
     )
-    robot = robot_with_object(cfg.robot, cfg.gripper, name, load_mesh_outputs(cfg, name).parts)
+    parts = load_mesh_outputs(cfg, name).parts
+    base = robot_with_object(cfg.robot, cfg.gripper, name, parts)
+    assert base.table is not None
+    scene = load_scene(cfg, base.table)
+    robot = robot_in_scene(base, scene)
+    if robot is not base:
+        robot.add_object(name, parts)
+    t = scene.table
+    table = TableConfig(t.height_m, list(t.center_xy_m), list(t.size_xy_m), t.thickness_m)
     params = KeyPoseParams(cfg.ikcd.pregrasp_m, cfg.ikcd.lift_m, cfg.ikcd.ik_attempts)
-    warm_up(robot, obj, params, cfg.robot.table.center_xy_m)
+    warm_up(robot, obj, params, table.center_xy_m)
     return OnlineInputs(
         robot=robot,
         graphs=graphs,
         obj=obj,
         params=params,
-        table=cfg.robot.table,
+        table=table if scene.table != base.table else cfg.robot.table,
         pose_T=poses["world_T_obj"].to_numpy().reshape(-1, 4, 4),
         handover_T=hposes["world_T_obj"].to_numpy().reshape(-1, 4, 4),
+        scene=scene,
     )
 
 

@@ -254,6 +254,18 @@ def mesh_model(vertices: np.ndarray, faces: np.ndarray) -> coal.BVHModelOBBRSS:
     return bvh
 
 
+def _obstacle_geometry(ob: Any) -> tuple[coal.CollisionGeometry, tuple[np.ndarray, float]]:
+    """A scene obstacle (:class:`~pipeline.geometry.obstacles.Obstacle`, plain data) as a coal
+    shape in its own frame and its bounding sphere."""
+    if ob.kind == "box":
+        box = coal.Box(*ob.size_m)
+        return box, _sphere(box)
+    if ob.kind == "cylinder":
+        cyl = coal.Cylinder(ob.radius_m, ob.length_m)
+        return cyl, _sphere(cyl)
+    return mesh_model(ob.vertices, ob.faces), _points_sphere(ob.vertices)
+
+
 def _points_sphere(points: np.ndarray) -> tuple[np.ndarray, float]:
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     c = (pts.min(axis=0) + pts.max(axis=0)) / 2.0
@@ -325,6 +337,7 @@ class CollisionModel:
     pairs: np.ndarray  # (P, 2) shape indices
     category: np.ndarray  # (P,) str
     home_colliding: list[tuple[str, str]] = field(default_factory=list)
+    obstacle_T: dict[int, np.ndarray] = field(default_factory=dict)  # shape index -> world_T
     _functors: list[Any] = field(default_factory=list)
 
     # ------------------------------------------------------------------ building
@@ -411,9 +424,16 @@ class CollisionModel:
             sphere = _points_sphere(object_vertices)
         object_index = len(shapes)
         shapes.append(Shape("object", "object", -1, obj, *sphere))
+        obstacle_T: dict[int, np.ndarray] = {}
+        for ob in robot.obstacles:  # the scene's, from their plain description
+            geom, o_sphere = _obstacle_geometry(ob)
+            obstacle_T[len(shapes)] = np.asarray(ob.world_T, dtype=np.float64)
+            shapes.append(Shape(f"obstacle/{ob.name}", "obstacle", -2, geom, *o_sphere))
         pairs: list[tuple[int, int]] = []
         cats: list[str] = []
-        robot_shapes = [i for i, sh in enumerate(shapes) if sh.owner not in ("table", "object")]
+        robot_shapes = [
+            i for i, sh in enumerate(shapes) if sh.owner not in ("table", "object", "obstacle")
+        ]
         for ii, i in enumerate(robot_shapes):
             for i2 in robot_shapes[ii + 1 :]:
                 sa, sb = shapes[i], shapes[i2]
@@ -425,7 +445,10 @@ class CollisionModel:
             if table_index >= 0 and shapes[i].body != shapes[table_index].body:
                 pairs.append((i, table_index))
                 cats.append(TABLE)
-        for i in robot_shapes + ([table_index] if table_index >= 0 else []):
+            for o in obstacle_T:
+                pairs.append((i, o))
+                cats.append(TABLE)
+        for i in robot_shapes + ([table_index] if table_index >= 0 else []) + list(obstacle_T):
             pairs.append((i, object_index))
             cats.append(OBJECT)
         out = cls(
@@ -446,6 +469,7 @@ class CollisionModel:
             object_index,
             np.array(pairs, dtype=np.int64).reshape(-1, 2),
             np.array(cats, dtype="<U16"),
+            obstacle_T=obstacle_T,
         )
         out._consistent_with(robot, path)
         out._drop_home_collisions(robot)
@@ -538,6 +562,8 @@ class CollisionModel:
             T = np.eye(4)
             T[:3, 3] = (*t.center_xy_m, t.height_m - t.thickness_m / 2.0)
             out[:, self.table_index] = T
+        for i, T in self.obstacle_T.items():
+            out[:, i] = T
         return out
 
     # ------------------------------------------------------------------ checks

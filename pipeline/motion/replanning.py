@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -19,7 +19,8 @@ from pipeline.motion.planner import MotionParams, MotionResult, plan_motion
 from pipeline.motion.segments import Grip, key_steps
 from pipeline.motion.validate import Validation, validate
 from pipeline.regrasp import search
-from pipeline.regrasp.blacklist import Blacklist, Transition
+from pipeline.regrasp.blacklist import Blacklist, Transition, grip_edges
+from pipeline.regrasp.kinds import ARM_NAMES, NodeKind
 from pipeline.regrasp.partial import ObjectGrasps, PartialGraph, make_query
 from pipeline.regrasp.search import PlanResult, SearchGraph
 from pipeline.robot.robot import Robot
@@ -151,7 +152,15 @@ def plan_task_motion(
     grip_of = grip_lookup(index, obj, init, goal)
     blacklist = [Blacklist()]
 
+    clear: set[int] = set()  # grip nodes already checked against the scene
+
     def motion_of(result: PlanResult):  # noqa: ANN202 - MotionResult
+        if robot.obstacles:
+            blocked = scene_blocked(robot, obj.name, graph, result.nodes, grip_of, clear)
+            if blocked:
+                return MotionResult(
+                    False, None, [], blocked_by=blocked, cause="scene: a grip hits an obstacle"
+                )
         return plan_motion(robot, obj.name, key_steps(result.steps, grip_of), params, seed=seed)
 
     def replan(block: Transition) -> PlanResult | None:
@@ -175,6 +184,92 @@ def plan_task_motion(
             object_faces=object_faces,
         )
     return TaskMotion(outcome, validation)
+
+
+def scene_blocked(
+    robot: Robot,
+    obj: str,
+    graph: SearchGraph,
+    nodes: np.ndarray,
+    grip_of: Callable[[str, int, str, int, int], Grip],
+    clear: set[int],
+) -> Transition:
+    """The offline grips of a path that the scene's obstacles block, as a Transition that
+    removes them (empty: all clear). Checked lazily, only the grips a found path visits, in one
+    batched call: each grip's stored grasp, pre-grasp (and lift) configuration with the object
+    resting at its pose (held at the lift, and at a hand-over pose) against the obstacles. The
+    start and goal grips come from G_i and G_g, computed in the scene already. ``clear``
+    collects the grips that passed, so a replan does not check them again."""
+    g = graph.graph
+    info = g.node_info(nodes)
+    todo = [
+        k
+        for k, n in enumerate(np.asarray(nodes).tolist())
+        if n < g.hub0 and n not in clear and info["kind"][k] in (NodeKind.GRIP, NodeKind.HGRIP)
+    ]
+    if not todo:
+        return Transition()
+    bad: list[int] = []
+    for k in todo:
+        arm = ARM_NAMES[int(info["arm"][k])]
+        table = int(info["kind"][k]) == NodeKind.GRIP
+        where = (
+            ("table", int(info["pose"][k]), -1)
+            if table
+            else ("handover", -1, int(info["handover"][k]))
+        )
+        grip = grip_of(arm, int(info["grasp"][k]), where[0], where[1], where[2])
+        tcp_T_obj = np.linalg.inv(grip.obj_T_grasp)
+        qs = [grip.q_pregrasp, grip.q_grasp] + ([grip.q_lift] if grip.q_lift is not None else [])
+        q = robot.full_q({arm: np.stack(qs)})
+        jaw = np.array([grip.open_jaw_m, grip.jaw_m, grip.jaw_m][: len(qs)])
+        cats = ("table_collision", "object_collision")
+        st = robot.check(q[:2], {arm: jaw[:2]}, obj, grip.world_T_obj, categories=cats)
+        ok = bool(np.all(st == "ok"))
+        if ok and len(qs) == 3 or not table:
+            held = q[2:] if table else q[1:2]
+            st2 = robot.check(
+                held, {arm: jaw[-1:]}, obj, held_by=arm, tcp_T_obj=tcp_T_obj, categories=cats
+            )
+            ok = ok and bool(np.all(st2 == "ok"))
+        n = int(nodes[k])
+        if ok:
+            clear.add(n)
+        else:
+            bad.append(n)
+    return Transition(removed=grip_edges(graph, np.asarray(bad))) if bad else Transition()
+
+
+def search_in_scene(
+    robot: Robot,
+    obj: ObjectGrasps,
+    graph: SearchGraph,
+    index: GripIndex,
+    init: PartialGraph,
+    goal: PartialGraph,
+    first: PlanResult,
+    condition: str | None = None,
+    max_rounds: int = 100,
+) -> tuple[PlanResult, int]:
+    """The fewest-regrasp plan whose offline grips clear the scene's obstacles: check the found
+    path's grips (:func:`scene_blocked`), remove the blocked ones, search again. Returns the
+    plan (or the failed search) and how many grips were removed."""
+    if not robot.obstacles or not first.success:
+        return first, 0
+    query = make_query(init, goal)
+    grip_of = grip_lookup(index, obj, init, goal)
+    clear: set[int] = set()
+    bl, res, removed = Blacklist(), first, 0
+    for _ in range(max_rounds):
+        blocked = scene_blocked(robot, obj.name, graph, res.nodes, grip_of, clear)
+        if not blocked:
+            return res, removed
+        removed += len({e for e in blocked.removed})
+        bl = bl.add(blocked)
+        res = search.replan(graph, query, bl, condition)
+        if not res.success:
+            return res, removed
+    return replace(res, success=False, failure="max_rounds"), removed
 
 
 @dataclass

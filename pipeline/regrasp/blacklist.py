@@ -18,6 +18,8 @@ turns       ``(hub, e_in, e_out)``: a path that reaches ``hub`` over compact edg
             ``e_out``'s grip, in that direction. ``e_out`` may be a HANDOVER edge beyond the
             hub: "from this predecessor, not to this hand-over pair" (the dual-arm carry to a
             hand-over depends on where the giver comes from)
+removed     compact edges removed outright, with :meth:`SearchGraph.without_edges` (every edge
+            of a grip whose stored configuration the scene's obstacles block)
 =========== ===============================================================================
 
 Everything is directed: the failed motion went one way. The search honours a blacklist exactly
@@ -59,9 +61,10 @@ class Transition:
     targets: tuple[int, ...] = ()
     exits: tuple[Exit, ...] = ()
     turns: tuple[Turn, ...] = ()
+    removed: tuple[int, ...] = ()  # compact edges removed outright (a grip the scene blocks)
 
     def __bool__(self) -> bool:
-        return bool(self.sources or self.targets or self.exits or self.turns)
+        return bool(self.sources or self.targets or self.exits or self.turns or self.removed)
 
     def describe(self) -> str:
         parts = [
@@ -69,6 +72,7 @@ class Transition:
             *(f"target {t}" for t in self.targets),
             *(f"exit {n}->{e}" for n, e in self.exits),
             *(f"turn {a}->{h}->{b}" for h, a, b in self.turns),
+            *(f"edge {e}" for e in self.removed),
         ]
         return ", ".join(parts) or "nothing"
 
@@ -81,6 +85,7 @@ class Blacklist:
     targets: frozenset[int] = field(default_factory=frozenset)
     exits: frozenset[Exit] = field(default_factory=frozenset)
     turns: frozenset[Turn] = field(default_factory=frozenset)
+    removed: frozenset[int] = field(default_factory=frozenset)
 
     def add(self, t: Transition) -> Blacklist:
         return Blacklist(
@@ -88,10 +93,23 @@ class Blacklist:
             self.targets | set(t.targets),
             self.exits | set(t.exits),
             self.turns | set(t.turns),
+            self.removed | set(t.removed),
         )
 
     def __bool__(self) -> bool:
-        return bool(self.sources or self.targets or self.exits or self.turns)
+        return bool(self.sources or self.targets or self.exits or self.turns or self.removed)
+
+
+def grip_edges(sg: SearchGraph, nodes: IntArray) -> tuple[int, ...]:
+    """Every compact edge of grip and hgrip ``nodes``: removing them removes the grips."""
+    g = sg.graph
+    out: list[int] = []
+    for n in np.asarray(nodes, dtype=np.int64).tolist():
+        if n < g.n_grip:
+            out += ([n] if g.n_table_edges else []) + [g.n_table_edges + n]
+        elif n < g.hub0:
+            out.append(g.e_transfer_hgrip0 + n - g.n_grip)
+    return tuple(out)
 
 
 def step_transitions(

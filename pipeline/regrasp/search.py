@@ -201,6 +201,8 @@ def plan(
     if not len(targets):
         return PlanResult(False, NO_GOAL_GRASP)
     t0 = time.perf_counter()
+    if blacklist and blacklist.removed:
+        search_graph = search_graph.without_edges(sorted(blacklist.removed))
     if blacklist:
         sources = sources[~np.isin(sources, list(blacklist.sources))]
         targets = targets[~np.isin(targets, list(blacklist.targets))]

@@ -25,6 +25,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.spatial.transform import Rotation
 
+from pipeline.geometry.obstacles import Obstacle
 from pipeline.robot.gripper import SHAPE_NAMES, Gripper, convex_shape, gripper_boxes, tcp_T_shapes
 from pipeline.robot.model import BODY, RobotModel
 from pipeline.vocab import COLLISIONS as CATEGORIES
@@ -34,6 +35,7 @@ from pipeline.vocab import OK
 _ROBOT = {"self_collision": "self", "table_collision": "table", "arm_collision": "arm"}
 STATUS_DTYPE = "<U16"
 OBJECT_MODES = ("world", "right", "left")
+ENVIRONMENT = ("table", "obstacle")  # fixed world geometry: the table_collision category
 _FINGER_SIDE = {"finger_left": 0, "pad_left": 0, "finger_right": 1, "pad_right": 1}
 
 
@@ -77,8 +79,10 @@ class CollisionScene:
         grippers: dict[str, Gripper],
         table: TableSpec | None,
         n_threads: int = 1,
+        obstacles: tuple[Obstacle, ...] = (),
     ) -> None:
         self.robot = robot
+        self.obstacles = tuple(obstacles)
         self.grippers = dict(grippers)
         self.table = table
         self.n_threads = int(n_threads)
@@ -96,6 +100,11 @@ class CollisionScene:
             self._add(
                 pin.GeometryObject("table", 0, _se3(table.world_T_box()), box),
                 _Geom("table", "table", "table", 0),
+            )
+        for ob in self.obstacles:
+            self._add(
+                pin.GeometryObject(f"obstacle/{ob.name}", 0, _se3(ob.world_T), obstacle_shape(ob)),
+                _Geom(f"obstacle/{ob.name}", "obstacle", "obstacle", 0),
             )
         self.nq = int(self.model.nq)
         self.q_default = pin.neutral(self.model)
@@ -179,7 +188,7 @@ class CollisionScene:
 
     def _adjacent(self, ja: int, jb: int) -> bool:
         """Bodies adjacent in the reduced tree, skipping bodies without geometry."""
-        with_geom = {g.body for g in self.info if g.owner not in ("table", "object")} | {0}
+        with_geom = {g.body for g in self.info if g.owner not in (*ENVIRONMENT, "object")} | {0}
         parents = self.robot.model.parents
 
         def up(j: int) -> int:
@@ -201,10 +210,10 @@ class CollisionScene:
                     ok = (
                         len(owners & set(arms)) >= 1
                         and (a.owner == b.owner or BODY in owners)
-                        and "table" not in owners
+                        and not owners & set(ENVIRONMENT)
                     )
-                elif category == "table":
-                    ok = "table" in owners and len(owners & set(arms)) == 1
+                elif category == "table":  # arms and grippers vs the table and obstacles
+                    ok = bool(owners & set(ENVIRONMENT)) and len(owners & set(arms)) == 1
                 else:  # arm
                     ok = len(owners & set(arms)) == 2 and a.owner != b.owner
                 if ok and (category == "table" or self._allowed(a, b)):
@@ -372,18 +381,27 @@ class CollisionScene:
 
     def table_body_overlap(self) -> list[str]:
         """Names of the body's (non-arm) geometries that intersect the table box."""
-        if self.table is None:
-            return []
+        body = {g.name for g in self.info if g.owner == BODY}
+        return [b for b, _ in self.environment_overlaps(self.q_default, ("table",)) if b in body]
+
+    def environment_overlaps(
+        self, Q: np.ndarray, owners: tuple[str, ...] = ENVIRONMENT
+    ) -> list[tuple[str, str]]:
+        """(robot geometry, table or obstacle) name pairs in collision at one extended
+        configuration Q (nq_ext,), the body included (which moving checks leave out)."""
         gm = self.geom.clone()
-        t = next(i for i, g in enumerate(self.info) if g.owner == "table")
-        body = [i for i, g in enumerate(self.info) if g.owner == BODY]
-        for i in body:
-            gm.addCollisionPair(pin.CollisionPair(i, t))
+        env = [i for i, g in enumerate(self.info) if g.owner in owners]
+        rob = [i for i, g in enumerate(self.info) if g.owner not in (*ENVIRONMENT, "object")]
+        pairs = [(i, e) for e in env for i in rob]
+        if not pairs:
+            return []
+        for i, e in pairs:
+            gm.addCollisionPair(pin.CollisionPair(i, e))
         gd, data = gm.createData(), self.model.createData()
-        pin.computeCollisions(self.model, data, gm, gd, self.q_default, False)
+        pin.computeCollisions(self.model, data, gm, gd, Q, False)
         return [
-            self.info[body[k]].name
-            for k in range(len(body))
+            (self.info[i].name, self.info[e].name)
+            for k, (i, e) in enumerate(pairs)
             if gd.collisionResults[k].isCollision()
         ]
 
@@ -401,3 +419,20 @@ class CollisionScene:
             if gd.collisionResults[k].isCollision():
                 out.append((self.info[cp.first].name, self.info[cp.second].name))
         return out
+
+
+def obstacle_shape(ob: Obstacle) -> coal.CollisionGeometry:
+    """The coal shape of an obstacle in its own frame: a box, a cylinder (z axis) or a mesh
+    (BVH: its triangles, so a shelf or a bin keeps its hollows)."""
+    if ob.kind == "box":
+        return coal.Box(*ob.size_m)
+    if ob.kind == "cylinder":
+        return coal.Cylinder(ob.radius_m, ob.length_m)
+    bvh = coal.BVHModelOBBRSS()
+    v = np.ascontiguousarray(ob.vertices, dtype=np.float64)
+    f = np.ascontiguousarray(ob.faces, dtype=np.int64)
+    bvh.beginModel(len(f), len(v))
+    bvh.addVertices(v)
+    bvh.addTriangles(f)
+    bvh.endModel()
+    return bvh

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline.geometry.obstacles import Obstacle
 from pipeline.robot.chain import fk
 from pipeline.robot.collision import CATEGORIES, OK, STATUS_DTYPE, CollisionScene, TableSpec
 from pipeline.robot.gripper import Gripper, flange_T_tcp
@@ -39,6 +40,7 @@ class Robot:
         handover_box: Box3 | None = None,
         ik_params: IKParams | None = None,
         n_threads: int = 1,
+        obstacles: tuple[Obstacle, ...] = (),
     ) -> None:
         self.model = model
         self.name = model.name
@@ -47,6 +49,7 @@ class Robot:
         self.handover_box = handover_box
         self.ik_params = ik_params or IKParams()
         self.n_threads = n_threads
+        self.obstacles = tuple(obstacles)  # a scene's, checked as the table is
         self.urdf_path: str | None = None  # the description file, when built from one
         self._ik: dict[tuple[str, IKParams], IKSolver] = {}
         self._scene: CollisionScene | None = None
@@ -200,12 +203,33 @@ class Robot:
     @property
     def scene(self) -> CollisionScene:
         if self._scene is None:
-            self._scene = CollisionScene(self.model, self.grippers, self.table, self.n_threads)
+            self._scene = CollisionScene(
+                self.model, self.grippers, self.table, self.n_threads, self.obstacles
+            )
         return self._scene
 
     def add_object(self, name: str, parts: list[tuple[np.ndarray, np.ndarray]]) -> None:
         """Register an object for collision checks by its convex parts (object frame, metres)."""
         self.scene.add_object(name, parts)
+
+    def in_scene(self, table: TableSpec | None, obstacles: tuple[Obstacle, ...]) -> Robot:
+        """The same robot in another cell: ``table`` (None: keep this one's) and obstacles.
+
+        Shares the model and the IK solvers; objects must be registered again. The home
+        configuration is not checked here (:func:`pipeline.inputs.scene.robot_in_scene` does).
+        """
+        out = Robot(
+            self.model,
+            self.grippers,
+            self.table if table is None else table,
+            self.handover_box,
+            self.ik_params,
+            self.n_threads,
+            obstacles,
+        )
+        out.urdf_path, out.package_dirs = self.urdf_path, self.package_dirs
+        out._ik = self._ik
+        return out
 
     def check(
         self,

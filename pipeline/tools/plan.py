@@ -20,12 +20,16 @@ from __future__ import annotations
 
 import logging
 import math
+from dataclasses import replace
 
 from pipeline import catalog, io
 from pipeline.config import Config, TableConfig
 from pipeline.errors import ConfigError
 from pipeline.frames import steps_frame
-from pipeline.inputs.online import load_online, table_bounds
+from pipeline.inputs.mesh import load_mesh_outputs
+from pipeline.inputs.online import grip_index, load_online, table_bounds
+from pipeline.inputs.scene import blocking_obstacle
+from pipeline.motion.replanning import search_in_scene
 from pipeline.regrasp.partial import (
     TaskPlan,
     TaskPose,
@@ -33,6 +37,7 @@ from pipeline.regrasp.partial import (
     solve,
     step_poses,
 )
+from pipeline.regrasp.search import graph_key
 from pipeline.regrasp.steps import format_plan
 from pipeline.vocab import ARM_NAMES, CONDITIONS, PLANNERS
 
@@ -95,11 +100,36 @@ def run(cfg: Config) -> None:
     inputs = load_online(cfg)
     init = parse_task_pose(task.init, "init", inputs.obj.n_placements, inputs.table)
     goal = parse_task_pose(task.goal, "goal", inputs.obj.n_placements, inputs.table)
+    out = catalog.path(cfg, "plan")
+    print(f"task {cfg.robot.name}/{cfg.object.name}: from {init.describe()} to {goal.describe()}")
+    if inputs.scene is not None and inputs.scene.obstacles:
+        parts = load_mesh_outputs(cfg, cfg.object.name).parts
+        for name, pose in (("initial", init), ("goal", goal)):
+            hit = blocking_obstacle(inputs.scene, parts, inputs.obj.world_T_obj(pose))
+            if hit is not None:
+                print(f"no plan: {name} pose blocked by {hit}")
+                out.unlink(missing_ok=True)
+                return
     gi = partial_graph(inputs.robot, inputs.obj, init, inputs.params)
     gg = partial_graph(inputs.robot, inputs.obj, goal, inputs.params)
     tp = solve(inputs.graphs, gi, gg, task.planner, task.condition)
-    out = catalog.path(cfg, "plan")
-    print(f"task {cfg.robot.name}/{cfg.object.name}: from {init.describe()} to {goal.describe()}")
+    if tp.success and inputs.scene is not None and inputs.scene.obstacles:
+        key = graph_key(task.planner, task.condition) if task.condition else task.planner
+        if task.planner == "single" and task.condition is None:
+            key = f"single-{ARM_NAMES[tp.result.arms_used[0]]}"
+        res, removed = search_in_scene(
+            inputs.robot,
+            inputs.obj,
+            inputs.graphs[key],
+            grip_index(cfg, inputs),
+            gi,
+            gg,
+            tp.result,
+            task.condition,
+        )
+        print(f"scene '{inputs.scene.name}': {removed} offline grips blocked by obstacles")
+        reason = "" if res.success else f"every plan's grips hit the scene ({res.failure})"
+        tp = replace(tp, result=res, reason=reason)
     print(
         f"G_i: {gi.count(0)} right / {gi.count(1)} left grasps; "
         f"G_g: {gg.count(0)} right / {gg.count(1)} left grasps"

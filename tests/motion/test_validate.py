@@ -386,3 +386,23 @@ def test_the_object_is_its_mesh_not_its_hull():
         )
         < 0
     )
+
+
+def test_the_validator_sees_the_scene_obstacles():
+    """A planned pick-and-place is valid in the empty cell; with a post standing where the
+    holding gripper passes mid-transfer it is rejected, naming the obstacle."""
+    from pipeline.geometry.obstacles import Obstacle, pose
+
+    traj, a, b = planned("pick")
+    robot, mesh = scene()
+    G = grasp_table()
+    mid = int(
+        np.flatnonzero(traj.kind == "transfer")[len(np.flatnonzero(traj.kind == "transfer")) // 2]
+    )
+    tcp = robot.fk("right", traj.q[mid, robot.arm("right").q_idx]).reshape(4, 4)
+    post = Obstacle("post", "box", pose(tcp[:3, 3] + [0, 0, 0.08], (0, 0, 0)), (0.03, 0.03, 0.03))
+    in_cell = robot.in_scene(None, (post,))
+    args = ("block", traj, {"right": G, "left": G}, mesh.vertices, None, a, b)
+    assert validate(robot, *args).ok
+    v = validate(in_cell, *args)
+    assert not v.ok and any("obstacle/post" in r for r in v.reasons), v.reasons

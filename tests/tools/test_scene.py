@@ -1,0 +1,165 @@
+"""Scenes at query time: obstacles and table changes, with the offline data reused."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pipeline.config import ObstacleConfig
+from pipeline.errors import ConfigError
+from pipeline.geometry.obstacles import Obstacle, pose, random_boxes
+from pipeline.inputs.mesh import load_mesh_outputs
+from pipeline.inputs.online import grip_index, load_online
+from pipeline.inputs.scene import Scene, blocking_obstacle, robot_in_scene
+from pipeline.motion.replanning import grip_lookup, scene_blocked, search_in_scene
+from pipeline.regrasp.partial import TaskPose, partial_graph, solve
+from tests.conftest import SMOKE, ensure_graph, make_config, run_cli
+
+
+@pytest.fixture(scope="module")
+def base(smoke_data):
+    tmp, _ = smoke_data
+    ensure_graph(tmp)
+    cfg = make_config(tmp, ["stage=plan", *SMOKE])
+    return tmp, cfg, load_online(cfg)
+
+
+def scene_inputs(tmp, *overrides: str):
+    return load_online(make_config(tmp, ["stage=plan", *SMOKE, *overrides]))
+
+
+TASK = (TaskPose(3, 0.35, 0.05, 0.0), TaskPose(3, 0.35, -0.15, 1.0))
+
+
+def test_empty_scene_is_the_robot_itself(base):
+    _, cfg, inp = base
+    assert cfg.scene.name == "empty" and inp.scene is not None and inp.scene.empty
+    assert inp.robot.obstacles == () and inp.table == cfg.robot.table
+
+
+def test_an_obstacle_out_of_reach_changes_nothing(base):
+    """The scene path (obstacles in the collision pools, the lazy grip check) gives the same
+    partial graphs and plan as the empty scene when nothing is hit."""
+    _, cfg, inp = base
+    assert inp.robot.table is not None
+    box = Obstacle("far", "box", pose((-3, 0, 0), (0, 0, 0)), (0.1, 0.1, 0.1))
+    far = robot_in_scene(inp.robot, Scene("far", inp.robot.table, (box,)))
+    assert far is not inp.robot and far.obstacles == (box,)
+    far.add_object(inp.obj.name, load_mesh_outputs(cfg, inp.obj.name).parts)
+    for p in TASK:
+        a = partial_graph(inp.robot, inp.obj, p, inp.params)
+        b = partial_graph(far, inp.obj, p, inp.params)
+        assert np.array_equal(a.arm, b.arm) and np.array_equal(a.grasp, b.grasp)
+        assert np.array_equal(a.q, b.q)
+
+
+def test_the_wall_takes_grasps_from_the_arm_it_blocks(base):
+    tmp, _, inp = base
+    wall = scene_inputs(tmp, "scene=wall")
+    assert [o.name for o in wall.scene.obstacles] == ["wall"]
+    a = partial_graph(inp.robot, inp.obj, TASK[0], inp.params)
+    b = partial_graph(wall.robot, wall.obj, TASK[0], wall.params)
+    assert b.count(0) < a.count(0)  # the right arm, behind the wall
+    pairs_a = set(zip(a.arm.tolist(), a.grasp.tolist(), strict=True))
+    assert set(zip(b.arm.tolist(), b.grasp.tolist(), strict=True)) <= pairs_a
+
+
+def test_plans_in_clutter_visit_no_grip_that_hits_a_box(base):
+    tmp, cfg, _ = base
+    inp = scene_inputs(tmp, "scene=clutter")
+    index = grip_index(make_config(tmp, ["stage=plan", *SMOKE, "scene=clutter"]), inp)
+    gi = partial_graph(inp.robot, inp.obj, TASK[0], inp.params)
+    gg = partial_graph(inp.robot, inp.obj, TASK[1], inp.params)
+    tp = solve(inp.graphs, gi, gg, "auto")
+    res, _ = search_in_scene(inp.robot, inp.obj, inp.graphs["auto"], index, gi, gg, tp.result)
+    assert res.success
+    grip_of = grip_lookup(index, inp.obj, gi, gg)
+    assert not scene_blocked(inp.robot, inp.obj.name, inp.graphs["auto"], res.nodes, grip_of, set())
+
+
+def test_random_boxes_keep_clear_of_the_task_footprints():
+    rng = np.random.default_rng(3)
+    keep = [(np.array([0.3, 0.1]), 0.08), (np.array([0.4, -0.2]), 0.08)]
+    boxes = random_boxes(rng, (0.35, 0.0), (0.4, 0.9), -0.055, 10, keep)
+    assert len(boxes) == 10
+    for b in boxes:
+        lo, hi = b.bounds()
+        assert lo[2] == pytest.approx(-0.055)
+        for xy, r in keep:
+            dx = max(lo[0] - xy[0], 0, xy[0] - hi[0])
+            dy = max(lo[1] - xy[1], 0, xy[1] - hi[1])
+            assert np.hypot(dx, dy) >= r
+
+
+def test_blocked_initial_pose_is_no_plan_naming_the_obstacle(smoke_data, tmp_path):
+    tmp, _ = smoke_data
+    ensure_graph(tmp)
+    r = run_cli(
+        "stage=plan",
+        *SMOKE,
+        "scene=clutter",
+        "task.init=[3,0.45,0.22,0]",
+        "task.goal=[3,0.35,-0.15,1.0]",
+        f"paths.processed={tmp}/processed",
+        f"paths.reports={tmp_path}/reports",
+    )
+    assert r.returncode == 0, r.stderr
+    assert "no plan: initial pose blocked by box_a" in r.stdout
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        (
+            "+scene.obstacles=[{name: pillar, shape: box, size_m: [0.1, 0.1, 2.0], frame: world}]",
+            "the robot at home intersects the cell",
+        ),
+        (
+            "+scene.obstacles=[{name: part, shape: mesh, path: data/raw/objects/nope.stl}]",
+            "mesh file",
+        ),
+        ("+scene.obstacles=[{name: cone, shape: cone}]", "shape 'cone' is not one of"),
+        ("scene.table.height_m=0.3", "differs from the robot's"),
+    ],
+)
+def test_bad_scenes_are_one_line_and_exit_2(smoke_data, tmp_path, override, message):
+    tmp, _ = smoke_data
+    ensure_graph(tmp)
+    r = run_cli(
+        "stage=plan",
+        *SMOKE,
+        override,
+        "task.init=[3,0.35,0.05,0]",
+        "task.goal=[3,0.35,-0.15,1.0]",
+        f"paths.processed={tmp}/processed",
+        f"paths.reports={tmp_path}/reports",
+    )
+    assert r.returncode == 2, r.stdout + r.stderr
+    err = [line for line in r.stderr.splitlines() if line.startswith("error:")]
+    assert len(err) == 1 and message in err[0], r.stderr
+
+
+def test_obstacle_config_poses_are_in_the_table_frame(base):
+    _, cfg, inp = base
+    from pipeline.inputs.scene import obstacle
+
+    t = inp.robot.table
+    ob = obstacle(
+        "s", ObstacleConfig(name="b", shape="box", size_m=[0.1, 0.1, 0.1], xyz=[0, 0, 0.05]), t
+    )
+    assert np.allclose(ob.world_T[:3, 3], [*t.center_xy_m, t.height_m + 0.05])
+    with pytest.raises(ConfigError, match="a box needs size_m"):
+        obstacle("s", ObstacleConfig(name="b", shape="box"), t)
+    parts = [(np.asarray(trimesh_box().vertices), np.asarray(trimesh_box().faces))]
+    sc = Scene("s", t, (ob,))
+    T = np.eye(4)
+    T[:3, 3] = ob.world_T[:3, 3]
+    assert blocking_obstacle(sc, parts, T) == "b"
+    T[0, 3] += 0.5
+    assert blocking_obstacle(sc, parts, T) is None
+
+
+def trimesh_box():
+    import trimesh
+
+    return trimesh.creation.box((0.02, 0.02, 0.02))
