@@ -302,6 +302,7 @@ stages:
       - pipeline/inputs/__init__.py
       - pipeline/inputs/mesh.py
       - pipeline/inputs/plan_view.py
+      - pipeline/inputs/scene.py
       - pipeline/motion/__init__.py
       - pipeline/motion/independent.py
       - pipeline/motion/params.py
@@ -321,6 +322,7 @@ stages:
       - pipeline/vocab.py
       params:
       - conf/stage/render.yaml:
+      - conf/scene/empty.yaml:
       - conf/config.yaml:
         - seed
       outs:

@@ -16,6 +16,7 @@ from pipeline import catalog
 from pipeline.config import Config
 from pipeline.errors import InputError
 from pipeline.inputs.mesh import load_mesh_outputs
+from pipeline.inputs.scene import load_scene, robot_in_scene
 from pipeline.motion.validate import trajectory_from_frame
 from pipeline.report.scene import PlanView, SceneModel
 from pipeline.robots import load_robot
@@ -38,6 +39,8 @@ def load_plan(cfg: Config) -> PlanView:
         )
     condition = str(mine["condition"][0])
     robot = load_robot(cfg.robot, cfg.gripper)
+    assert robot.table is not None
+    robot = robot_in_scene(robot, load_scene(cfg, robot.table))  # scene=...: its obstacles drawn
     traj = trajectory_from_frame(mine, robot.arm_names)
     init, goal = traj.world_T_obj[0], traj.world_T_obj[-1]
     if catalog.path(cfg, "tasks").exists():

@@ -17,6 +17,7 @@ COLOURS: dict[str, tuple[float, float, float]] = {
     "right": (0.33, 0.47, 0.68),
     "left": (0.42, 0.58, 0.52),
     "table": (0.80, 0.68, 0.50),
+    "obstacle": (0.55, 0.35, 0.60),
     "object": (0.95, 0.74, 0.20),
     "start": (0.86, 0.15, 0.15),
     "goal": (0.15, 0.68, 0.25),
@@ -49,4 +50,8 @@ def shape_mesh(shape: coal.CollisionGeometry) -> trimesh.Trimesh:
         return trimesh.convex.convex_hull(
             np.array([shape.points(i) for i in range(shape.num_points)])
         )
+    if isinstance(shape, coal.BVHModelBase):  # a mesh obstacle or mesh collision geometry
+        tris = [shape.tri_indices(i) for i in range(shape.num_tris)]
+        faces = np.array([[t[0], t[1], t[2]] for t in tris], dtype=np.int64).reshape(-1, 3)
+        return trimesh.Trimesh(np.asarray(shape.vertices()), faces, process=False)
     raise TypeError(f"no mesh for {type(shape).__name__}")
