@@ -280,6 +280,7 @@ class HandoverStageConfig:
     max_pairs_per_pose: int | None = MISSING
     poses_per_chunk: int = MISSING  # unit of parallel work and of resuming
     allow_empty: bool = MISSING  # write the tables even when no grasp is feasible (else exit 2)
+    approach_object_check: bool = MISSING  # also the held object vs the receiver's pre-grasp
 
 
 @dataclass
@@ -313,6 +314,7 @@ class QueriesStageConfig:
     motion: bool = MISSING  # plan and validate the motion of the auto planner's plan (Alg. 1)
     planners: list[str] = MISSING
     conditions: list[str] = MISSING
+    n_obstacles: int = MISSING  # seeded boxes per task, clear of its footprints (clutter runs)
 
 
 @dataclass

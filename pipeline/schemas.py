@@ -298,6 +298,8 @@ TASKS = declare(
         "task_id": ID,
         "condition": pl.String,
         "stratum": pl.Int32,
+        "n_obstacles": pl.Int32,
+        "obstacles": pl.String,
         "init_placement": ID,
         "init_x": pl.Float64,
         "init_y": pl.Float64,
@@ -316,13 +318,15 @@ TASKS = declare(
         "goal_grips_left": pl.Int32,
     },
     key=("task_id",),
-    version=2,
+    version=3,
     doc="seeded random tasks of a condition (ir-gr, il-gl, ir-gl, il-gr: the arm that picks at "
     "the initial pose, the arm that places at the goal): a stable placement at (x, y) m and yaw "
     "rad on the table for the initial and the goal pose, resampled (tries) until the "
     "condition's start arm has a feasible grasp at the initial pose and its goal arm at the "
     "goal; stratum: the fewest regrasps + hand-overs of the auto planner under the condition "
-    "(null: not connected); *_grips_*: feasible grasps per arm (the partial graphs G_i, G_g)",
+    "(null: not connected); n_obstacles, obstacles: the task's random boxes (queries."
+    "n_obstacles; JSON: name, size_m, xyz, yaw); *_grips_*: feasible grasps per arm (the "
+    "partial graphs G_i, G_g, in the task's cell)",
 )
 
 RESULTS = declare(

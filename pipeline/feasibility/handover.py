@@ -47,6 +47,7 @@ class HandoverSpec:
     params: KeyPoseParams
     cone_deg: float | None
     max_pairs_per_pose: int | None  # None: arm-check every gripper-clear pair
+    approach_object_check: bool = False  # the held object vs the receiver at its pre-grasp
 
 
 def gripper_parts(
@@ -223,6 +224,7 @@ def _pairs(
             jaw_m={"left": spec.jaw_m[gl], "right": spec.jaw_m[gr]},
             open_jaw_m={"left": spec.open_jaw_m[gl], "right": spec.open_jaw_m[gr]},
             obj_T_grasp={"left": spec.obj_T_grasp[gl], "right": spec.obj_T_grasp[gr]},
+            with_object=spec.approach_object_check,
         )
         status[todo] = np.where(st == OK, OK, APPROACH_COLLISION)
     return {"pair_handover_id": h, "pair_left": left, "pair_right": right, "pair_status": status}
@@ -236,6 +238,7 @@ def pair_approach_status(
     jaw_m: dict[str, np.ndarray],
     open_jaw_m: dict[str, np.ndarray],
     obj_T_grasp: dict[str, np.ndarray],
+    with_object: bool = False,
 ) -> np.ndarray:
     """The approach of a hand-over pair, in both directions: (n,) status, ``ok`` or the first
     collision found.
@@ -245,17 +248,20 @@ def pair_approach_status(
     grasp, closed and holding the object (attached to its TCP), the receiver at its pre-grasp
     with the gripper open: the configuration the receiver reaches before it approaches
     (``motion.segments``: ``handover`` then ``approach``). Checked: arm–arm (the two arms and
-    grippers) and the held object against the robot (without the giver's gripper).
+    grippers), and with ``with_object`` the held object against the robot (without the giver's
+    gripper).
 
     The check is symmetric, not direction-aware, and a pair is ``ok`` only when both directions
     clear: the graph's hand-over edge is undirected, and one hand-over needs both anyway, since
     after the release the giver retreats to its pre-grasp while the receiver holds the object
     at its grasp (the other direction's configuration). Self collision is not repeated: each
-    arm's self and arm–body pairs at these configurations were checked per arm. The per-arm
-    pre-grasp check already had the object at the hand-over pose; here it sits where the
-    giver's TCP puts it (within the IK tolerance), which at default scale (nextage × ttube)
-    rejects 1 more pair of 339 k; nearly all rejections are arm–arm. The straight approach
-    between pre-grasp and grasp is left to the motion planner.
+    arm's self and arm–body pairs at these configurations were checked per arm. Nor, by
+    default, the object: the per-arm pre-grasp check already had the object at the hand-over
+    pose, and here it only moves to where the giver's TCP puts it (within the IK tolerance).
+    Measured: at default scale (nextage × ttube) the object check rejects 1 more pair of 339 k,
+    while at paper scale it is most of the stage's 1,800 s of object checks
+    (``reports/benchmarks/offline_profile.md``); ``handover.approach_object_check: true`` turns
+    it on. The straight approach between pre-grasp and grasp is left to the motion planner.
     """
     n = len(jaw_m["left"])
     status = np.full(n, OK, dtype=STATUS_DTYPE)
@@ -264,9 +270,16 @@ def pair_approach_status(
         if len(rows) == 0:
             break
         q = robot.full_q({giver: q_grasp[giver][rows], receiver: q_pregrasp[receiver][rows]})
+        jaw: dict[str, float | np.ndarray] = {
+            giver: jaw_m[giver][rows],
+            receiver: open_jaw_m[receiver][rows],
+        }
+        if not with_object:
+            status[rows] = robot.check(q, jaw_m=jaw, categories=("arm_collision",))
+            continue
         status[rows] = robot.check(
             q,
-            jaw_m={giver: jaw_m[giver][rows], receiver: open_jaw_m[receiver][rows]},
+            jaw_m=jaw,
             obj=obj,
             held_by=giver,
             tcp_T_obj=np.linalg.inv(obj_T_grasp[giver][rows]),

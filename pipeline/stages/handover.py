@@ -169,10 +169,12 @@ def run(cfg: Config) -> None:
             params=params,
             cone_deg=hcfg.approach_cone_deg,
             max_pairs_per_pose=hcfg.max_pairs_per_pose,
+            approach_object_check=hcfg.approach_object_check,
         )
         key = fingerprint(
             asdict(cfg.robot),
             asdict(params),
+            hcfg.approach_object_check,
             hcfg.approach_cone_deg,
             hcfg.max_pairs_per_pose,
             hp.world_T_obj,

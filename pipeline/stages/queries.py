@@ -27,8 +27,9 @@ Tasks run one after another in this process, so their timings are not disturbed 
 
 from __future__ import annotations
 
+import json
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -38,6 +39,7 @@ from pipeline import catalog, io, schemas
 from pipeline.common import progress, rng, show_progress, timed
 from pipeline.config import Config
 from pipeline.frames import steps_frame
+from pipeline.geometry.obstacles import Obstacle, random_boxes
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.online import (
     OnlineInputs,
@@ -135,6 +137,7 @@ class TaskOutcome:
     timed_plan: TaskPlan  # auto, any arms: Table I's online timings
     n_paths: int
     stratum: int | None  # fewest regrasps + hand-overs of auto under the condition
+    boxes: tuple[Obstacle, ...] = ()  # the task's random obstacles (queries.n_obstacles)
 
     @property
     def motion_s(self) -> float:
@@ -152,6 +155,49 @@ def solve_task(
     return plans, timed_plan, count_paths(inputs.graphs["auto"], query)
 
 
+def footprint_radius(vertices: np.ndarray | None) -> float:
+    """A disc that holds the object's footprint in any yaw, plus 3 cm for the fingers, metres."""
+    if vertices is None or not len(vertices):
+        return 0.1
+    xy = np.asarray(vertices)[:, :2]
+    return float(np.linalg.norm(xy - xy.mean(axis=0), axis=1).max()) + 0.03
+
+
+def task_boxes(
+    cfg: Config,
+    inputs: OnlineInputs,
+    cond: str,
+    i: int,
+    gi: PartialGraph,
+    gg: PartialGraph,
+    radius: float,
+) -> tuple[Obstacle, ...]:
+    """Task i's ``queries.n_obstacles`` random boxes, from their own stream (seed, task)."""
+    assert cfg.robot is not None and cfg.object is not None
+    gen = rng(cfg, "queries-boxes", cfg.robot.name, cfg.object.name, cond, i)
+    t = inputs.table
+    keep = [(np.array([g.pose.x, g.pose.y]), radius) for g in (gi, gg)]
+    return tuple(
+        random_boxes(
+            gen,
+            (t.center_xy_m[0], t.center_xy_m[1]),
+            (t.size_xy_m[0], t.size_xy_m[1]),
+            t.height_m,
+            cfg.queries.n_obstacles,
+            keep,
+        )
+    )
+
+
+def in_cell(
+    inputs: OnlineInputs, boxes: tuple[Obstacle, ...], parts: list[tuple[np.ndarray, np.ndarray]]
+) -> OnlineInputs:
+    """The inputs with the robot in a cell of the scene's obstacles plus ``boxes``."""
+    robot = inputs.robot.in_scene(None, inputs.robot.obstacles + boxes)
+    robot.add_object(inputs.obj.name, parts)
+    return replace(inputs, robot=robot)
+
+
 def stratum_of(
     inputs: OnlineInputs, init: PartialGraph, goal: PartialGraph, cond: str
 ) -> int | None:
@@ -165,13 +211,21 @@ def compute(
     inputs: OnlineInputs,
     index: GripIndex | None,
     mesh: tuple[np.ndarray, np.ndarray] | None,
+    parts: list[tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> list[TaskOutcome]:
     """``scale.n_queries`` tasks per condition of ``queries.conditions``: sampled, solved by
     every planner, and each plan's motion planned and validated (``index``: the offline grips'
     configurations, ``mesh``: the object mesh's vertices (n, 3) metres and faces (f, 3), for
-    the validator; both None when ``queries.motion`` is off)."""
+    the validator; both None when ``queries.motion`` is off).
+
+    With ``queries.n_obstacles`` = K > 0 each task also gets K seeded boxes on the table, clear
+    of its initial and goal footprints (the same tasks as K = 0: the boxes have their own
+    random stream), and is planned in that cell: G_i and G_g again, the offline grips checked
+    on the found paths, motion and validation with the boxes (``parts``: the object's convex
+    parts, to register it in each task's cell)."""
     assert cfg.robot is not None and cfg.object is not None
     margin, tries = cfg.poses.table_margin_m, cfg.queries.max_tries
+    radius = footprint_radius(mesh[0] if mesh is not None else None)
     planners = list(cfg.queries.planners)
     jobs = [(c, j) for c in cfg.queries.conditions for j in range(cfg.scale.n_queries)]
     gens = {c: rng(cfg, "queries", cfg.robot.name, cfg.object.name, c) for c in CONDITIONS}
@@ -181,13 +235,19 @@ def compute(
         start, goal_arms = CONDITIONS[cond]
         gi, ti = sample_feasible(gens[cond], inputs, margin, tries, start)
         gg, tg = sample_feasible(gens[cond], inputs, margin, tries, goal_arms)
-        plans, timed_plan, n_paths = solve_task(inputs, gi, gg, planners, cond)
+        task_inputs, boxes = inputs, ()
+        if cfg.queries.n_obstacles > 0:
+            boxes = task_boxes(cfg, inputs, cond, i, gi, gg, radius)
+            task_inputs = in_cell(inputs, boxes, parts or [])
+            gi = partial_graph(task_inputs.robot, inputs.obj, gi.pose, inputs.params)
+            gg = partial_graph(task_inputs.robot, inputs.obj, gg.pose, inputs.params)
+        plans, timed_plan, n_paths = solve_task(task_inputs, gi, gg, planners, cond)
         rows = []
         for k, tp in enumerate(plans):
             motion = None
             if index is not None and mesh is not None and tp.success:
                 motion = plan_task_motion(
-                    inputs.robot,
+                    task_inputs.robot,
                     inputs.obj,
                     inputs.graphs[graph_key(tp.planner, cond)],
                     index,
@@ -202,8 +262,24 @@ def compute(
                 )
             rows.append(Row(tp, motion))
         stratum = stratum_of(inputs, gi, gg, cond)
-        outcomes.append(TaskOutcome(cond, gi, gg, ti, tg, rows, timed_plan, n_paths, stratum))
+        outcomes.append(
+            TaskOutcome(cond, gi, gg, ti, tg, rows, timed_plan, n_paths, stratum, boxes)
+        )
     return outcomes
+
+
+def boxes_json(boxes: tuple[Obstacle, ...]) -> str:
+    """A task's boxes as JSON: name, size_m, xyz (world, m), yaw (rad)."""
+    out = [
+        {
+            "name": b.name,
+            "size_m": [round(v, 6) for v in b.size_m],
+            "xyz": [round(float(v), 6) for v in b.world_T[:3, 3]],
+            "yaw": round(float(np.arctan2(b.world_T[1, 0], b.world_T[0, 0])), 6),
+        }
+        for b in boxes
+    ]
+    return json.dumps(out)
 
 
 def tasks_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
@@ -212,6 +288,8 @@ def tasks_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
         rows["task_id"].append(i)
         rows["condition"].append(o.condition)
         rows["stratum"].append(o.stratum)
+        rows["n_obstacles"].append(len(o.boxes))
+        rows["obstacles"].append(boxes_json(o.boxes))
         for side, g, tries in (("init", o.init, o.init_tries), ("goal", o.goal, o.goal_tries)):
             rows[f"{side}_placement"].append(g.pose.placement_id)
             rows[f"{side}_x"].append(g.pose.x)
@@ -319,14 +397,15 @@ def run(cfg: Config) -> None:
     robot, obj = cfg.robot.name, cfg.object.name
     assert cfg.gripper is not None
     inputs = load_online(cfg)
-    index, mesh = None, None
+    index, mesh, parts = None, None, None
     if cfg.queries.motion:
         index = grip_index(cfg, inputs)
-        m = load_mesh_outputs(cfg, obj).mesh
+        outputs = load_mesh_outputs(cfg, obj)
+        m, parts = outputs.mesh, outputs.parts
         mesh = (np.asarray(m.vertices, dtype=np.float64), np.asarray(m.faces, dtype=np.int64))
     dof = sum(inputs.robot.arm(a).dof for a in inputs.robot.arm_names)
     with timed(cfg, "queries", robot, obj, gripper=cfg.gripper.name, dof=dof) as info:
-        outcomes = compute(cfg, inputs, index, mesh)
+        outcomes = compute(cfg, inputs, index, mesh, parts)
         results = results_frame(outcomes)
         timings = timings_frame(outcomes)
         meta = {"robot": robot, "object": obj, "seed": cfg.seed, "n_queries": cfg.scale.n_queries}

@@ -190,7 +190,7 @@ def test_the_held_object_is_checked_against_the_receiver():
     grasps = {"left": G[[gl]], "right": G[[gr]]}
     for fingers, want in ((0.0, "object_collision"), (JAW, "ok")):
         closed = {a: np.array([fingers]) for a in ("left", "right")}
-        st = pair_approach_status(robot, "block", q, q, one, closed, grasps)
+        st = pair_approach_status(robot, "block", q, q, one, closed, grasps, with_object=True)
         assert st.tolist() == [want]
 
 

@@ -163,3 +163,34 @@ def trimesh_box():
     import trimesh
 
     return trimesh.creation.box((0.02, 0.02, 0.02))
+
+
+def test_queries_with_random_boxes_plan_and_validate_in_each_tasks_cell(base):
+    """queries.n_obstacles=K: the same tasks as K = 0 (own random stream), K boxes clear of
+    both footprints, every counted plan validated in the task's cell."""
+    import json
+
+    from pipeline.stages.queries import boxes_json, compute, footprint_radius
+
+    tmp, _, _ = base
+    over = ["scale.n_queries=1", "queries.conditions=[ir-gr,il-gl]"]
+    outs = {}
+    for k in (0, 3):
+        cfg = make_config(tmp, ["stage=queries", *SMOKE, *over, f"queries.n_obstacles={k}"])
+        inp = load_online(cfg)
+        mesh = load_mesh_outputs(cfg, cfg.object.name)
+        arrays = (np.asarray(mesh.mesh.vertices), np.asarray(mesh.mesh.faces))
+        outs[k] = compute(cfg, inp, grip_index(cfg, inp), arrays, mesh.parts)
+    r = footprint_radius(np.asarray(mesh.mesh.vertices))
+    for a, b in zip(outs[0], outs[3], strict=True):
+        assert (a.init.pose, a.goal.pose) == (b.init.pose, b.goal.pose) and a.boxes == ()
+        assert len(b.boxes) == 3 and len(json.loads(boxes_json(b.boxes))) == 3
+        for box in b.boxes:
+            lo, hi = box.bounds()
+            for p in (b.init.pose, b.goal.pose):
+                dx = max(lo[0] - p.x, 0, p.x - hi[0])
+                dy = max(lo[1] - p.y, 0, p.y - hi[1])
+                assert np.hypot(dx, dy) >= r
+        for row in b.rows:
+            if row.success and row.motion is not None:
+                assert row.motion.validation is not None and row.motion.validation.ok

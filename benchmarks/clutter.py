@@ -1,0 +1,162 @@
+"""Success under clutter: validated success and online time against the number of random boxes.
+
+``python benchmarks/clutter.py --processed DIR`` runs the ``queries`` stage on nextage x ttube
+for K = 0, 3, 6, 10 seeded boxes per task (``queries.n_obstacles=K``: the same tasks for every
+K, each box clear of the task's initial and goal footprints; every plan motion-planned and
+checked by the independent validator, obstacles included), reading the offline tables from
+``DIR`` (e.g. a clone built by ``benchmarks/rebuild.py --keep``; without it the offline stages
+run first into a scratch folder). Writes ``reports/benchmarks/clutter.json`` and the report
+section ``reports/clutter.md`` with ``reports/figures/clutter.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import polars as pl
+from machine import load, machine
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "reports/benchmarks/clutter.json"
+MD = ROOT / "reports/clutter.md"
+FIG = ROOT / "reports/figures/clutter.png"
+OFFLINE = ("mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph")
+
+
+def run(stage: str, processed: Path, reports: Path, *args: str) -> None:
+    cmd = [
+        sys.executable,
+        "-m",
+        "pipeline",
+        f"stage={stage}",
+        *args,
+        f"paths.processed={processed}",
+        f"paths.reports={reports}",
+        "progress=false",
+    ]
+    subprocess.run(cmd, cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+
+
+def measure(processed: Path, robot: str, obj: str, ks: list[int], n: int) -> dict:
+    out = {}
+    for k in ks:
+        with tempfile.TemporaryDirectory(prefix="clutter-") as tmp:
+            work = Path(tmp) / "processed"
+            shutil.copytree(processed, work, ignore=shutil.ignore_patterns("queries", "plan"))
+            run(
+                "queries",
+                work,
+                Path(tmp) / "reports",
+                f"robot={robot}",
+                f"object={obj}",
+                f"scale.n_queries={n}",
+                f"queries.n_obstacles={k}",
+            )
+            d = work / "queries" / robot / obj
+            res = pl.read_parquet(d / "results.parquet")
+            tasks = pl.read_parquet(d / "tasks.parquet")
+            tim = pl.read_parquet(Path(tmp) / "reports/timings/queries" / robot / f"{obj}.parquet")
+        row = {
+            "n_tasks": tasks.height,
+            "boxes_placed_mean": float(tasks["n_obstacles"].mean()),
+            "online_median_s": round(float(tim["online_s"].median()), 4),
+            "online_mean_s": round(float(tim["online_s"].mean()), 4),
+            "motion_median_s": round(float(tim["motion_s"].median()), 4),
+        }
+        for planner in ("single", "dual", "auto"):
+            ok = pl.col("failure").fill_null("") != "not_applicable"
+            r = res.filter((pl.col("planner") == planner) & ok)
+            row[planner] = {
+                "tasks": r.height,
+                "validated": int(r["success"].sum()),
+                "graph": int(r["graph_success"].sum()),
+                "rate": round(float(r["success"].mean()), 4) if r.height else None,
+                "min_clearance_mm": round(float(r["min_clearance_m"].min()) * 1e3, 3)
+                if r.filter(pl.col("success")).height
+                else None,
+            }
+        out[str(k)] = row
+        print(f"K={k}: {json.dumps(row)}", flush=True)
+    return out
+
+
+def markdown(result: dict) -> str:
+    ks = list(result["by_k"])
+    lines = [
+        "# Success under clutter",
+        "",
+        f"{result['robot']} x {result['object']}, scale=default, {result['n_queries']} tasks per "
+        "condition (the same tasks for every K), K seeded boxes per task on the table, clear of "
+        "its initial and goal footprints. A success is a trajectory that passed the independent "
+        "validator with the boxes; single counts the ir-gr and il-gl tasks only. Written by "
+        "`benchmarks/clutter.py`.",
+        "",
+        "| K boxes | single | dual | auto | online median (s) | motion median (s) |",
+        "|---:|---:|---:|---:|---:|---:|",
+    ]
+    for k in ks:
+        r = result["by_k"][k]
+        cells = [f"{r[p]['validated']}/{r[p]['tasks']}" for p in ("single", "dual", "auto")]
+        cells += [f"{r['online_median_s']:.3f}", f"{r['motion_median_s']:.3f}"]
+        lines.append(f"| {k} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def figure(result: dict) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ks = [int(k) for k in result["by_k"]]
+    fig, ax = plt.subplots(figsize=(5, 3.2))
+    for p in ("single", "dual", "auto"):
+        ax.plot(ks, [result["by_k"][str(k)][p]["rate"] for k in ks], marker="o", label=p)
+    ax.set_xlabel("random boxes per task (K)")
+    ax.set_ylabel("validated success")
+    ax.set_ylim(0, 1.05)
+    ax.legend()
+    ax.set_title(f"{result['robot']} x {result['object']}: success under clutter")
+    fig.tight_layout()
+    FIG.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(FIG, dpi=120)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--processed", type=Path, help="offline tables (default: build them)")
+    ap.add_argument("--robot", default="nextage")
+    ap.add_argument("--object", default="ttube")
+    ap.add_argument("--k", type=int, nargs="*", default=[0, 3, 6, 10])
+    ap.add_argument("--n", type=int, default=10, help="tasks per condition")
+    args = ap.parse_args()
+    start = load()
+    with tempfile.TemporaryDirectory(prefix="clutter-offline-") as tmp:
+        processed = args.processed
+        if processed is None:
+            processed = Path(tmp) / "processed"
+            for stage in OFFLINE:
+                extra = ["gripper=robotiq85"] if stage == "grasps" else [f"robot={args.robot}"]
+                run(stage, processed, Path(tmp) / "reports", f"object={args.object}", *extra)
+        by_k = measure(processed, args.robot, args.object, args.k, args.n)
+    result = {
+        "robot": args.robot,
+        "object": args.object,
+        "n_queries": args.n,
+        "by_k": by_k,
+        "machine": machine(start),
+    }
+    OUT.write_text(json.dumps(result, indent=2) + "\n")
+    MD.write_text(markdown(result))
+    figure(result)
+    print(MD.read_text())
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,147 @@
+"""Where the offline time goes: ikcd and handover by phase -> reports/benchmarks/offline_profile.*
+
+``python benchmarks/offline_profile.py`` runs ``poses``, ``ikcd`` and ``handover`` in this process
+(``compute=sequential``, one core, so that every call is seen) at ``scale=paper`` on nextage x
+ttube, into a scratch folder, with timers wrapped around the leaf calls of each phase:
+
+============================  ===============================================================
+IK                            ``IKSolver.solve`` (batched damped least squares)
+arm collision                 ``CollisionScene.check`` without an object (self, table, arm-arm)
+object collision              ``CollisionScene.check`` with the object (resting or held)
+pair clearance                ``gripper_pair_clear`` (gripper-gripper, once per grasp pair)
+table writing                 ``io.write_table`` (Parquet)
+other                         the stage's wall time minus the above (Python around the calls)
+============================  ===============================================================
+
+``--src DIR`` profiles the code of another checkout (e.g. a ``git worktree`` of an older
+commit) with the same inputs, so that before and after are measured in one run on one machine;
+``--label`` names the run in the JSON. The markdown table holds every label measured so far.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from collections import defaultdict
+from pathlib import Path
+
+from machine import load, machine
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT_JSON = ROOT / "reports/benchmarks/offline_profile.json"
+OUT_MD = ROOT / "reports/benchmarks/offline_profile.md"
+PHASES = ("ik", "arm_collision", "object_collision", "pair_clearance", "table_writing")
+
+
+def _wrap(owner: object, name: str, phase, totals: dict[str, float]) -> None:  # noqa: ANN001
+    """Replace ``owner.name`` by a timed call; ``phase(args, kwargs)`` names the phase."""
+    inner = getattr(owner, name)
+
+    def timed(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+        t0 = time.perf_counter()
+        try:
+            return inner(*args, **kwargs)
+        finally:
+            totals[phase(args, kwargs)] += time.perf_counter() - t0
+
+    setattr(owner, name, timed)
+
+
+def profile(tmp: Path, robot: str, obj: str, scale: str) -> dict:
+    from hydra import compose, initialize_config_dir
+
+    from pipeline import io
+    from pipeline.config import CONF_DIR, register_configs
+    from pipeline.feasibility import handover as fh
+    from pipeline.registry import COMMANDS
+    from pipeline.robot import collision, ik
+    from pipeline.runner import to_config
+
+    totals: dict[str, float] = defaultdict(float)
+
+    def check_phase(args: tuple, kwargs: dict) -> str:
+        has_obj = kwargs.get("obj", args[3] if len(args) > 3 else None) is not None
+        return "object_collision" if has_obj else "arm_collision"
+
+    _wrap(ik.IKSolver, "solve", lambda a, k: "ik", totals)
+    _wrap(collision.CollisionScene, "check", check_phase, totals)
+    _wrap(fh, "gripper_pair_clear", lambda a, k: "pair_clearance", totals)
+    _wrap(io, "write_table", lambda a, k: "table_writing", totals)
+
+    register_configs()
+    common = [
+        f"robot={robot}",
+        f"object={obj}",
+        f"scale={scale}",
+        "compute=sequential",
+        f"paths.processed={tmp}/processed",
+        f"paths.reports={tmp}/reports",
+        "progress=false",
+    ]
+    out: dict[str, dict[str, float]] = {}
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
+        for stage in ("mesh", "grasps", "placements", "poses", "ikcd", "handover"):
+            cfg = to_config(compose(config_name="config", overrides=[f"stage={stage}", *common]))
+            before = dict(totals)
+            t0 = time.perf_counter()
+            COMMANDS[stage].load().run(cfg)
+            wall = time.perf_counter() - t0
+            if stage in ("ikcd", "handover"):
+                phases = {p: round(totals[p] - before.get(p, 0.0), 2) for p in PHASES}
+                phases["other"] = round(wall - sum(phases.values()), 2)
+                out[stage] = {"wall_s": round(wall, 2), **phases}
+                print(f"{stage}: {json.dumps(out[stage])}", flush=True)
+    return out
+
+
+def markdown(runs: dict[str, dict]) -> str:
+    lines = [
+        "# Offline profile: seconds per phase (one core, `compute=sequential`)",
+        "",
+        "Written by `benchmarks/offline_profile.py`; see its docstring for the phases. Each label "
+        "is one run; labels measured in the same invocation share the machine state (see "
+        "`offline_profile.json` for the CPU count and load average).",
+        "",
+        "| run | stage | wall | IK | arm collision | object collision | pair clearance "
+        "| table writing | other |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for label, run in runs.items():
+        for stage in ("ikcd", "handover"):
+            r = run["stages"][stage]
+            cells = [r["wall_s"], *(r[p] for p in PHASES), r["other"]]
+            lines.append(f"| {label} | {stage} | " + " | ".join(f"{c:.1f}" for c in cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--robot", default="nextage")
+    ap.add_argument("--object", default="ttube")
+    ap.add_argument("--scale", default="paper")
+    ap.add_argument("--src", type=Path, default=ROOT, help="checkout whose code to profile")
+    ap.add_argument("--label", default="current")
+    args = ap.parse_args()
+    sys.path.insert(0, str(args.src.resolve()))
+    start = load()
+    with tempfile.TemporaryDirectory(prefix="offline-profile-") as tmp:
+        stages = profile(Path(tmp), args.robot, args.object, args.scale)
+    runs = json.loads(OUT_JSON.read_text())["runs"] if OUT_JSON.exists() else {}
+    runs[args.label] = {
+        "robot": args.robot,
+        "object": args.object,
+        "scale": args.scale,
+        "src": str(args.src),
+        "stages": stages,
+        "machine": machine(start),
+    }
+    OUT_JSON.write_text(json.dumps({"runs": runs}, indent=2) + "\n")
+    OUT_MD.write_text(markdown(runs))
+    print(OUT_MD.read_text())
+
+
+if __name__ == "__main__":
+    main()
