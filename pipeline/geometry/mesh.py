@@ -152,6 +152,7 @@ class CoacdParams:
     max_convex_hull: int = 40
     mcts_iterations: int = 60
     mcts_nodes: int = 15
+    mcts_max_depth: int = 3  # coacd's default; not a stage parameter (benchmarks vary it)
     preprocess_resolution: int = 40
     seed: int = 0
 
@@ -173,6 +174,7 @@ def convex_decomposition(
         resolution=params.resolution,
         mcts_nodes=params.mcts_nodes,
         mcts_iterations=params.mcts_iterations,
+        mcts_max_depth=params.mcts_max_depth,
         seed=params.seed,
     )
     out = []
