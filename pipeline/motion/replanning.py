@@ -8,6 +8,7 @@ hand-over table's million rows need no Python dictionary.
 
 from __future__ import annotations
 
+import logging
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -24,6 +25,8 @@ from pipeline.regrasp.kinds import ARM_NAMES, NodeKind
 from pipeline.regrasp.partial import ObjectGrasps, PartialGraph, make_query
 from pipeline.regrasp.search import PlanResult, SearchGraph
 from pipeline.robot.robot import Robot
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -161,7 +164,11 @@ def plan_task_motion(
                 return MotionResult(
                     False, None, [], blocked_by=blocked, cause="scene: a grip hits an obstacle"
                 )
-        return plan_motion(robot, obj.name, key_steps(result.steps, grip_of), params, seed=seed)
+        try:
+            return plan_motion(robot, obj.name, key_steps(result.steps, grip_of), params, seed=seed)
+        except ValueError as e:  # a plan the motion layer cannot expand: this task fails, loudly
+            log.warning("task motion: %s; plan: %s", e, [st.describe() for st in result.steps])
+            return MotionResult(False, None, [], cause=f"unexpandable plan ({e})")
 
     def replan(block: Transition) -> PlanResult | None:
         blacklist[0] = blacklist[0].add(block)

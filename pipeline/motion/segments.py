@@ -314,8 +314,11 @@ def _release(b: _Builder, arm: str, block, go_home: bool) -> None:
 
 def _regrasp(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None:
     a = b.holder()
-    if a is None or not b.s.low:
+    held = b.s.grip.get(a) if a is not None else None
+    if a is None or held is None or not (b.s.low or held.q_lift is not None):
         raise ValueError(f"step {b.step}: regrasp-on-table needs the object held at a table pose")
+    if not b.s.low:  # just picked and lifted here (a replan around a blacklisted pick): put back
+        b.move("descend", {a: held.q_grasp}, ks.block, vs_table=False)
     b.s.low = False
     _release(b, a, ks.block, go_home=ks.grip.arm != a)
     _pick(b, replace(ks, kind="pick"), nxt, dual)

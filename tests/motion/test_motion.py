@@ -19,7 +19,14 @@ from pipeline.motion.planner import (
     plan_segment,
 )
 from pipeline.motion.replanning import plan_with_replanning
-from pipeline.motion.segments import Grip, Segment, build_trajectory, expand, key_steps
+from pipeline.motion.segments import (
+    Grip,
+    KeyStep,
+    Segment,
+    build_trajectory,
+    expand,
+    key_steps,
+)
 from pipeline.regrasp.blacklist import Transition
 from pipeline.regrasp.steps import Step
 from tests.conftest import default_config
@@ -276,3 +283,26 @@ def test_ddrrt_dynamic_domain_shrinks_on_collision_and_rejects_samples():
     assert path is not None and stats["rejected"] > 0
     assert all(wall(a, b) >= 1.0 for a, b in zip(path[:-1], path[1:], strict=True))
     assert path[:, 1].max() > 0.8  # through the gap
+
+
+def test_a_regrasp_right_after_the_pick_puts_the_object_back_down_first():
+    """A replan around a blacklisted pick may pick with one grasp and regrasp at the same pose
+    (start -> rest_init -> start'): the lifted object is lowered back before the release."""
+    from tests.motion.conftest import on_table, table_grips
+
+    robot, _ = scene()
+    a, b = on_table(0.30, -0.12), on_table(0.40, -0.04, yaw=0.4)
+    ga, gb = table_grips("right", a), table_grips("right", b)
+    g1, g2 = sorted(set(ga))[0], sorted(set(ga) & set(gb))[0]
+    assert g1 != g2 or len(ga) > 1
+    if g1 == g2:
+        g1 = sorted(set(ga) - {g2})[0]
+    steps = [
+        KeyStep("pick", ga[g1], mark(1)),
+        KeyStep("regrasp-on-table", ga[g2], mark(2)),
+        KeyStep("transfer", gb[g2], mark(3)),
+        KeyStep("place", gb[g2], mark(4)),
+    ]
+    kinds = [s.kind for s in expand(robot, steps)]
+    lift = kinds.index("lift")
+    assert kinds[lift + 1 : lift + 4] == ["descend", "release", "retreat"]
