@@ -194,3 +194,18 @@ def test_queries_with_random_boxes_plan_and_validate_in_each_tasks_cell(base):
         for row in b.rows:
             if row.success and row.motion is not None:
                 assert row.motion.validation is not None and row.motion.validation.ok
+
+
+def test_under_the_shelf_only_side_grasps_remain(base):
+    """The shelf board over the far strip: an object under it keeps its side grasps and loses
+    every top-down one (the arm cannot come from above), so no plan lifts it from above."""
+    tmp, _, inp = base
+    shelf = scene_inputs(tmp, "scene=shelf")
+    pose = TaskPose(3, 0.5, 0.0, 0.0)
+    counts = {}
+    for name, i in (("empty", inp), ("shelf", shelf)):
+        g = partial_graph(i.robot, i.obj, pose, i.params)
+        z = (g.world_T_obj @ i.obj.obj_T_grasp[g.grasp])[:, 2, 2]  # approach axis, world z
+        counts[name] = (int((z < -0.9).sum()), int((np.abs(z) < 0.5).sum()))
+    assert counts["empty"][0] > 0 and counts["shelf"][0] == 0, counts
+    assert counts["shelf"][1] > 0, counts
