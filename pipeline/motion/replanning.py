@@ -202,11 +202,12 @@ def scene_blocked(
     clear: set[int],
 ) -> Transition:
     """The offline grips of a path that the scene's obstacles block, as a Transition that
-    removes them (empty: all clear). Checked lazily, only the grips a found path visits, in one
-    batched call: each grip's stored grasp, pre-grasp (and lift) configuration with the object
-    resting at its pose (held at the lift, and at a hand-over pose) against the obstacles. The
-    start and goal grips come from G_i and G_g, computed in the scene already. ``clear``
-    collects the grips that passed, so a replan does not check them again."""
+    removes them (empty: all clear). Checked lazily, only the grips a found path visits, in
+    batched calls (two per arm): each grip's stored pre-grasp and grasp configurations with the
+    object resting at its pose, and its lift (at a hand-over pose: its grasp) holding it,
+    against the obstacles. The start and goal grips come from G_i and G_g, computed in the
+    scene already. ``clear`` collects the grips that passed, so a replan does not check them
+    again."""
     g = graph.graph
     info = g.node_info(nodes)
     todo = [
@@ -216,34 +217,41 @@ def scene_blocked(
     ]
     if not todo:
         return Transition()
-    bad: list[int] = []
+    grips = []
     for k in todo:
         arm = ARM_NAMES[int(info["arm"][k])]
         table = int(info["kind"][k]) == NodeKind.GRIP
-        where = (
-            ("table", int(info["pose"][k]), -1)
-            if table
-            else ("handover", -1, int(info["handover"][k]))
+        pose, handover = (int(info["pose"][k]), -1) if table else (-1, int(info["handover"][k]))
+        at = "table" if table else "handover"
+        grips.append((arm, grip_of(arm, int(info["grasp"][k]), at, pose, handover)))
+    ok = np.ones(len(grips), dtype=bool)
+    cats = ("table_collision", "object_collision")
+    for arm in robot.arm_names:  # per arm: one call at rest, one holding (<= 4 calls in all)
+        mine = [i for i, (a, _) in enumerate(grips) if a == arm]
+        if not mine:
+            continue
+        gs = [grips[i][1] for i in mine]
+        # resting: the pre-grasp (open) and the grasp (closed), the object at the grip's pose
+        q = np.stack([q for gr in gs for q in (gr.q_pregrasp, gr.q_grasp)])
+        jaw = np.array([w for gr in gs for w in (gr.open_jaw_m, gr.jaw_m)])
+        T = np.stack([gr.world_T_obj for gr in gs for _ in range(2)])
+        st = robot.check(robot.full_q({arm: q}), {arm: jaw}, obj, T, categories=cats)
+        ok[mine] &= (st == "ok").reshape(-1, 2).all(axis=1)
+        # holding: the lift at a table pose, the grasp itself at a hand-over pose
+        qh = np.stack([gr.q_lift if gr.q_lift is not None else gr.q_grasp for gr in gs])
+        jh = np.array([gr.jaw_m for gr in gs])
+        tcp_T_obj = np.linalg.inv(np.stack([gr.obj_T_grasp for gr in gs]))
+        st = robot.check(
+            robot.full_q({arm: qh}),
+            {arm: jh},
+            obj,
+            held_by=arm,
+            tcp_T_obj=tcp_T_obj,
+            categories=cats,
         )
-        grip = grip_of(arm, int(info["grasp"][k]), where[0], where[1], where[2])
-        tcp_T_obj = np.linalg.inv(grip.obj_T_grasp)
-        qs = [grip.q_pregrasp, grip.q_grasp] + ([grip.q_lift] if grip.q_lift is not None else [])
-        q = robot.full_q({arm: np.stack(qs)})
-        jaw = np.array([grip.open_jaw_m, grip.jaw_m, grip.jaw_m][: len(qs)])
-        cats = ("table_collision", "object_collision")
-        st = robot.check(q[:2], {arm: jaw[:2]}, obj, grip.world_T_obj, categories=cats)
-        ok = bool(np.all(st == "ok"))
-        if ok and len(qs) == 3 or not table:
-            held = q[2:] if table else q[1:2]
-            st2 = robot.check(
-                held, {arm: jaw[-1:]}, obj, held_by=arm, tcp_T_obj=tcp_T_obj, categories=cats
-            )
-            ok = ok and bool(np.all(st2 == "ok"))
-        n = int(nodes[k])
-        if ok:
-            clear.add(n)
-        else:
-            bad.append(n)
+        ok[mine] &= st == "ok"
+    bad = [int(nodes[k]) for k, good in zip(todo, ok, strict=True) if not good]
+    clear.update(int(nodes[k]) for k, good in zip(todo, ok, strict=True) if good)
     return Transition(removed=grip_edges(graph, np.asarray(bad))) if bad else Transition()
 
 
