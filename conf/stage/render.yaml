@@ -1,5 +1,7 @@
 # A keyframe strip PNG and an animated GIF of one plan's trajectory under reports/figures/plans/
-# (start pose red, goal green). Reads data/processed/queries/<robot>/<object>/trajectories.parquet.
+# (per keyframe the workspace over a close-up on the object and grippers; a legend: right arm
+# blue, left purple, object gold, start pose red, goal green, obstacles dark grey).
+# Reads data/processed/queries/<robot>/<object>/trajectories.parquet.
 # Parameters: the `render:` section (render.task_id, render.planner, render.condition, ...).
 name: render
 task_id: null  # null: an example (the first plan with a hand-over)
@@ -8,7 +10,7 @@ condition: null  # null: the first condition with a trajectory
 n_keyframes: 6
 gif_frames: 48
 fps: 12
-dpi: 90
+dpi: 100
 host: 127.0.0.1
 port: 8080
 serve_s: 0.0  # view: seconds to serve; 0 until interrupted

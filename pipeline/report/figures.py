@@ -10,7 +10,7 @@ import numpy as np
 import polars as pl
 from matplotlib.figure import Figure
 
-from pipeline.report.tables import CONDITIONS, OFFLINE, PLANNER_TITLES, PLANNERS
+from pipeline.report.tables import ALL, CONDITIONS, OFFLINE, PLANNER_TITLES, PLANNERS, time_cost
 
 COLORS = {"single": "#4c72b0", "dual": "#dd8452", "auto": "#55a868"}
 ONLINE_PARTS = {
@@ -75,25 +75,36 @@ def success_figure(success: pl.DataFrame) -> Figure:
 
 
 def online_figure(online: pl.DataFrame) -> Figure:
-    """Mean online time per task and its parts, per robot/object (stacked bars, seconds): the
-    stack's total is Table I's t (means add up; medians would not)."""
-    med = (
-        online.group_by("robot", "object")
-        .agg([pl.col(c).mean() for c in (*ONLINE_PARTS, "online_s")])
-        .sort("robot", "object")
-    )
-    labels = [f"{r}/{o}" for r, o in zip(med["robot"], med["object"], strict=True)]
+    """Table I's online time per task and its parts, per robot/object (stacked bars, seconds):
+    the means of :func:`tables.time_cost` itself, so each stack's total, written on top, is
+    Table I's t (means add up; medians would not); a black tick marks the median task's t (the
+    table's number in parentheses)."""
+    empty = pl.DataFrame(schema={"robot": pl.String, "object": pl.String, "column": pl.String})
+    cost = time_cost(online, empty, {}) if online.height else pl.DataFrame()
+    cost = cost.filter(pl.col("object") != ALL) if cost.height else cost
+    labels = [f"{r}/{o}" for r, o in cost.select("robot", "object").rows()] if cost.height else []
     fig = Figure(figsize=(max(5.0, 1.1 * len(labels) + 2), 3.8), layout="constrained")
     ax = fig.subplots()
     bottom = np.zeros(len(labels))
     for col, name in ONLINE_PARTS.items():
-        vals = med[col].to_numpy() if med.height else np.zeros(0)
+        vals = cost[col].to_numpy() if cost.height else np.zeros(0)
         ax.bar(labels, vals, bottom=bottom, label=name)
         bottom += vals
-    for i, total in enumerate(bottom):
-        ax.text(i, total, f"{total:.3f} s", ha="center", va="bottom", fontsize=8)
+    if cost.height:
+        ax.scatter(
+            labels,
+            cost["online_median_s"],
+            marker="_",
+            s=300,
+            color="k",
+            zorder=3,
+            label="median task",
+        )
+    for i, r in enumerate(cost.iter_rows(named=True) if cost.height else []):
+        top = max(r["online_s"], r["online_median_s"])
+        ax.text(i, top, f"{r['online_s']:.3f} s", ha="center", va="bottom", fontsize=8)
     ax.set_ylabel("mean wall time per task (s)")
-    ax.set_title("Online cost per task (means, as Table I)")
+    ax.set_title("Online cost per task (Table I: means, median task marked)")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.tick_params(axis="x", rotation=30)
     ax.grid(axis="y", alpha=0.3)

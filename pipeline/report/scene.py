@@ -18,7 +18,7 @@ import trimesh
 from matplotlib.figure import Figure
 
 from pipeline.motion.validate import Trajectory
-from pipeline.report.geometry import colour, shape_mesh
+from pipeline.report.geometry import colour, legend_handles, legend_keys, shape_mesh
 from pipeline.robot.robot import Robot
 
 LIGHT = np.array([0.35, 0.25, 0.9]) / np.linalg.norm([0.35, 0.25, 0.9])
@@ -66,12 +66,14 @@ class SceneModel:
         world_T_obj: np.ndarray | None,
         ghosts: dict[str, np.ndarray] | None = None,
     ) -> list[Part]:
-        """Robot + table at q (nq,), the object at world_T_obj and ghost objects by colour key."""
+        """Robot + table at q (nq,), the object at world_T_obj and ghost objects by colour key
+        (a ghost where the object is, within 1 mm, is left out: it would only tint it)."""
         out = self.robot_parts(q, jaw_m)
         if self.object is None:
             return out
         for key, T in (ghosts or {}).items():
-            out.append(Part(key, key, self.object, T))
+            if world_T_obj is None or not np.allclose(T, world_T_obj, atol=1e-3):
+                out.append(Part(key, key, self.object, T))
         if world_T_obj is not None:
             out.append(Part("object", "object", self.object, world_T_obj))
         return out
@@ -99,13 +101,16 @@ class PlanView:
 
 
 def triangles(
-    parts: list[Part], alpha: dict[str, float] | None = None
+    parts: list[Part], alpha: dict[str, float] | None = None, eye: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """All parts as world triangles (t, 3, 3) and shaded RGBA colours (t, 4)."""
-    tris, cols = [], []
+    """All parts as world triangles (t, 3, 3) and shaded RGBA colours (t, 4); with ``eye``
+    (3,), the direction towards the viewer, only the triangles facing it (outward normals)."""
+    tris, cols = [np.zeros((0, 3, 3))], [np.zeros((0, 4))]
     for p in parts:
         tri = p.world_vertices()[p.mesh.faces]
         n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        if eye is not None:
+            tri, n = tri[n @ eye > 0.0], n[n @ eye > 0.0]
         n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
         shade = 0.5 + 0.5 * np.abs(n @ LIGHT)
         rgb = np.asarray(colour(p.owner))[None] * shade[:, None]
@@ -115,31 +120,74 @@ def triangles(
     return np.concatenate(tris), np.concatenate(cols)
 
 
+def cube(limits: np.ndarray) -> np.ndarray:
+    """The cube (2, 3) metres centred on the box ``limits`` (2, 3), with its largest edge."""
+    centre, half = limits.mean(axis=0), float(np.max(limits[1] - limits[0])) / 2.0
+    return np.stack([centre - half, centre + half])
+
+
+def clip_parts(parts: list[Part], box: np.ndarray) -> list[Part]:
+    """The parts cut to the box (2, 3) metres (a close-up draws nothing outside its limits):
+    world-frame meshes, a part wholly outside dropped."""
+    out = []
+    planes = [(n, box[0]) for n in np.eye(3)] + [(-n, box[1]) for n in np.eye(3)]
+    for p in parts:
+        v, f = p.world_vertices(), p.mesh.faces
+        if np.any(v.max(axis=0) < box[0]) or np.any(v.min(axis=0) > box[1]):
+            continue
+        for normal, origin in planes:
+            if len(f) and np.any((v - origin) @ normal < 0.0):
+                v, f = trimesh.intersections.slice_faces_plane(v, f, normal, origin)[:2]
+        if len(f):
+            mesh = trimesh.Trimesh(v, f, process=False)
+            out.append(Part(p.name, p.owner, mesh, np.eye(4)))
+    return out
+
+
 def draw(
     ax: Any,
     parts: list[Part],
     limits: np.ndarray,
     alpha: dict[str, float] | None = None,
     axis_labels: bool = False,
+    clip: bool = False,
 ) -> None:
-    """Draw parts into a matplotlib 3-D axis with fixed cubic limits (2, 3) m, one
-    depth-sorted collection; no axes unless ``axis_labels``."""
+    """Draw parts into a matplotlib 3-D axis with fixed cubic limits (:func:`cube` of
+    ``limits`` (2, 3) m), one depth-sorted collection; if ``clip``, the parts cut to the cube
+    and only the faces towards the axis' view (set it first), so no cut shows an inside;
+    no axes unless ``axis_labels``."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    tris, cols = triangles(parts, alpha)
-    coll = Poly3DCollection(tris, facecolors=cols, edgecolors="none")
+    box = cube(limits)
+    if clip:
+        elev, azim = np.radians(ax.elev), np.radians(ax.azim)
+        eye = np.array([np.cos(elev) * np.cos(azim), np.cos(elev) * np.sin(azim), np.sin(elev)])
+        tris, cols = triangles(clip_parts(parts, box), alpha, eye)
+    else:
+        tris, cols = triangles(parts, alpha)
+    coll = Poly3DCollection(tris, facecolors=cols, edgecolors=cols, linewidths=0.2)
     coll.set_clip_on(True)
     ax.add_collection3d(coll)
-    centre, half = limits.mean(axis=0), float(np.max(limits[1] - limits[0])) / 2.0
-    ax.set_xlim(centre[0] - half, centre[0] + half)
-    ax.set_ylim(centre[1] - half, centre[1] + half)
-    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_xlim(*box[:, 0])
+    ax.set_ylim(*box[:, 1])
+    ax.set_zlim(*box[:, 2])
     ax.set_box_aspect((1, 1, 1))
     if not axis_labels:
         ax.set_axis_off()
         return
     for axis in "xyz":
         getattr(ax, f"set_{axis}label")(f"{axis} [m]")
+
+
+def draw_box(ax: Any, box: np.ndarray, color: str = "0.15") -> None:
+    """The 12 edges of the box (2, 3) metres as thin dashed lines (where a close-up looks)."""
+    for a in range(3):
+        b, c = [k for k in range(3) if k != a]
+        for lo_b in box[:, b]:
+            for lo_c in box[:, c]:
+                seg = np.empty((2, 3))
+                seg[:, a], seg[:, b], seg[:, c] = box[:, a], lo_b, lo_c
+                ax.plot(*seg.T, color=color, lw=0.8, ls="--")
 
 
 def parts_limits(parts: list[Part]) -> np.ndarray:
@@ -164,17 +212,28 @@ def robot_figure(
     model: SceneModel,
     q: np.ndarray,
     title: str,
-    views: tuple[tuple[float, float], ...] = ((20.0, 30.0), (5.0, 90.0)),
+    views: tuple[tuple[float, float], ...] = ((22.0, 35.0), (22.0, -55.0)),
 ) -> Figure:
-    """The robot and its table at q (nq,) rad, one panel per (elevation, azimuth) in degrees."""
+    """The robot and its table at q (nq,) rad, one panel per (elevation, azimuth) in degrees
+    (oblique views, so no axis is seen edge-on), four ticks per axis, a legend of the owners."""
+    from matplotlib.ticker import MaxNLocator
+
     parts = model.robot_parts(q)
     limits = parts_limits(parts)
-    fig = Figure(figsize=(5.0 * len(views), 5.0))
+    fig = Figure(figsize=(5.2 * len(views), 5.6))
     for i, (elev, azim) in enumerate(views):
         ax = fig.add_subplot(1, len(views), i + 1, projection="3d")
         draw(ax, parts, limits, {"table": 0.9}, axis_labels=True)
         ax.view_init(elev=elev, azim=azim)
+        for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+            axis.set_major_locator(MaxNLocator(4))
+            axis.label.set_size(10)
+        ax.tick_params(labelsize=8, pad=1)
+        ax.set_title(f"elevation {elev:.0f}°, azimuth {azim:.0f}°", fontsize=10)
+    keys = legend_keys({p.owner for p in parts})
+    fig.legend(handles=legend_handles(keys), loc="lower center", ncols=len(keys), frameon=False)
     fig.suptitle(title)
+    fig.subplots_adjust(left=0.02, right=0.95, bottom=0.08, top=0.9, wspace=0.15)
     return fig
 
 

@@ -5,10 +5,12 @@
 ``data/processed/queries/<robot>/<object>/trajectories.parquet`` (and ``tasks.parquet`` for the
 initial and goal poses when present; else the trajectory's first and last object poses) and
 writes ``reports/figures/plans/<robot>_<object>_task<id>_<planner>_<condition>.png`` and
-``.gif``: the robot drawn from its collision shapes, the table, the object (gold), its start pose
-in red and its goal pose in green, as in the paper's figures. Without ``render.task_id`` the
-files are ``<robot>_<object>_example.*``. ``render.dpi`` sets the PNG's resolution; the GIF's
-frames are drawn at 100 dpi.
+``.gif``: the robot drawn from its collision shapes, the table, the scene's obstacles, the object
+(gold), its start pose in red and its goal pose in green, the right arm blue and the left purple;
+per keyframe (GIF frame) the workspace and a close-up on the object and the grippers at it, and
+a legend (:mod:`pipeline.report.strips`). Without ``render.task_id`` the files are
+``<robot>_<object>_example.*``. ``render.dpi`` sets the PNG's resolution; the GIF's frames are
+drawn at 100 dpi.
 """
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
 """``show_robot`` tool: a PNG of a robot at its home configuration with its table.
 
 ``python -m pipeline stage=show_robot robot=nextage`` writes ``reports/figures/robot_<name>.png``
-(two views), drawn from the collision model itself (links, grippers, table) with the meshes and
-colours of every other figure (:mod:`pipeline.report.geometry`), so what is shown is what the
-planner checks.
+(two oblique views with metre axes, a legend of the arms, body and table), drawn from the
+collision model itself (links, grippers, table) with the meshes and colours of every other
+figure (:mod:`pipeline.report.geometry`), so what is shown is what the planner checks.
 """
 
 from __future__ import annotations

@@ -74,7 +74,7 @@ def test_render_writes_strip_and_gif(plan_data):
     png, gif = out / "nextage_ttube_task0_auto_any.png", out / "nextage_ttube_task0_auto_any.gif"
     assert png.exists() and gif.exists()
     img = np.asarray(Image.open(png).convert("RGB"))
-    assert img.shape[1] > 2.5 * img.shape[0]  # a strip of panels
+    assert img.shape[1] > 1.5 * img.shape[0]  # a strip: 4 keyframes, each a wide over a close-up
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 50  # drawn, not blank
     with Image.open(gif) as g:
         assert g.n_frames == 5
