@@ -20,7 +20,6 @@ from pipeline.feasibility.grips import (
     KeyPoseParams,
     approach_in_cone,
     handover_feasibility,
-    pair_arm_status,
 )
 from pipeline.robot.collision import OK, STATUS_DTYPE
 from pipeline.robot.gripper import Gripper, GripperObjectChecker, shape_sizes, tcp_T_shapes
@@ -200,31 +199,29 @@ def _pairs(
         status[todo[~keep]] = NOT_CHECKED
         todo = todo[keep]
     if len(todo):
-        idx_l = (h[todo] - lo) * k + left[todo]
-        idx_r = (h[todo] - lo) * k + right[todo]
-        st = pair_arm_status(
-            robot,
-            rows["left_q_grasp"][idx_l],
-            rows["right_q_grasp"][idx_r],
-            spec.jaw_m[left[todo]],
-            spec.jaw_m[right[todo]],
+        # each arm's distinct grasp rows at these poses, and each pair's index into them
+        ul, il = np.unique((h[todo] - lo) * k + left[todo], return_inverse=True)
+        ur, ir = np.unique((h[todo] - lo) * k + right[todo], return_inverse=True)
+        uniq, index = {"left": ul, "right": ur}, {"left": il, "right": ir}
+        grasp_of = {"left": ul % k, "right": ur % k}
+        st = robot.scene.check_pairs(
+            {a: rows[f"{a}_q_grasp"][uniq[a]] for a in ARM_NAMES},
+            {a: spec.jaw_m[grasp_of[a]] for a in ARM_NAMES},
+            index,
         )
         status[todo] = np.where(st == OK, OK, ARM_COLLISION)
-        todo, idx_l, idx_r = todo[st == OK], idx_l[st == OK], idx_r[st == OK]
+        todo, index = todo[st == OK], {a: v[st == OK] for a, v in index.items()}
     if len(todo):
-        gl, gr = left[todo], right[todo]
         st = pair_approach_status(
             robot,
             obj,
-            q_grasp={"left": rows["left_q_grasp"][idx_l], "right": rows["right_q_grasp"][idx_r]},
-            q_pregrasp={
-                "left": rows["left_q_pregrasp"][idx_l],
-                "right": rows["right_q_pregrasp"][idx_r],
-            },
-            jaw_m={"left": spec.jaw_m[gl], "right": spec.jaw_m[gr]},
-            open_jaw_m={"left": spec.open_jaw_m[gl], "right": spec.open_jaw_m[gr]},
-            obj_T_grasp={"left": spec.obj_T_grasp[gl], "right": spec.obj_T_grasp[gr]},
+            q_grasp={a: rows[f"{a}_q_grasp"][uniq[a]] for a in ARM_NAMES},
+            q_pregrasp={a: rows[f"{a}_q_pregrasp"][uniq[a]] for a in ARM_NAMES},
+            jaw_m={a: spec.jaw_m[grasp_of[a]] for a in ARM_NAMES},
+            open_jaw_m={a: spec.open_jaw_m[grasp_of[a]] for a in ARM_NAMES},
+            obj_T_grasp={a: spec.obj_T_grasp[grasp_of[a]] for a in ARM_NAMES},
             with_object=spec.approach_object_check,
+            index=index,
         )
         status[todo] = np.where(st == OK, OK, APPROACH_COLLISION)
     return {"pair_handover_id": h, "pair_left": left, "pair_right": right, "pair_status": status}
@@ -239,14 +236,18 @@ def pair_approach_status(
     open_jaw_m: dict[str, np.ndarray],
     obj_T_grasp: dict[str, np.ndarray],
     with_object: bool = False,
+    index: dict[str, np.ndarray] | None = None,
 ) -> np.ndarray:
     """The approach of a hand-over pair, in both directions: (n,) status, ``ok`` or the first
     collision found.
 
-    Per arm (``left``, ``right``): q_grasp, q_pregrasp: (n, dof) rad; jaw_m, open_jaw_m: (n,)
-    metres; obj_T_grasp: (n, 4, 4). For each direction (giver, receiver) the giver is at its
-    grasp, closed and holding the object (attached to its TCP), the receiver at its pre-grasp
-    with the gripper open: the configuration the receiver reaches before it approaches
+    Per arm (``left``, ``right``): q_grasp, q_pregrasp: (m, dof) rad; jaw_m, open_jaw_m: (m,)
+    metres; obj_T_grasp: (m, 4, 4); index: (n,) int, pair r uses row ``index[arm][r]`` of each
+    arm's arrays (default: m = n, pair r uses row r), so that the arm-arm check bounds each
+    distinct configuration once (:meth:`CollisionScene.check_pairs`). For each direction
+    (giver, receiver) the giver is at its grasp, closed and holding the object (attached to its
+    TCP), the receiver at its pre-grasp with the gripper open: the configuration the receiver
+    reaches before it approaches
     (``motion.segments``: ``handover`` then ``approach``). Checked: arm–arm (the two arms and
     grippers), and with ``with_object`` the held object against the robot (without the giver's
     gripper).
@@ -263,26 +264,33 @@ def pair_approach_status(
     (``reports/benchmarks/offline_profile.md``); ``handover.approach_object_check: true`` turns
     it on. The straight approach between pre-grasp and grasp is left to the motion planner.
     """
-    n = len(jaw_m["left"])
-    status = np.full(n, OK, dtype=STATUS_DTYPE)
+    if index is None:
+        index = {a: np.arange(len(jaw_m[a])) for a in ARM_NAMES}
+    status = np.full(len(index["left"]), OK, dtype=STATUS_DTYPE)
     for giver, receiver in (("left", "right"), ("right", "left")):  # two batches, not n
         rows = np.flatnonzero(status == OK)
         if len(rows) == 0:
             break
-        q = robot.full_q({giver: q_grasp[giver][rows], receiver: q_pregrasp[receiver][rows]})
-        jaw: dict[str, float | np.ndarray] = {
-            giver: jaw_m[giver][rows],
-            receiver: open_jaw_m[receiver][rows],
-        }
-        if not with_object:
-            status[rows] = robot.check(q, jaw_m=jaw, categories=("arm_collision",))
+        ig, ir = index[giver][rows], index[receiver][rows]
+        if not with_object:  # arm-arm: per distinct configuration, then a broad phase
+            status[rows] = robot.scene.check_pairs(
+                {giver: q_grasp[giver], receiver: q_pregrasp[receiver]},
+                {giver: jaw_m[giver], receiver: open_jaw_m[receiver]},
+                {giver: ig, receiver: ir},
+                categories=("arm_collision",),
+            )
             continue
+        q = robot.full_q({giver: q_grasp[giver][ig], receiver: q_pregrasp[receiver][ir]})
+        jaw: dict[str, float | np.ndarray] = {
+            giver: jaw_m[giver][ig],
+            receiver: open_jaw_m[receiver][ir],
+        }
         status[rows] = robot.check(
             q,
             jaw_m=jaw,
             obj=obj,
             held_by=giver,
-            tcp_T_obj=np.linalg.inv(obj_T_grasp[giver][rows]),
+            tcp_T_obj=np.linalg.inv(obj_T_grasp[giver][ig]),
             categories=("arm_collision", "object_collision"),
         )
     return status

@@ -14,6 +14,17 @@ itself and with the body, minus adjacent and disabled pairs; table: arm and grip
 arm: right arm + gripper vs left arm + gripper; object: the object's convex parts vs the robot,
 without the holding gripper). Categories run in the order of :data:`CATEGORIES`, each only on
 the rows still ``ok``, and stop at the first colliding pair; no contacts are computed.
+
+:meth:`CollisionScene.check_pairs` checks combinations of per-arm configurations (a hand-over
+pair: left grasp i with right grasp j) without a C++ call per combination where none is needed:
+self collision is a property of one arm's configuration (its pairs are the arm with itself and
+with the fixed body), so it is computed once per distinct configuration; for arm–arm collision
+a broad phase in numpy/numba first bounds every geometry by its world AABB (its local AABB
+transformed, inflated by :data:`AABB_MARGIN_M`), once per distinct configuration, and only the
+combinations in which some arm–arm pair's boxes overlap go to coal. The prefilter is
+conservative: a geometry lies inside its box, so disjoint boxes cannot collide, and the margin
+(1 mm) is far above both the rounding of the numpy forward kinematics (~1e-15 m against
+pinocchio's) and coal's tolerances; the result is therefore the one :meth:`check` gives.
 """
 
 from __future__ import annotations
@@ -21,6 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import coal
+import numba as nb
 import numpy as np
 import pinocchio as pin
 from scipy.spatial.transform import Rotation
@@ -37,6 +49,8 @@ STATUS_DTYPE = "<U16"
 OBJECT_MODES = ("world", "right", "left")
 ENVIRONMENT = ("table", "obstacle")  # fixed world geometry: the table_collision category
 _FINGER_SIDE = {"finger_left": 0, "pad_left": 0, "finger_right": 1, "pad_right": 1}
+AABB_MARGIN_M = 1e-3  # broad-phase boxes are inflated by this much (metres)
+_AXES = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
 
 
 @dataclass(frozen=True)
@@ -118,6 +132,8 @@ class CollisionScene:
         self._combined: dict[tuple[str, ...], object] = {}
         self._objects: dict[tuple[str, str, bool], object] = {}
         self._object_parts: dict[str, list[coal.Convex]] = {}
+        self._local: np.ndarray | None = None  # (g, 2, 3) local AABBs, on first use
+        self._arm_self: dict[str, object] = {}  # arm -> pool of its own self pairs
 
     # ------------------------------------------------------------------ building
     def _add(self, go: pin.GeometryObject, info: _Geom) -> int:
@@ -349,6 +365,109 @@ class CollisionScene:
         names = np.array((OK, *CATEGORIES), dtype=STATUS_DTYPE)
         return names[code]
 
+    def check_pairs(
+        self,
+        arm_q: dict[str, np.ndarray],
+        jaw_m: dict[str, np.ndarray],
+        rows: dict[str, np.ndarray],
+        categories: tuple[str, ...] = ("self_collision", "arm_collision"),
+    ) -> np.ndarray:
+        """Per-row status of combinations of two arms' configurations, the other joints at home.
+
+        arm_q: per arm (both arms), (m_arm, dof) rad, its distinct configurations; jaw_m: per
+        arm (m_arm,) metres; rows: per arm (n,) int, row r combines ``arm_q[a][rows[a][r]]``.
+        categories: a subset of ``self_collision``, ``arm_collision``. Returns (n,) '<U16', the
+        same as :meth:`check` of the combined configurations (see the module docstring).
+        """
+        if set(categories) - {"self_collision", "arm_collision"} or len(arm_q) != 2:
+            raise ValueError("check_pairs: two arms, categories self_collision, arm_collision")
+        arms = list(arm_q)
+        n = len(rows[arms[0]])
+        Qa = {a: self._arm_extended_q(a, arm_q[a], jaw_m[a]) for a in arms}
+        code = np.zeros(n, dtype=np.int8)
+        if "self_collision" in categories:
+            hit = np.zeros(n, dtype=bool)
+            for a in arms:
+                hit |= self._run(self._arm_self_pool(a), Qa[a])[rows[a]]
+            code[hit] = CATEGORIES.index("self_collision") + 1
+        todo = np.flatnonzero(code == 0)
+        if "arm_collision" in categories and len(todo):
+            pairs = np.array(  # (k, 2): [geometry of arms[0], geometry of arms[1]]
+                [
+                    (i, j) if self.info[i].owner == arms[0] else (j, i)
+                    for i, j in self._pair_sets["arm"]
+                ],
+                dtype=np.int64,
+            ).reshape(-1, 2)
+            box = {a: self.world_boxes(Qa[a]) for a in arms}  # (m_a, g, 6, 3)
+            ia, ib = rows[arms[0]][todo], rows[arms[1]][todo]
+            near = _any_overlap(box[arms[0]], box[arms[1]], ia, ib, pairs, self._half)
+            todo = todo[near]
+            if len(todo):
+                q = np.array(np.broadcast_to(self.robot.q_home, (len(todo), self.robot.nq)))
+                for a in arms:
+                    q[:, self.robot.arms[a].q_idx] = arm_q[a][rows[a][todo]]
+                jaw = {a: jaw_m[a][rows[a][todo]] for a in arms}
+                Q = self.extended_q(q, jaw)  # type: ignore[arg-type]
+                sub = self._run(self._combined_pool(("arm_collision",)), Q)
+                code[todo[sub]] = CATEGORIES.index("arm_collision") + 1
+        names = np.array((OK, *CATEGORIES), dtype=STATUS_DTYPE)
+        return names[code]
+
+    def _arm_extended_q(self, arm: str, q_arm: np.ndarray, jaw_m: np.ndarray) -> np.ndarray:
+        """(m, nq_ext): the arm at q_arm (m, dof) rad with jaw widths (m,) m, the rest at home."""
+        q = np.array(np.broadcast_to(self.robot.q_home, (len(q_arm), self.robot.nq)))
+        q[:, self.robot.arms[arm].q_idx] = q_arm
+        return self.extended_q(q, {arm: np.asarray(jaw_m, dtype=np.float64)})
+
+    def _arm_self_pool(self, arm: str):
+        """The pool of the self pairs that involve ``arm`` (the arm with itself, with the body)."""
+        if arm not in self._arm_self:
+            pairs = [p for p in self._pair_sets["self"] if arm in {self.info[i].owner for i in p}]
+            self._arm_self[arm] = self._pool(pairs)
+        return self._arm_self[arm]
+
+    def world_boxes(self, Q: np.ndarray) -> np.ndarray:
+        """Conservative bounds of every scene geometry (objects excluded) at extended
+        configurations Q (n, nq_ext): (n, g, 6, 3) metres, per geometry its world AABB (rows 0,
+        1: min, max), then the oriented box that holds it (row 2: centre; rows 3-5: the
+        rotation's transpose, i.e. its axes as rows; half extents: ``self._half``): the local
+        AABB carried by the numpy forward kinematics, inflated by AABB_MARGIN_M."""
+        Q = np.asarray(Q, dtype=np.float64).reshape(-1, self.nq)
+        oMi = self._joint_placements(Q)
+        out = np.empty((len(Q), len(self.info), 6, 3))
+        for k in range(len(self.info)):
+            go = self.geom.geometryObjects[k]
+            T = oMi[int(go.parentJoint)] @ go.placement.homogeneous
+            lo, hi = self._local_box[k]
+            centre = T[:, :3, :3] @ ((lo + hi) / 2.0) + T[:, :3, 3]
+            extent = np.abs(T[:, :3, :3]) @ self._half[k]
+            out[:, k, 0], out[:, k, 1], out[:, k, 2] = centre - extent, centre + extent, centre
+            out[:, k, 3:6] = np.swapaxes(T[:, :3, :3], 1, 2)
+        return out
+
+    @property
+    def _local_box(self) -> np.ndarray:
+        """(g, 2, 3) metres: each geometry's AABB in its own frame, [min, max]."""
+        if self._local is None:
+            self._local = _local_boxes(self.geom)
+        return self._local
+
+    @property
+    def _half(self) -> np.ndarray:
+        """(g, 3) metres: half extents of the broad phase's oriented boxes (margin included)."""
+        return (self._local_box[:, 1] - self._local_box[:, 0]) / 2.0 + AABB_MARGIN_M
+
+    def _joint_placements(self, Q: np.ndarray) -> list[np.ndarray]:
+        """oMi: per joint of the scene model, (n, 4, 4) world placements at Q (n, nq_ext)."""
+        m = self.model
+        out = [np.broadcast_to(np.eye(4), (len(Q), 4, 4))]
+        for j in range(1, m.njoints):
+            i, nqj = int(m.idx_qs[j]), int(m.nqs[j])
+            M = _joint_motion(m.joints[j], Q[:, i : i + nqj])
+            out.append(out[int(m.parents[j])] @ m.jointPlacements[j].homogeneous @ M)
+        return out
+
     def _combined_pool(self, cats: tuple[str, ...]):
         if cats not in self._combined:
             pairs = [p for c in cats for p in self._pair_sets[_ROBOT[c]]]
@@ -419,6 +538,98 @@ class CollisionScene:
             if gd.collisionResults[k].isCollision():
                 out.append((self.info[cp.first].name, self.info[cp.second].name))
         return out
+
+
+def _local_boxes(geom: pin.GeometryModel) -> np.ndarray:
+    """(g, 2, 3): each geometry's AABB in its own frame (coal's, plus any swept sphere)."""
+    out = np.zeros((len(geom.geometryObjects), 2, 3))
+    for k, go in enumerate(geom.geometryObjects):
+        shape = go.geometry.clone()
+        shape.computeLocalAABB()
+        swept = getattr(shape, "getSweptSphereRadius", None)  # BVH models have none
+        r = float(swept()) if swept is not None else 0.0
+        out[k] = np.array(shape.aabb_local.min_) - r, np.array(shape.aabb_local.max_) + r
+    return out
+
+
+def _joint_motion(joint: pin.JointModel, q: np.ndarray) -> np.ndarray:
+    """(n, 4, 4) motion of one joint for its q (n, nq_joint): revolute, prismatic, free-flyer."""
+    name = joint.shortname()
+    T = np.zeros((len(q), 4, 4))
+    T[:, 3, 3] = 1.0
+    if name in _AXES or name == "JointModelRevoluteUnaligned":
+        axis = np.eye(3)[_AXES[name]] if name in _AXES else np.asarray(joint.extract().axis)
+        T[:, :3, :3] = Rotation.from_rotvec(q[:, :1] * axis).as_matrix()
+    elif name == "JointModelPrismaticUnaligned":
+        T[:, :3, :3] = np.eye(3)
+        T[:, :3, 3] = q[:, :1] * np.asarray(joint.extract().axis)
+    elif name == "JointModelFreeFlyer":
+        T[:, :3, :3] = Rotation.from_quat(q[:, 3:7]).as_matrix()
+        T[:, :3, 3] = q[:, :3]
+    else:
+        raise NotImplementedError(f"broad phase: joint type {name} is not supported")
+    return T
+
+
+@nb.njit(cache=True, nogil=True)
+def _boxes_apart(ca, Ra, ha, cb, Rb, hb) -> bool:  # noqa: ANN001
+    """Whether two oriented boxes (centre (3,), rotation (3, 3), half extents (3,)) are
+    disjoint: a separating axis among the 15 of the SAT (Gottschalk et al.); the |R| terms get
+    1e-9 so that near-parallel edge axes cannot fake a separation."""
+    R = Ra.T @ Rb  # b's axes in a's frame
+    A = np.abs(R) + 1e-9
+    t = Ra.T @ (cb - ca)
+    for i in range(3):
+        if abs(t[i]) > ha[i] + hb[0] * A[i, 0] + hb[1] * A[i, 1] + hb[2] * A[i, 2]:
+            return True
+    for j in range(3):
+        proj = t[0] * R[0, j] + t[1] * R[1, j] + t[2] * R[2, j]
+        if abs(proj) > hb[j] + ha[0] * A[0, j] + ha[1] * A[1, j] + ha[2] * A[2, j]:
+            return True
+    for i in range(3):
+        i1, i2 = (i + 1) % 3, (i + 2) % 3
+        for j in range(3):
+            j1, j2 = (j + 1) % 3, (j + 2) % 3
+            ra = ha[i1] * A[i2, j] + ha[i2] * A[i1, j]
+            rb = hb[j1] * A[i, j2] + hb[j2] * A[i, j1]
+            if abs(t[i2] * R[i1, j] - t[i1] * R[i2, j]) > ra + rb:
+                return True
+    return False
+
+
+@nb.njit(cache=True, nogil=True)
+def _any_overlap(
+    box_a: np.ndarray,
+    box_b: np.ndarray,
+    ia: np.ndarray,
+    ib: np.ndarray,
+    pairs: np.ndarray,
+    half: np.ndarray,
+) -> np.ndarray:
+    """(n,) bool: for row r, some pair (p, q) of ``pairs`` (k, 2) whose boxes of
+    configurations ``ia[r]`` of ``box_a`` and ``ib[r]`` of ``box_b`` may overlap: their world
+    AABBs overlap and no separating axis of the two oriented boxes is found.
+
+    box_a, box_b: (m, g, 6, 3) per configuration and geometry, as
+    :meth:`CollisionScene.world_boxes` returns; half: (g, 3) the oriented boxes' half extents.
+    """
+    n = ia.shape[0]
+    out = np.zeros(n, dtype=np.bool_)
+    for r in range(n):
+        A, B = box_a[ia[r]], box_b[ib[r]]
+        for t in range(pairs.shape[0]):
+            p, q = pairs[t, 0], pairs[t, 1]
+            if (
+                A[p, 0, 0] <= B[q, 1, 0]
+                and B[q, 0, 0] <= A[p, 1, 0]
+                and A[p, 0, 1] <= B[q, 1, 1]
+                and B[q, 0, 1] <= A[p, 1, 1]
+                and A[p, 0, 2] <= B[q, 1, 2]
+                and B[q, 0, 2] <= A[p, 1, 2]
+            ) and not _boxes_apart(A[p, 2], A[p, 3:6].T, half[p], B[q, 2], B[q, 3:6].T, half[q]):
+                out[r] = True
+                break
+    return out
 
 
 def obstacle_shape(ob: Obstacle) -> coal.CollisionGeometry:

@@ -1,0 +1,113 @@
+"""``CollisionScene.check_pairs`` (per-configuration self checks, a box broad phase before coal)
+gives exactly what ``CollisionScene.check`` gives on the combined configurations, and the
+hand-over stage's tables are byte-identical with either."""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pipeline.robot.collision import CollisionScene
+from pipeline.robot.robot import Robot
+
+from .helpers import ROBOTS
+
+CATS = (("self_collision", "arm_collision"), ("arm_collision",), ("self_collision",))
+
+
+def reference_check_pairs(self, arm_q, jaw_m, rows, categories=CATS[0]):  # noqa: ANN001, ANN201
+    """The unoptimised path: every combination through ``check`` (one coal query per pair)."""
+    n = len(next(iter(rows.values())))
+    q = np.array(np.broadcast_to(self.robot.q_home, (n, self.robot.nq)))
+    for a in arm_q:
+        q[:, self.robot.arms[a].q_idx] = arm_q[a][rows[a]]
+    jaw = {a: jaw_m[a][rows[a]] for a in arm_q}
+    return self.check(q, jaw, categories=categories)
+
+
+def _random_pairs(robot: Robot, m: int, n: int, seed: int):
+    """Per arm m configurations, half random in the joint range, half with the TCP near the
+    hand-over box centre (so that the two arms meet), and n random combinations."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(seed)
+    box = robot.handover_box
+    centre = (np.asarray(box.min_m) + np.asarray(box.max_m)) / 2.0 if box else np.zeros(3)
+    arm_q, jaw, rows = {}, {}, {}
+    for a in robot.arm_names:
+        arm = robot.arm(a)
+        mid, span = (arm.lower + arm.upper) / 2.0, (arm.upper - arm.lower) / 2.0
+        T = np.tile(np.eye(4), (4 * m, 1, 1))
+        T[:, :3, :3] = Rotation.random(4 * m, random_state=seed).as_matrix()
+        T[:, :3, 3] = centre + rng.uniform(-0.1, 0.1, (4 * m, 3))
+        q, st = robot.ik(a, T)
+        near = q[st == "ok"][: m // 2]
+        far = mid + span * rng.uniform(-0.8, 0.8, (m - len(near), arm.dof))
+        arm_q[a] = np.concatenate([near, far])
+        jaw[a] = rng.uniform(0.0, robot.grippers[a].stroke_max_m, m)
+        rows[a] = rng.integers(0, m, n)
+    return arm_q, jaw, rows
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_check_pairs_equals_check(robots: dict[str, Robot], name: str) -> None:
+    robot = robots[name]
+    arm_q, jaw, rows = _random_pairs(robot, 80, 4000, seed=7)
+    for cats in CATS:
+        got = robot.scene.check_pairs(arm_q, jaw, rows, categories=cats)
+        want = reference_check_pairs(robot.scene, arm_q, jaw, rows, cats)
+        np.testing.assert_array_equal(got, want)
+    # the sample is not trivial: free rows and both kinds of collision
+    st = set(robot.scene.check_pairs(arm_q, jaw, rows).tolist())
+    assert {"ok", "self_collision", "arm_collision"} <= st, st
+
+
+def test_world_boxes_follow_pinocchio(robots: dict[str, Robot]) -> None:
+    """The broad phase's forward kinematics places every geometry where pinocchio does."""
+    robot = robots["nextage"]
+    scene = robot.scene
+    arm_q, jaw, _ = _random_pairs(robot, 5, 1, seed=3)
+    q = robot.full_q(arm_q)
+    Q = scene.extended_q(q, jaw)
+    boxes = scene.world_boxes(Q)
+    data, gdata = scene.model.createData(), scene.geom.createData()
+    for r in range(len(Q)):
+        pin.framesForwardKinematics(scene.model, data, Q[r])
+        pin.updateGeometryPlacements(scene.model, data, scene.geom, gdata)
+        for k in range(len(scene.info)):
+            R = gdata.oMg[k].rotation
+            np.testing.assert_allclose(boxes[r, k, 3:6].T, R, atol=1e-12)
+            lo, hi = scene._local_box[k]
+            centre = R @ ((lo + hi) / 2.0) + gdata.oMg[k].translation
+            np.testing.assert_allclose(boxes[r, k, 2], centre, atol=1e-12)
+            assert np.all(boxes[r, k, 0] < centre) and np.all(centre < boxes[r, k, 1])
+
+
+def test_handover_tables_are_byte_identical_to_the_unoptimised_path(
+    smoke_data, tmp_path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The smoke hand-over stage with ``check_pairs`` and with the one-query-per-row path."""
+    from pipeline import catalog
+    from tests.conftest import run_stage
+
+    src, _ = smoke_data
+    out = {}
+    for label in ("new", "old"):
+        dst = tmp_path / label
+        shutil.copytree(src / "processed", dst / "processed")
+        shutil.rmtree(dst / "processed" / "handover", ignore_errors=True)
+        with monkeypatch.context() as mp:
+            if label == "old":
+                mp.setattr(CollisionScene, "check_pairs", reference_check_pairs)
+            cfg = run_stage(
+                dst,
+                "handover",
+                ["robot=nextage", "object=ttube", "scale=smoke", "compute=sequential"],
+            )
+        d = catalog.output_dir(cfg, "handover", robot="nextage", object="ttube")
+        out[label] = {p.name: p.read_bytes() for p in sorted(d.glob("*.parquet"))}
+    assert len(out["new"]) == 3
+    assert out["new"] == out["old"]
