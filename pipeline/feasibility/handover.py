@@ -271,27 +271,13 @@ def pair_approach_status(
         rows = np.flatnonzero(status == OK)
         if len(rows) == 0:
             break
-        ig, ir = index[giver][rows], index[receiver][rows]
-        if not with_object:  # arm-arm: per distinct configuration, then a broad phase
-            status[rows] = robot.scene.check_pairs(
-                {giver: q_grasp[giver], receiver: q_pregrasp[receiver]},
-                {giver: jaw_m[giver], receiver: open_jaw_m[receiver]},
-                {giver: ig, receiver: ir},
-                categories=("arm_collision",),
-            )
-            continue
-        q = robot.full_q({giver: q_grasp[giver][ig], receiver: q_pregrasp[receiver][ir]})
-        jaw: dict[str, float | np.ndarray] = {
-            giver: jaw_m[giver][ig],
-            receiver: open_jaw_m[receiver][ir],
-        }
-        status[rows] = robot.check(
-            q,
-            jaw_m=jaw,
-            obj=obj,
-            held_by=giver,
-            tcp_T_obj=np.linalg.inv(obj_T_grasp[giver][ig]),
-            categories=("arm_collision", "object_collision"),
+        held = (giver, obj, np.linalg.inv(obj_T_grasp[giver])) if with_object else None
+        status[rows] = robot.scene.check_pairs(  # per distinct configuration, a broad phase
+            {giver: q_grasp[giver], receiver: q_pregrasp[receiver]},
+            {giver: jaw_m[giver], receiver: open_jaw_m[receiver]},
+            {giver: index[giver][rows], receiver: index[receiver][rows]},
+            categories=("arm_collision", "object_collision") if with_object else ("arm_collision",),
+            held=held,
         )
     return status
 

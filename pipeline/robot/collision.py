@@ -130,7 +130,8 @@ class CollisionScene:
             c: self._pool(p, broadphase=c != "table") for c, p in self._pair_sets.items()
         }
         self._combined: dict[tuple[str, ...], object] = {}
-        self._objects: dict[tuple[str, str, bool], object] = {}
+        self._objects: dict[tuple[str, str, bool, frozenset[str] | None], object] = {}
+        self._object_local: dict[str, np.ndarray] = {}  # name -> (parts, 2, 3) local AABBs
         self._object_parts: dict[str, list[coal.Convex]] = {}
         self._local: np.ndarray | None = None  # (g, 2, 3) local AABBs, on first use
         self._arm_self: dict[str, object] = {}  # arm -> pool of its own self pairs
@@ -266,8 +267,12 @@ class CollisionScene:
         if name not in self._object_parts:
             self._object_parts[name] = [convex_shape(v, f) for v, f in parts]
 
-    def _object_pool(self, name: str, mode: str, vs_table: bool):
-        key = (name, mode, vs_table)
+    def _object_pool(
+        self, name: str, mode: str, vs_table: bool, owners: frozenset[str] | None = None
+    ):
+        """The object's parts (on the joint of ``mode``) against the robot, without the holding
+        gripper; only the geometries of ``owners`` when given."""
+        key = (name, mode, vs_table, owners)
         if key not in self._objects:
             if name not in self._object_parts:
                 raise KeyError(f"object '{name}' not registered; call add_object first")
@@ -284,6 +289,8 @@ class CollisionScene:
                     continue
                 if g.link == f"{mode}_gripper":
                     continue  # the holding gripper touches what it holds
+                if owners is not None and g.owner not in owners:
+                    continue
                 pairs += [(i, first + k) for k in range(len(self._object_parts[name]))]
             self._objects[key] = self._pool(pairs, geom)
         return self._objects[key]
@@ -371,20 +378,43 @@ class CollisionScene:
         jaw_m: dict[str, np.ndarray],
         rows: dict[str, np.ndarray],
         categories: tuple[str, ...] = ("self_collision", "arm_collision"),
+        held: tuple[str, str, np.ndarray] | None = None,
     ) -> np.ndarray:
         """Per-row status of combinations of two arms' configurations, the other joints at home.
 
         arm_q: per arm (both arms), (m_arm, dof) rad, its distinct configurations; jaw_m: per
         arm (m_arm,) metres; rows: per arm (n,) int, row r combines ``arm_q[a][rows[a][r]]``.
-        categories: a subset of ``self_collision``, ``arm_collision``. Returns (n,) '<U16', the
-        same as :meth:`check` of the combined configurations (see the module docstring).
+        categories: a subset of ``self_collision``, ``arm_collision``, ``object_collision``;
+        the last needs ``held = (arm, object, tcp_T_obj)``: the object held by ``arm`` at
+        tcp_T_obj (m_arm, 4, 4), one per configuration of that arm. Returns (n,) '<U16', the
+        same as :meth:`check` of the combined configurations (with ``held_by``, the object
+        checked against the table too; see the module docstring).
         """
-        if set(categories) - {"self_collision", "arm_collision"} or len(arm_q) != 2:
-            raise ValueError("check_pairs: two arms, categories self_collision, arm_collision")
+        if (
+            set(categories) - {"self_collision", "arm_collision", "object_collision"}
+            or len(arm_q) != 2
+            or (("object_collision" in categories) != (held is not None))
+        ):
+            raise ValueError(
+                "check_pairs: two arms; categories self_collision, arm_collision and, with a "
+                "held object, object_collision"
+            )
         arms = list(arm_q)
         n = len(rows[arms[0]])
-        Qa = {a: self._arm_extended_q(a, arm_q[a], jaw_m[a]) for a in arms}
+        pose = {a: None if held is None or held[0] != a else (a, held[2]) for a in arms}
+        Qa = {a: self.extended_q(self._with_arm(a, arm_q[a]), {a: jaw_m[a]}, pose[a]) for a in arms}
+        box = {a: self.world_boxes(Qa[a]) for a in arms}  # (m_a, g, 6, 3), when needed
         code = np.zeros(n, dtype=np.int8)
+
+        def combined(todo: np.ndarray) -> np.ndarray:
+            """Extended configurations of the combinations ``todo``."""
+            q = np.array(np.broadcast_to(self.robot.q_home, (len(todo), self.robot.nq)))
+            for a in arms:
+                q[:, self.robot.arms[a].q_idx] = arm_q[a][rows[a][todo]]
+            jaw = {a: jaw_m[a][rows[a][todo]] for a in arms}
+            at = None if held is None else (held[0], held[2][rows[held[0]][todo]])
+            return self.extended_q(q, jaw, at)  # type: ignore[arg-type]
+
         if "self_collision" in categories:
             hit = np.zeros(n, dtype=bool)
             for a in arms:
@@ -399,26 +429,61 @@ class CollisionScene:
                 ],
                 dtype=np.int64,
             ).reshape(-1, 2)
-            box = {a: self.world_boxes(Qa[a]) for a in arms}  # (m_a, g, 6, 3)
             ia, ib = rows[arms[0]][todo], rows[arms[1]][todo]
-            near = _any_overlap(box[arms[0]], box[arms[1]], ia, ib, pairs, self._half)
-            todo = todo[near]
-            if len(todo):
-                q = np.array(np.broadcast_to(self.robot.q_home, (len(todo), self.robot.nq)))
-                for a in arms:
-                    q[:, self.robot.arms[a].q_idx] = arm_q[a][rows[a][todo]]
-                jaw = {a: jaw_m[a][rows[a][todo]] for a in arms}
-                Q = self.extended_q(q, jaw)  # type: ignore[arg-type]
-                sub = self._run(self._combined_pool(("arm_collision",)), Q)
-                code[todo[sub]] = CATEGORIES.index("arm_collision") + 1
+            near = _any_overlap(box[arms[0]], box[arms[1]], ia, ib, pairs, self._half, self._half)
+            if near.any():
+                sub = self._run(self._combined_pool(("arm_collision",)), combined(todo[near]))
+                code[todo[near][sub]] = CATEGORIES.index("arm_collision") + 1
+            todo = np.flatnonzero(code == 0)
+        if held is not None and len(todo):
+            giver, name, _ = held
+            receiver = next(a for a in arms if a != giver)
+            obj_code = CATEGORIES.index("object_collision") + 1
+            # against the body, the table, obstacles and the giver's arm: once per configuration
+            others = frozenset(g.owner for g in self.info) - {receiver}
+            hit = self._run(self._object_pool(name, giver, True, others), Qa[giver])
+            code[todo[hit[rows[giver][todo]]]] = obj_code
+            todo = np.flatnonzero(code == 0)
+            # against the receiver: the broad phase, then coal where the boxes may touch
+            mine = [i for i, g in enumerate(self.info) if g.owner == receiver]
+            parts = self._object_local_box(name)
+            pairs = np.array([(k, i) for k in range(len(parts)) for i in mine], dtype=np.int64)
+            half = (parts[:, 1] - parts[:, 0]) / 2.0 + AABB_MARGIN_M
+            near = _any_overlap(
+                self._object_boxes(name, giver, Qa[giver]),
+                box[receiver],
+                rows[giver][todo],
+                rows[receiver][todo],
+                pairs.reshape(-1, 2),
+                half,
+                self._half,
+            )
+            if near.any():
+                pool = self._object_pool(name, giver, True, frozenset({receiver}))
+                sub = self._run(pool, combined(todo[near]))
+                code[todo[near][sub]] = obj_code
         names = np.array((OK, *CATEGORIES), dtype=STATUS_DTYPE)
         return names[code]
 
-    def _arm_extended_q(self, arm: str, q_arm: np.ndarray, jaw_m: np.ndarray) -> np.ndarray:
-        """(m, nq_ext): the arm at q_arm (m, dof) rad with jaw widths (m,) m, the rest at home."""
+    def _with_arm(self, arm: str, q_arm: np.ndarray) -> np.ndarray:
+        """(m, nq) robot configurations: the arm at q_arm (m, dof) rad, the rest at home."""
         q = np.array(np.broadcast_to(self.robot.q_home, (len(q_arm), self.robot.nq)))
         q[:, self.robot.arms[arm].q_idx] = q_arm
-        return self.extended_q(q, {arm: np.asarray(jaw_m, dtype=np.float64)})
+        return q
+
+    def _object_local_box(self, name: str) -> np.ndarray:
+        """(parts, 2, 3) metres: the AABBs of a registered object's parts, object frame."""
+        if name not in self._object_local:
+            geom = pin.GeometryModel()
+            for k, shape in enumerate(self._object_parts[name]):
+                geom.addGeometryObject(pin.GeometryObject(f"p{k}", 0, pin.SE3.Identity(), shape))
+            self._object_local[name] = _local_boxes(geom)
+        return self._object_local[name]
+
+    def _object_boxes(self, name: str, mode: str, Q: np.ndarray) -> np.ndarray:
+        """(n, parts, 6, 3): :meth:`world_boxes` of the object's parts on the joint of mode."""
+        T = self._joint_placements(Q)[self._object_joint[mode]]
+        return _boxes(T[:, None], self._object_local_box(name))
 
     def _arm_self_pool(self, arm: str):
         """The pool of the self pairs that involve ``arm`` (the arm with itself, with the body)."""
@@ -435,16 +500,14 @@ class CollisionScene:
         AABB carried by the numpy forward kinematics, inflated by AABB_MARGIN_M."""
         Q = np.asarray(Q, dtype=np.float64).reshape(-1, self.nq)
         oMi = self._joint_placements(Q)
-        out = np.empty((len(Q), len(self.info), 6, 3))
-        for k in range(len(self.info)):
-            go = self.geom.geometryObjects[k]
-            T = oMi[int(go.parentJoint)] @ go.placement.homogeneous
-            lo, hi = self._local_box[k]
-            centre = T[:, :3, :3] @ ((lo + hi) / 2.0) + T[:, :3, 3]
-            extent = np.abs(T[:, :3, :3]) @ self._half[k]
-            out[:, k, 0], out[:, k, 1], out[:, k, 2] = centre - extent, centre + extent, centre
-            out[:, k, 3:6] = np.swapaxes(T[:, :3, :3], 1, 2)
-        return out
+        T = np.stack(
+            [
+                oMi[int(go.parentJoint)] @ go.placement.homogeneous
+                for go in self.geom.geometryObjects
+            ],
+            axis=1,
+        )
+        return _boxes(T, self._local_box)
 
     @property
     def _local_box(self) -> np.ndarray:
@@ -540,6 +603,20 @@ class CollisionScene:
         return out
 
 
+def _boxes(world_T_geom: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """(n, g, 6, 3) broad-phase bounds (see :meth:`CollisionScene.world_boxes`) of geometries
+    at world_T_geom (n, g, 4, 4) (or (n, 1, 4, 4): one frame for all) with local AABBs
+    ``local`` (g, 2, 3), metres."""
+    R, p = world_T_geom[..., :3, :3], world_T_geom[..., :3, 3]
+    half = (local[:, 1] - local[:, 0]) / 2.0 + AABB_MARGIN_M
+    centre = np.einsum("ngij,gj->ngi", R, (local[:, 0] + local[:, 1]) / 2.0) + p
+    extent = np.einsum("ngij,gj->ngi", np.abs(R), half)
+    out = np.empty((len(world_T_geom), len(local), 6, 3))
+    out[:, :, 0], out[:, :, 1], out[:, :, 2] = centre - extent, centre + extent, centre
+    out[:, :, 3:6] = np.swapaxes(R, -1, -2)
+    return out
+
+
 def _local_boxes(geom: pin.GeometryModel) -> np.ndarray:
     """(g, 2, 3): each geometry's AABB in its own frame (coal's, plus any swept sphere)."""
     out = np.zeros((len(geom.geometryObjects), 2, 3))
@@ -604,14 +681,16 @@ def _any_overlap(
     ia: np.ndarray,
     ib: np.ndarray,
     pairs: np.ndarray,
-    half: np.ndarray,
+    half_a: np.ndarray,
+    half_b: np.ndarray,
 ) -> np.ndarray:
     """(n,) bool: for row r, some pair (p, q) of ``pairs`` (k, 2) whose boxes of
     configurations ``ia[r]`` of ``box_a`` and ``ib[r]`` of ``box_b`` may overlap: their world
     AABBs overlap and no separating axis of the two oriented boxes is found.
 
     box_a, box_b: (m, g, 6, 3) per configuration and geometry, as
-    :meth:`CollisionScene.world_boxes` returns; half: (g, 3) the oriented boxes' half extents.
+    :meth:`CollisionScene.world_boxes` returns; half_a, half_b: (g, 3) their oriented boxes'
+    half extents.
     """
     n = ia.shape[0]
     out = np.zeros(n, dtype=np.bool_)
@@ -626,7 +705,9 @@ def _any_overlap(
                 and B[q, 0, 1] <= A[p, 1, 1]
                 and A[p, 0, 2] <= B[q, 1, 2]
                 and B[q, 0, 2] <= A[p, 1, 2]
-            ) and not _boxes_apart(A[p, 2], A[p, 3:6].T, half[p], B[q, 2], B[q, 3:6].T, half[q]):
+            ) and not _boxes_apart(
+                A[p, 2], A[p, 3:6].T, half_a[p], B[q, 2], B[q, 3:6].T, half_b[q]
+            ):
                 out[r] = True
                 break
     return out

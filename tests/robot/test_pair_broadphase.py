@@ -16,16 +16,22 @@ from pipeline.robot.robot import Robot
 from .helpers import ROBOTS
 
 CATS = (("self_collision", "arm_collision"), ("arm_collision",), ("self_collision",))
+ALL = ("self_collision", "arm_collision", "object_collision")
 
 
-def reference_check_pairs(self, arm_q, jaw_m, rows, categories=CATS[0]):  # noqa: ANN001, ANN201
+def reference_check_pairs(self, arm_q, jaw_m, rows, categories=CATS[0], held=None):  # noqa: ANN001, ANN201
     """The unoptimised path: every combination through ``check`` (one coal query per pair)."""
     n = len(next(iter(rows.values())))
     q = np.array(np.broadcast_to(self.robot.q_home, (n, self.robot.nq)))
     for a in arm_q:
         q[:, self.robot.arms[a].q_idx] = arm_q[a][rows[a]]
     jaw = {a: jaw_m[a][rows[a]] for a in arm_q}
-    return self.check(q, jaw, categories=categories)
+    if held is None:
+        return self.check(q, jaw, categories=categories)
+    arm, obj, tcp_T_obj = held
+    return self.check(
+        q, jaw, obj=obj, held_by=arm, tcp_T_obj=tcp_T_obj[rows[arm]], categories=categories
+    )
 
 
 def _random_pairs(robot: Robot, m: int, n: int, seed: int):
@@ -65,6 +71,29 @@ def test_check_pairs_equals_check(robots: dict[str, Robot], name: str) -> None:
     assert {"ok", "self_collision", "arm_collision"} <= st, st
 
 
+@pytest.mark.parametrize("name", ROBOTS)
+def test_check_pairs_with_a_held_object_equals_check(robots: dict[str, Robot], name: str) -> None:
+    """A 12 cm box held by one arm, 6 cm in front of its TCP: against the other arm (the
+    broad phase), the giver's own arm, the body and the table (once per configuration)."""
+    import trimesh
+
+    robot = robots[name]
+    m = trimesh.creation.box(extents=(0.12, 0.12, 0.12))
+    robot.add_object("cube12", [(np.asarray(m.vertices), np.asarray(m.faces))])
+    arm_q, jaw, rows = _random_pairs(robot, 80, 4000, seed=11)
+    tcp_T_obj = np.tile(np.eye(4), (80, 1, 1))
+    tcp_T_obj[:, 2, 3] = 0.06
+    seen = set()
+    for giver in robot.arm_names:
+        for cats in (("arm_collision", "object_collision"), ("object_collision",), ALL):
+            held = (giver, "cube12", tcp_T_obj)
+            got = robot.scene.check_pairs(arm_q, jaw, rows, categories=cats, held=held)
+            want = reference_check_pairs(robot.scene, arm_q, jaw, rows, cats, held)
+            np.testing.assert_array_equal(got, want)
+            seen |= set(got.tolist())
+    assert "object_collision" in seen and "ok" in seen, seen
+
+
 def test_world_boxes_follow_pinocchio(robots: dict[str, Robot]) -> None:
     """The broad phase's forward kinematics places every geometry where pinocchio does."""
     robot = robots["nextage"]
@@ -86,10 +115,12 @@ def test_world_boxes_follow_pinocchio(robots: dict[str, Robot]) -> None:
             assert np.all(boxes[r, k, 0] < centre) and np.all(centre < boxes[r, k, 1])
 
 
+@pytest.mark.parametrize("with_object", [False, True])
 def test_handover_tables_are_byte_identical_to_the_unoptimised_path(
-    smoke_data, tmp_path, monkeypatch: pytest.MonkeyPatch
+    smoke_data, tmp_path, monkeypatch: pytest.MonkeyPatch, with_object: bool
 ) -> None:
-    """The smoke hand-over stage with ``check_pairs`` and with the one-query-per-row path."""
+    """The smoke hand-over stage with ``check_pairs`` and with the one-query-per-row path, with
+    and without the held object in the approach check."""
     from pipeline import catalog
     from tests.conftest import run_stage
 
@@ -105,7 +136,13 @@ def test_handover_tables_are_byte_identical_to_the_unoptimised_path(
             cfg = run_stage(
                 dst,
                 "handover",
-                ["robot=nextage", "object=ttube", "scale=smoke", "compute=sequential"],
+                [
+                    "robot=nextage",
+                    "object=ttube",
+                    "scale=smoke",
+                    "compute=sequential",
+                    f"handover.approach_object_check={str(with_object).lower()}",
+                ],
             )
         d = catalog.output_dir(cfg, "handover", robot="nextage", object="ttube")
         out[label] = {p.name: p.read_bytes() for p in sorted(d.glob("*.parquet"))}
