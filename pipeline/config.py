@@ -64,12 +64,33 @@ class GripperConfig:
 
 
 @dataclass
+class MountConfig:
+    """Where the gripper's mounting frame sits in the flange link's frame."""
+
+    xyz: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # metres
+    rpy: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # rad, fixed x, y, z
+
+
+@dataclass
+class HandConfig:
+    """The robot's own hand as the gripper (pipeline/robot/hand.py): its prismatic finger
+    joints; the jaw stroke, pads and TCP are derived from their limits and geometry."""
+
+    finger_joints: list[str] = MISSING
+
+
+@dataclass
 class ArmConfig:
     """One arm of a robot (see pipeline/robots.py)."""
 
     joints: list[str] = MISSING  # URDF joint names, from the base to the flange
     flange: str = MISSING  # URDF link the gripper is mounted on (z = approach, y = closing)
     home: list[float] = MISSING  # rad, one per joint
+    # the configured gripper's mounting frame in the flange frame (null: the flange frame
+    # itself): for a flange whose z is not the approach, or an adapter plate
+    mount: MountConfig | None = None
+    # the robot's own hand on this flange as the gripper instead of the configured one
+    hand: HandConfig | None = None
 
 
 @dataclass
@@ -98,9 +119,25 @@ class RobotCollisionConfig:
 
 
 @dataclass
+class CellPartConfig:
+    """One URDF of a cell (several robots in one world frame, pipeline/robot/cell.py)."""
+
+    urdf: str = MISSING  # a path or package:// path, as robot.urdf
+    prefix: str = ""  # prepended to the part's link and joint names (needed when two parts clash)
+    srdf: str | None = None  # the part's SRDF (its link names without the prefix)
+    xyz: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # its root in the cell, m
+    rpy: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # rad, fixed x, y, z
+
+
+@dataclass
 class RobotConfig:
     name: str = MISSING
-    urdf: str = MISSING  # relative to the project root, or absolute
+    urdf: str | None = None  # relative to the project root, or absolute, or package://
+    # several URDFs composed into one robot (instead of urdf): the world frame is the cell's
+    cell: list[CellPartConfig] = field(default_factory=list)
+    # links whose collision geometry is left out (fnmatch patterns), e.g. the robot's own hand
+    # when another gripper is mounted: [gripper_left_*, gripper_right_*]
+    drop_links: list[str] = field(default_factory=list)
     disabled_pairs: str | None = None  # a file of link pairs never checked for collision
     srdf: str | None = None  # robot_setup imports its disabled collision pairs
     # folders that hold the packages of package:// mesh paths (relative to the project root,

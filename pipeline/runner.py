@@ -21,6 +21,7 @@ import yaml
 from hydra import compose
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import MissingMandatoryValue
 
 from pipeline.common import duration
 from pipeline.config import Config
@@ -34,7 +35,17 @@ _AXIS_DATASET = {"object": "objects", "robot": "robots", "gripper": "grippers"}
 
 def to_config(cfg: DictConfig) -> Config:
     """A typed :class:`Config` from the composed DictConfig (resolves interpolations)."""
-    obj = OmegaConf.to_object(cfg)
+    try:
+        obj = OmegaConf.to_object(cfg)
+    except MissingMandatoryValue as exc:
+        key = exc.full_key or "?"
+        hint = (
+            "give object.path=<mesh file>, or the object's recorded name "
+            "(object=<name>: stage=mesh writes conf/object/<name>.yaml)"
+            if key.startswith("object.")
+            else "give it on the command line"
+        )
+        raise ConfigError(f"missing value for '{key}': {hint}") from None
     assert isinstance(obj, Config)
     return obj
 

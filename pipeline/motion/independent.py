@@ -22,11 +22,14 @@ object            the object's triangle mesh (BVH), or the convex hull of its ve
 Pairs (its own adjacency rule): links joined by a joint that never moves in a trajectory (fixed
 or locked: every non-arm joint) form one rigid body; the table belongs to the root body. Checked
 are all pairs of shapes on different bodies, except bodies joined directly by an arm joint
-(parent / child), and except pairs that collide at the home configuration with open jaws -- those
-are listed in :attr:`CollisionModel.home_colliding` and reported as a warning, never dropped
-silently. The object is checked against every robot and gripper shape but the holding
-gripper(s), and (held) against the table unless its lowest point is within ``rest_tol_m`` of the
-table top (lifted from / put down on it); a resting object is not checked against the table.
+(parent / child), except link pairs the robot maker's SRDF disables (``robot.srdf``, parsed
+here: the vendor's statement about its real meshes, which the convex hulls here overestimate; the
+planner's sampled ``disabled_pairs.txt`` is never read), and except pairs that collide at the
+home configuration with open jaws -- those are listed in :attr:`CollisionModel.home_colliding`
+and reported as a warning, never dropped silently. The object is checked against every robot
+and gripper shape but the holding gripper(s), and (held) against the table unless its lowest
+point is within ``rest_tol_m`` of the table top (lifted from / put down on it); a resting object
+is not checked against the table.
 
 Distances: signed coal distances (negative = penetration depth). A bounding sphere per shape
 gives every (state, pair) a lower bound on its distance in numpy; coal computes the exact
@@ -174,7 +177,7 @@ def parse_urdf(
             j.find("parent").get("link", ""),  # type: ignore[union-attr]
             j.find("child").get("link", ""),  # type: ignore[union-attr]
             _origin(j.find("origin")),
-            axis / np.linalg.norm(axis),
+            axis / (np.linalg.norm(axis) or 1.0),  # a fixed joint may say axis 0 0 0
             mimic,
         )
     links = [link.get("name", "") for link in root.findall("link")]
@@ -434,11 +437,15 @@ class CollisionModel:
         robot_shapes = [
             i for i, sh in enumerate(shapes) if sh.owner not in ("table", "object", "obstacle")
         ]
+        maker = _maker_disabled(getattr(robot, "srdf_sources", ()))
+        shape_link = [ls.link for ls in link_shapes]
         for ii, i in enumerate(robot_shapes):
             for i2 in robot_shapes[ii + 1 :]:
                 sa, sb = shapes[i], shapes[i2]
                 if sa.body == sb.body or frozenset((sa.body, sb.body)) in adjacent:
                     continue
+                if i2 < len(shape_link) and frozenset((shape_link[i], shape_link[i2])) in maker:
+                    continue  # the robot maker's SRDF: these links never touch
                 arms = {sa.owner, sb.owner} - {BODY_OWNER}
                 pairs.append((i, i2))
                 cats.append(ARM if len(arms) == 2 else SELF)
@@ -679,6 +686,23 @@ class CollisionModel:
     def pair_names(self, p: int) -> tuple[str, str]:
         i, j = self.pairs[p]
         return self.shapes[i].name, self.shapes[j].name
+
+
+def _maker_disabled(sources: tuple[tuple[str, str], ...]) -> set[frozenset[str]]:
+    """Link pairs the robot maker's SRDFs disable (``<disable_collisions>``), parsed here;
+    sources: (SRDF path, prefix of its links in the robot).
+
+    The vendor's statement about its own links (computed on its real meshes), not the
+    planner's sampled filter (``disabled_pairs.txt``), which is never read here."""
+    out = set()
+    for path, prefix in sources:
+        root = ET.fromstring(Path(path).read_text())
+        out |= {
+            frozenset((prefix + e.get("link1", ""), prefix + e.get("link2", "")))
+            for e in root.iter("disable_collisions")
+            if e.get("link1") and e.get("link2")
+        }
+    return out
 
 
 def _default_urdf(name: str) -> Path:

@@ -66,7 +66,6 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from pipeline.config import GripperConfig
 from pipeline.errors import ConfigError
 
 TIP_FRACTION = 0.4  # of the finger's length, from its tip: where it can touch an object
@@ -85,11 +84,13 @@ def hand_gripper(
     finger_joints: Sequence[str],
     name: str,
     where: str,
+    clearance_m: float = 0.004,
 ) -> dict[str, Any]:
     """The ``GripperConfig`` fields of the box model of a robot's own hand.
 
     model, geom: the full model and collision geometry of the URDF (meshes loaded); flange: the
-    hand's base link; finger_joints: 1 or 2 prismatic joints; where: the error message prefix.
+    hand's base link; finger_joints: 1 or 2 prismatic joints; where: the error message prefix;
+    clearance_m: the jaw clearance (``GripperConfig.clearance_m``; the hand says nothing of it).
     Lengths in metres, angles in radians, mass in kg. Raises ConfigError for unknown names,
     revolute or non-parallel fingers.
     """
@@ -131,7 +132,7 @@ def hand_gripper(
     ]
     palm = [p @ flange_R_tcp for p in palm]
     return _boxes(fingers, shut, palm, flange_R_tcp, name) | {
-        "clearance_m": GripperConfig.clearance_m,
+        "clearance_m": float(clearance_m),
         "mass_kg": _mass(model, hand, joints),
     }
 

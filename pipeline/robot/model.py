@@ -45,6 +45,7 @@ class Arm:
     q_idx: np.ndarray  # (dof,) int, indices into the robot's q
     flange_frame: int
     tcp_frame: int
+    flange_T_tcp: np.ndarray  # (4, 4) metres: the TCP in the flange frame (mount included)
     home: np.ndarray  # (dof,) rad
     lower: np.ndarray  # (dof,) rad
     upper: np.ndarray  # (dof,) rad
@@ -292,6 +293,7 @@ def build_robot_model(
             q_idx=q_idx,
             flange_frame=flange,
             tcp_frame=tcp_frame,
+            flange_T_tcp=np.array(spec.flange_T_tcp, dtype=np.float64),
             home=home,
             lower=chain.lower.copy(),
             upper=chain.upper.copy(),

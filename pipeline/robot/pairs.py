@@ -135,15 +135,18 @@ def _spheres(geom: pin.GeometryModel) -> tuple[list[np.ndarray], np.ndarray]:
     return centres, np.asarray(radii) + 1e-9
 
 
-def srdf_pairs(srdf_xml: str, links: set[str], where: str) -> list[tuple[str, str, str]]:
-    """(link_a, link_b, reason) of an SRDF's ``<disable_collisions>`` between known links."""
+def srdf_pairs(
+    srdf_xml: str, links: set[str], where: str, prefix: str = ""
+) -> list[tuple[str, str, str]]:
+    """(link_a, link_b, reason) of an SRDF's ``<disable_collisions>`` between known links
+    (``prefix`` prepended to the SRDF's link names: a cell part's)."""
     try:
         root = ET.fromstring(srdf_xml)
     except ET.ParseError as exc:
         raise RobotModelError(f"{where}: not valid XML ({exc})") from None
     out = set()
     for e in root.iter("disable_collisions"):
-        la, lb = e.get("link1", ""), e.get("link2", "")
+        la, lb = prefix + e.get("link1", ""), prefix + e.get("link2", "")
         if la in links and lb in links and la != lb:
             out.add((*sorted((la, lb)), e.get("reason", "") or "srdf"))
     return sorted(out)  # type: ignore[arg-type]

@@ -15,7 +15,7 @@ import numpy as np
 from pipeline.geometry.obstacles import Obstacle
 from pipeline.robot.chain import fk
 from pipeline.robot.collision import CATEGORIES, OK, STATUS_DTYPE, CollisionScene, TableSpec
-from pipeline.robot.gripper import Gripper, flange_T_tcp
+from pipeline.robot.gripper import Gripper
 from pipeline.robot.ik import IKParams, IKSolver
 from pipeline.robot.model import Arm, RobotModel
 from pipeline.vocab import IK_FAIL, OUT_OF_REACH
@@ -56,6 +56,9 @@ class Robot:
         self._reach = {a: _reach_bound(arm) for a, arm in model.arms.items()}
         # folders of package:// mesh paths (set by pipeline.robots; read by the validator)
         self.package_dirs: tuple[Path, ...] = ()
+        self.dropped_links: tuple[str, ...] = ()  # links without collision (robot.drop_links)
+        # the robot maker's SRDFs and the link-name prefix of each (robot.srdf, cell parts)
+        self.srdf_sources: tuple[tuple[str, str], ...] = ()
 
     # ------------------------------------------------------------------ layout
     @property
@@ -78,8 +81,9 @@ class Robot:
         return self.model.arms[name]
 
     def flange_T_tcp(self, arm: str) -> np.ndarray:
-        """(4, 4) float64, metres: the arm's TCP in its flange frame."""
-        return flange_T_tcp(self.grippers[arm])
+        """(4, 4) float64, metres: the arm's TCP in its flange frame (the gripper's mount
+        included)."""
+        return self.arm(arm).flange_T_tcp.copy()
 
     def full_q(self, arm_q: dict[str, np.ndarray], base: np.ndarray | None = None) -> np.ndarray:
         """Robot configurations (n, nq) rad from per-arm q (n, dof); other joints from ``base``
@@ -228,6 +232,7 @@ class Robot:
             obstacles,
         )
         out.urdf_path, out.package_dirs = self.urdf_path, self.package_dirs
+        out.dropped_links, out.srdf_sources = self.dropped_links, self.srdf_sources
         out._ik = self._ik
         return out
 

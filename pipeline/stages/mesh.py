@@ -2,6 +2,10 @@
 
 Writes ``data/processed/mesh/<object>/``: ``objects.parquet`` (one row), ``convex_parts.parquet``
 and the cleaned ``mesh.stl`` in metres; the time to ``reports/timings/mesh/<object>.json``.
+
+An object given on the command line (``object=custom object.path=part.stl object.name=part``) is
+recorded as ``conf/object/<name>.yaml`` so that later stages take ``object=part``; a config file
+of that name that the stage did not write is never overwritten.
 """
 
 from __future__ import annotations
@@ -16,11 +20,12 @@ import trimesh
 
 from pipeline import catalog, io, schemas
 from pipeline.common import project_path, timed
-from pipeline.config import Config, MeshStageConfig, ObjectConfig
+from pipeline.config import CONF_DIR, Config, MeshStageConfig, ObjectConfig
 from pipeline.errors import InputError
 from pipeline.geometry import mesh as gm
 
 log = logging.getLogger(__name__)
+RECORDED = "# Recorded by stage=mesh"
 
 
 @dataclass
@@ -98,6 +103,7 @@ def run(cfg: Config) -> None:
             out.table(result.objects, "objects", catalog.path(cfg, "objects"))
             out.table(result.parts, "convex_parts", catalog.path(cfg, "convex_parts"))
             out.file(catalog.path(cfg, "mesh.stl"), lambda p: _export_stl(result.mesh, p))
+        record_object(obj)
         row = result.objects.row(0, named=True)
         info.update(n_parts=row["n_parts"], n_faces=row["n_faces"], volume_m3=row["volume_m3"])
     log.info(
@@ -109,3 +115,25 @@ def run(cfg: Config) -> None:
         row["n_parts"],
         out_dir,
     )
+
+
+def record_object(obj: ObjectConfig, conf_dir: Path = CONF_DIR) -> Path | None:
+    """Write ``conf/object/<name>.yaml`` for an object not yet in the config group (or one this
+    function wrote before); return its path, or None when a config of that name exists."""
+    path = conf_dir / "object" / f"{obj.name}.yaml"
+    fields = ("name", "path", "units", "density_kg_m3", "mu", "max_extent_m")
+    text = "\n".join(
+        [
+            f"{RECORDED} from the command line; later stages take object={obj.name}. "
+            "Delete this line to keep edits.",
+            *(f"{k}: {getattr(obj, k)}" for k in fields),
+        ]
+    )
+    if path.is_file() and not path.read_text().startswith(RECORDED):
+        return None
+    if path.is_file() and path.read_text() == text + "\n":
+        return path
+    with io.atomic_path(path) as tmp:
+        Path(tmp).write_text(text + "\n")
+    log.info("mesh %s: recorded as %s; later stages take object=%s", obj.name, path, obj.name)
+    return path

@@ -120,7 +120,8 @@ class Row:
         out = self.motion.outcome
         if not out.success:
             return f"motion: {out.failure}"
-        reasons = self.motion.validation.reasons if self.motion.validation else ["not validated"]
+        v = self.motion.validation  # falsy when it failed: test for None, not truth
+        reasons = (v.reasons or ["no reason given"]) if v is not None else ["not validated"]
         return f"motion: invalid trajectory ({reasons[0]})"
 
 

@@ -17,10 +17,17 @@ from dataclasses import asdict
 from pathlib import Path
 
 from pipeline import io
-from pipeline.config import Config
-from pipeline.errors import ConfigError, RobotModelError
+from pipeline.config import CONF_DIR, Config, GripperConfig
+from pipeline.errors import ConfigError
 from pipeline.robot.pairs import collision_filter, srdf_pairs
-from pipeline.robots import build_from_config, description_path, full_geometry, load_robot
+from pipeline.robots import (
+    build_from_config,
+    full_geometry,
+    load_robot,
+    own_hands,
+    same_gripper,
+    srdf_sources,
+)
 
 log = logging.getLogger(__name__)
 FILE = "disabled_pairs.txt"
@@ -34,11 +41,8 @@ def run(cfg: Config) -> None:
     model, geom, xml, urdf = full_geometry(robot)
     links = {f.name for f in model.frames}
     srdf = []
-    if robot["srdf"]:
-        path = description_path(robot, robot["srdf"])
-        if not path.is_file():
-            raise RobotModelError(f"{path}: SRDF not found (robot.srdf of '{cfg.robot.name}')")
-        srdf = srdf_pairs(path.read_text(), links, str(path))
+    for path, prefix in srdf_sources(robot):  # robot.srdf, and each cell part's
+        srdf += srdf_pairs(Path(path).read_text(), links, path, prefix)
     filt = collision_filter(
         model, geom, xml, srdf, int(params["n_samples"]), float(params["always_fraction"]), cfg.seed
     )
@@ -62,13 +66,70 @@ def run(cfg: Config) -> None:
     if not robot["disabled_pairs"]:
         log.warning("robot_setup %s: set `disabled_pairs: %s` in its config", cfg.robot.name, out)
     robot["disabled_pairs"] = str(out)
+    gripper = _write_hand(cfg, robot)
+    if gripper is not None:
+        hits = build_from_config(robot, gripper).colliding_links()
+        _home_clear(cfg.robot.name, hits, out)
+        return
     if cfg.gripper is None:
         load_robot(cfg.robot, None)  # the one-line error naming the missing gripper
-    hits = build_from_config(robot, asdict(cfg.gripper)).colliding_links()
+    _home_clear(
+        cfg.robot.name, build_from_config(robot, asdict(cfg.gripper)).colliding_links(), out
+    )
+
+
+def _home_clear(name: str, hits: list[tuple[str, str, str]], out: Path) -> None:
     if hits:
         pairs = ", ".join(f"{a}–{b} ({s})" for s, a, b in hits[:5])
         raise ConfigError(
-            f"robot '{cfg.robot.name}': the home configuration collides at links {pairs} with the "
+            f"robot '{name}': the home configuration collides at links {pairs} with the "
             f"filter just written to {out}; change arms.<arm>.home (or table / locked joints), or "
             "disable the pair in robot.srdf if the links touch by design"
         )
+
+
+def _write_hand(cfg: Config, robot: dict) -> dict | None:
+    """With ``arms.<arm>.hand``: write the robot's own hand as ``conf/gripper/<name>_hand.yaml``
+    (:func:`pipeline.robots.own_hands`) and return it; None for a robot with mounted grippers."""
+    hands = own_hands(robot, GripperConfig.clearance_m)
+    if not hands:
+        return None
+    if len(hands) != len(robot["arms"]):
+        raise ConfigError(
+            f"robot '{robot['name']}': arms.<arm>.hand is given for {', '.join(hands)} only; "
+            "the planner mounts one gripper on both arms: give both arms their hand"
+        )
+    (first, (fields_, _)), *rest = hands.items()
+    for arm, (other, _) in rest:
+        if not same_gripper(other, fields_):
+            raise ConfigError(
+                f"robot '{robot['name']}': the {first} and {arm} hands differ; the planner "
+                "mounts one gripper on both arms"
+            )
+    path = CONF_DIR / "gripper" / f"{fields_['name']}.yaml"
+    lines = [
+        f"# {robot['name']}'s own hand as a box gripper, derived by stage=robot_setup from the "
+        "finger joints' limits and geometry (pipeline/robot/hand.py); do not edit, rerun it",
+        *(f"{k}: {_yaml(v)}" for k, v in fields_.items()),
+    ]
+    with io.atomic_path(path) as tmp:
+        Path(tmp).write_text("\n".join(lines) + "\n")
+    log.info(
+        "robot_setup %s: wrote its own hand as gripper %s (%s)", robot["name"], path.stem, path
+    )
+    if cfg.gripper is None or cfg.gripper.name != fields_["name"]:
+        log.warning(
+            "robot_setup %s: select the hand in its config: defaults: [override "
+            "/gripper@_global_.gripper: %s]",
+            robot["name"],
+            fields_["name"],
+        )
+    return fields_
+
+
+def _yaml(v: object) -> str:
+    if isinstance(v, str):
+        return v
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(repr(float(x)) for x in v) + "]"
+    return repr(float(v))  # type: ignore[arg-type]

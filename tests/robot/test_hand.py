@@ -94,7 +94,7 @@ def _inside_boxes(g: Gripper, jaw: float, tcp_points: np.ndarray, grow: float) -
 
 
 def test_panda_stroke_is_the_opening_at_the_joint_limits(panda) -> None:
-    out = hand_gripper(*panda, *PANDA, name="panda", where="robot 'panda'")
+    out = hand_gripper(*panda, *PANDA, name="panda", where="robot 'panda'", clearance_m=0.004)
     # the fingers' rubber tips touch at 0 (inner faces at y = -0.02 mm), 0.04 m travel each
     assert out["stroke_min_m"] == 0.0
     assert out["stroke_max_m"] == pytest.approx(2 * 0.04 - 2 * 0.00002, abs=1e-9)
@@ -105,7 +105,7 @@ def test_panda_stroke_is_the_opening_at_the_joint_limits(panda) -> None:
 
 
 def test_baxter_stroke_spans_both_joints_travel(baxter) -> None:
-    out = hand_gripper(*baxter, *BAXTER, name="baxter", where="robot 'baxter'")
+    out = hand_gripper(*baxter, *BAXTER, name="baxter", where="robot 'baxter'", clearance_m=0.004)
     # the r finger's limits are [-0.020833, 0] on the same +y axis: both open by 0.020833
     assert out["stroke_max_m"] - out["stroke_min_m"] == pytest.approx(2 * 0.020833, abs=1e-9)
     assert 0.0 < out["stroke_min_m"] < 0.01
@@ -128,7 +128,9 @@ OPEN = {  # the finger joints at their opening limits, and the links of the fing
 def test_tcp_lies_between_the_open_fingers(hand, request) -> None:
     model, geom = request.getfixturevalue(hand)
     flange, joints = PANDA if hand == "panda" else BAXTER
-    g = _gripper(hand_gripper(model, geom, flange, joints, name=hand, where=hand))
+    g = _gripper(
+        hand_gripper(model, geom, flange, joints, name=hand, where=hand, clearance_m=0.004)
+    )
     values, tips = OPEN[hand]
     q = _q(model, values)
     left = _in_tcp(g, _link_points(model, geom, q, flange, tips[0]))

@@ -149,3 +149,28 @@ def test_stage_cli_writes_outputs_byte_identical(tmp_path):
     row = io.read_table(out / "objects.parquet", "objects").row(0, named=True)
     assert row["watertight"] and row["name"] == "ttube"
     assert trimesh.load(out / "mesh.stl").is_watertight
+
+
+def test_a_command_line_object_is_recorded_by_name(tmp_path, tmp_config):
+    """stage=mesh object=custom object.name=part records conf/object/part.yaml (issue 17 §6)
+    and never overwrites an object config it did not write."""
+    from omegaconf import OmegaConf
+
+    cfg = tmp_config(["object=custom", "object.path=data/raw/objects/ttube.stl", "object.name=part"])
+    conf = tmp_path / "conf"
+    path = mesh.record_object(cfg.object, conf)
+    assert path == conf / "object" / "part.yaml"
+    back = OmegaConf.load(path)
+    assert (back.name, back.path, back.units) == ("part", "data/raw/objects/ttube.stl", "mm")
+    cfg.object.units = "m"
+    assert mesh.record_object(cfg.object, conf) == path and OmegaConf.load(path).units == "m"
+    path.write_text("name: part\npath: mine.stl\n")  # the user's own file now
+    assert mesh.record_object(cfg.object, conf) is None
+    assert path.read_text() == "name: part\npath: mine.stl\n"
+
+
+def test_custom_object_without_path_is_one_line(tmp_path):
+    r = run_cli("stage=grasps", "object=custom", "gripper=robotiq85", tmp_path=tmp_path)
+    assert r.returncode == 2
+    err = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(err) == 1 and err[0].startswith("error: missing value for 'object.path'"), r.stderr

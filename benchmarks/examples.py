@@ -1,0 +1,151 @@
+"""The published example robots end to end -> reports/examples.md, benchmarks/examples.json.
+
+``python benchmarks/examples.py`` runs ``robot_setup`` and then every stage from ``mesh`` to
+``queries`` for the robots of ``conf/robot/`` that come from ``example-robot-data`` unedited
+(TALOS with mounted Robotiq grippers; a cell of two Pandas with their own hands), as the README's
+"Your own robot" says, at ``scale=default`` with one object (``--objects``), into a scratch folder
+(``--workdir``, default a temporary one). It records each stage's wall time and the validated
+success of every planner under each condition (a success is a motion the independent validator
+passed), and the CPU count and load average of the machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import polars as pl
+from machine import load, machine
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT_JSON = ROOT / "reports/benchmarks/examples.json"
+OUT_MD = ROOT / "reports/examples.md"
+ROBOTS = ["talos", "dualpanda"]
+STAGES = ["mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph", "queries"]
+
+
+def run(args: list[str], work: Path) -> float:
+    cmd = [
+        sys.executable,
+        "-m",
+        "pipeline",
+        *args,
+        f"paths.processed={work}/processed",
+        f"paths.reports={work}/reports",
+        "progress=false",
+    ]
+    print("$", " ".join(cmd[2:]), flush=True)
+    t0 = time.perf_counter()
+    subprocess.run(cmd, cwd=ROOT, check=True)
+    return round(time.perf_counter() - t0, 2)
+
+
+def success_table(results: pl.DataFrame) -> pl.DataFrame:
+    """Validated successes / tasks per planner and condition (not applicable rows left out)."""
+    rows = results.filter(pl.col("failure").fill_null("") != "not_applicable")
+    return (
+        rows.group_by("planner", "condition")
+        .agg(pl.col("success").sum().alias("ok"), pl.len().alias("n"))
+        .sort("planner", "condition")
+    )
+
+
+def markdown(doc: dict) -> str:
+    lines = [
+        "# Published robots, as they come",
+        "",
+        "Written by `benchmarks/examples.py`: robot_setup, then mesh → queries at "
+        f"`scale=default` on {', '.join(doc['objects'])}; each success is a motion the "
+        "independent validator passed. Machine: "
+        f"{doc['machine']['cpus']} CPUs, load {doc['machine']['load_avg_start']} → "
+        f"{doc['machine']['load_avg_end']}.",
+        "",
+        "| robot | object | planner | ir-gr | il-gl | ir-gl | il-gr | all |",
+        "|---|---|---|---:|---:|---:|---:|---:|",
+    ]
+    for r in doc["runs"]:
+        for planner in ("auto", "dual", "single"):
+            cells, ok, n = [], 0, 0
+            for cond in ("ir-gr", "il-gl", "ir-gl", "il-gr"):
+                c = r["success"].get(planner, {}).get(cond)
+                cells.append(f"{c[0]}/{c[1]}" if c else "×")
+                if c:
+                    ok, n = ok + c[0], n + c[1]
+            share = f"{ok}/{n} ({100 * ok / n:.0f} %)" if n else "×"
+            head = f"| {r['robot']} | {r['object']} | {planner} | "
+            lines.append(head + " | ".join(cells) + f" | {share} |")
+    lines += ["", "Wall time per stage (s):", "", "| robot | object | " + " | ".join(STAGES) + " |"]
+    lines.append("|---|---|" + "---:|" * len(STAGES))
+    for r in doc["runs"]:
+        t = r["wall_s"]
+        lines.append(
+            f"| {r['robot']} | {r['object']} | " + " | ".join(str(t[s]) for s in STAGES) + " |"
+        )
+    lines += [
+        "",
+        "× : a single arm cannot serve a condition that starts with one arm and ends with the "
+        "other.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--robots", nargs="+", default=ROBOTS)
+    ap.add_argument("--objects", nargs="+", default=["ttube"])
+    ap.add_argument("--workdir", type=Path, default=None)
+    ap.add_argument("extra", nargs="*", help="more Hydra overrides, e.g. scale.n_queries=5")
+    args = ap.parse_args()
+    work = args.workdir or Path(tempfile.mkdtemp(prefix="examples-"))
+    start = load()
+    runs = []
+    for robot in args.robots:
+        setup_s = run(["stage=robot_setup", f"robot={robot}"], work)
+        for obj in args.objects:
+            wall = {"robot_setup": setup_s}
+            for stage in STAGES:
+                cmd = [f"stage={stage}", f"robot={robot}", f"object={obj}", *args.extra]
+                wall[stage] = run(cmd, work)
+            res = pl.read_parquet(work / f"processed/queries/{robot}/{obj}/results.parquet")
+            table = success_table(res)
+            success: dict[str, dict[str, list[int]]] = {}
+            for row in table.iter_rows(named=True):
+                success.setdefault(row["planner"], {})[row["condition"]] = [row["ok"], row["n"]]
+            failures = (
+                res.filter(~pl.col("success") & (pl.col("failure") != "not_applicable"))
+                .group_by("planner", "failure")
+                .len()
+                .sort("len", descending=True)
+            )
+            runs.append(
+                {
+                    "robot": robot,
+                    "object": obj,
+                    "wall_s": wall,
+                    "success": success,
+                    "failures": [
+                        {"planner": p, "failure": f, "n": n} for p, f, n in failures.iter_rows()
+                    ],
+                    "min_clearance_m": float(res["min_clearance_m"].min() or float("nan")),
+                }
+            )
+            print(json.dumps(runs[-1]["success"]), flush=True)
+    doc = {
+        "objects": args.objects,
+        "extra": args.extra,
+        "runs": runs,
+        "machine": machine(start),
+    }
+    OUT_JSON.parent.mkdir(parents=True, exist_ok=True)
+    OUT_JSON.write_text(json.dumps(doc, indent=1) + "\n")
+    OUT_MD.write_text(markdown(doc))
+    print(f"wrote {OUT_JSON} and {OUT_MD}")
+
+
+if __name__ == "__main__":
+    main()

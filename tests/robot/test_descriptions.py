@@ -1,0 +1,133 @@
+"""Published robot descriptions as they come (issue 17): cells of several URDFs, a gripper
+mounted with an offset, the robot's own hand, links left out of collision, the maker's SRDF."""
+
+from __future__ import annotations
+
+import dataclasses
+import xml.etree.ElementTree as ET
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from omegaconf import OmegaConf
+
+from pipeline.config import CONF_DIR, GripperConfig
+from pipeline.errors import ConfigError
+from pipeline.motion.independent import CollisionModel, _maker_disabled
+from pipeline.robot.cell import CellPart, compose, drop_collisions
+from pipeline.robot.gripper import flange_T_tcp, rpy_to_matrix
+from pipeline.robots import build_from_config, description_path, own_hands, same_gripper
+
+from .helpers import load, robot_config, robot_gripper
+
+PANDA = "package://example-robot-data/robots/panda_description/urdf/panda.urdf"
+
+
+def _panda_xml() -> str:
+    return description_path({"name": "t", "package_dirs": []}, PANDA).read_text()
+
+
+def test_cell_composes_two_copies_of_one_urdf_at_their_base_poses() -> None:
+    xml = _panda_xml()
+    parts = [
+        CellPart(xml, "r_", (0.1, -0.3, 0.0), (0.0, 0.0, 0.5), "right"),
+        CellPart(xml, "l_", (0.1, 0.3, 0.0), (0.0, 0.0, -0.5), "left"),
+    ]
+    model = pin.buildModelFromXML(compose("two", parts))
+    assert model.nq == 2 * pin.buildModelFromXML(xml).nq
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    for prefix, y, yaw in (("r_", -0.3, 0.5), ("l_", 0.3, -0.5)):
+        T = data.oMf[model.getFrameId(f"{prefix}panda_link0")]
+        assert np.allclose(T.translation, [0.1, y, 0.0])
+        assert np.allclose(T.rotation, rpy_to_matrix((0.0, 0.0, yaw)))
+        assert model.existJointName(f"{prefix}panda_finger_joint1")
+
+
+def test_cell_parts_with_the_same_names_need_prefixes() -> None:
+    xml = _panda_xml()
+    parts = [CellPart(xml, "", (0, 0, 0), (0, 0, 0), "a.urdf")] * 2
+    with pytest.raises(ConfigError, match=r"a.urdf and a.urdf both have .* different robot.cell"):
+        compose("two", parts)
+
+
+def test_drop_links_removes_collision_only_and_refuses_a_pattern_that_matches_nothing() -> None:
+    xml = _panda_xml()
+    out, dropped = drop_collisions(xml, ["panda_*finger"], "panda.urdf")
+    assert dropped == ["panda_leftfinger", "panda_rightfinger"]
+    with_geom = {
+        link.get("name") for link in ET.fromstring(out).findall("link") if link.find("collision") is not None
+    }
+    assert not {"panda_leftfinger", "panda_rightfinger"} & with_geom
+    assert "panda_hand" in with_geom
+    assert pin.buildModelFromXML(out).nq == pin.buildModelFromXML(xml).nq  # kinematics kept
+    with pytest.raises(ConfigError, match=r"pattern 'gripper_\*' matches no link"):
+        drop_collisions(xml, ["gripper_*"], "panda.urdf")
+
+
+def test_a_mounted_gripper_sits_at_its_offset_and_the_validator_agrees() -> None:
+    robot = load("talos")
+    g = robot_gripper("talos")
+    mount = np.eye(4)
+    mount[:3, :3] = rpy_to_matrix((np.pi, 0.0, 0.0))
+    for arm in ("right", "left"):
+        assert np.allclose(robot.flange_T_tcp(arm), mount @ flange_T_tcp(g))
+        # the approach (TCP z) points away from the forearm: down at home, as the hand does
+        assert robot.fk(arm, robot.arm(arm).home)[2, 2] < -0.5
+    assert any(n.startswith("gripper_left_") for n in robot.dropped_links)
+    assert not [n for n in robot.model.geom_link if n.startswith("gripper_")]
+    verts = np.array([[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.01], [0, 0, 0]], dtype=float)
+    cm = CollisionModel.for_robot(robot, verts)  # its own FK reproduces the mounted TCP
+    assert not [s.name for s in cm.shapes if s.name.startswith("gripper_left_base")]
+
+
+def test_mount_and_hand_are_one_clear_line_when_wrong() -> None:
+    cfg = asdict(robot_config("talos"))
+    cfg["arms"]["right"]["mount"] = {"xyz": [0.0, 0.0], "rpy": [0.0, 0.0, 0.0]}
+    with pytest.raises(ConfigError, match=r"arms.right.mount needs xyz \[x, y, z\]"):
+        build_from_config(cfg, asdict(robot_gripper("talos")))
+    cfg = asdict(robot_config("dualpanda"))
+    with pytest.raises(ConfigError, match=r"'robotiq85' is not that hand; run .*stage=robot_setup"):
+        build_from_config(cfg, asdict(GripperConfig(name="robotiq85")))
+    cfg["arms"]["left"]["mount"] = {"xyz": [0.0, 0.0, 0.0], "rpy": [0.0, 0.0, 0.0]}
+    with pytest.raises(ConfigError, match=r"arms.left has both hand .* and mount"):
+        build_from_config(cfg, asdict(robot_gripper("dualpanda")))
+
+
+def test_own_hand_is_the_committed_gripper_and_its_fingers_leave_collision() -> None:
+    cfg = asdict(robot_config("dualpanda"))
+    hands = own_hands(cfg, GripperConfig.clearance_m)
+    committed = OmegaConf.to_container(OmegaConf.load(CONF_DIR / "gripper/dualpanda_hand.yaml"))
+    assert isinstance(committed, dict)
+    for arm, (fields, fingers) in hands.items():
+        assert same_gripper(fields, committed), f"rerun stage=robot_setup robot=dualpanda ({arm})"
+        assert {f"{arm[0]}_panda_leftfinger", f"{arm[0]}_panda_rightfinger"} <= set(fingers)
+    robot = load("dualpanda")
+    assert not [n for n in robot.model.geom_link if "finger" in n]
+    assert "r_panda_hand" in robot.model.geom_link  # the hand's own palm stays
+    assert robot.check(robot.q_home[None]).tolist() == ["ok"]
+
+
+def test_validator_reads_the_makers_srdf_with_the_cell_prefix(tmp_path: Path) -> None:
+    srdf = tmp_path / "a.srdf"
+    srdf.write_text(
+        '<robot name="a"><disable_collisions link1="l5" link2="ft" reason="Never"/></robot>'
+    )
+    assert _maker_disabled(((str(srdf), "r_"),)) == {frozenset(("r_l5", "r_ft"))}
+    robot = load("dualpanda")
+    assert [p for _, p in robot.srdf_sources] == ["r_", "l_"]
+
+
+def test_an_srdf_that_is_missing_is_one_line() -> None:
+    cfg = asdict(robot_config("talos"))
+    cfg["srdf"] = "nope/talos.srdf"
+    with pytest.raises(Exception, match=r"nope/talos.srdf: SRDF not found"):
+        build_from_config(cfg, asdict(robot_gripper("talos")))
+
+
+def test_cell_and_urdf_together_are_refused() -> None:
+    cfg = dataclasses.replace(robot_config("dualpanda"), urdf="x.urdf")
+    with pytest.raises(ConfigError, match="give either urdf or cell"):
+        build_from_config(asdict(cfg), asdict(robot_gripper("dualpanda")))

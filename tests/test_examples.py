@@ -1,0 +1,30 @@
+"""The published example robots (conf/robot/talos.yaml, dualpanda.yaml) from poses to queries at
+smoke scale, their URDFs as example-robot-data ships them: the README's "Your own robot" path."""
+
+from __future__ import annotations
+
+import polars as pl
+import pytest
+
+from pipeline import catalog
+
+from .conftest import run_stage
+
+SMOKE = ["object=ttube", "scale=smoke", "compute.n_jobs=1", "scale.n_queries=1"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("robot", ["talos", "dualpanda"])
+def test_published_robot_plans_validated_motions(smoke_data, robot: str) -> None:
+    tmp, _ = smoke_data  # the smoke mesh and placements of ttube
+    common = [*SMOKE, f"robot={robot}"]
+    run_stage(tmp, "grasps", common)  # its gripper: robotiq85 (mounted) or its own hand
+    for stage in ("poses", "ikcd", "handover", "graph", "queries"):
+        cfg = run_stage(tmp, stage, common)
+    res = pl.read_parquet(catalog.path(cfg, "results", robot=robot, object="ttube"))
+    auto = res.filter(pl.col("planner") == "auto")
+    assert auto.height == 4, "one task per condition"
+    assert auto["success"].sum() >= 2, auto.select("condition", "failure")
+    ok = res.filter(pl.col("success"))
+    assert (ok["max_penetration_m"].fill_null(0.0) <= 1e-4).all()
+    assert not res["failure"].fill_null("").str.contains("not validated").any()
