@@ -237,6 +237,7 @@ class MeshStageConfig:
     coacd_mcts_nodes: int = MISSING
     coacd_preprocess_resolution: int = MISSING
     warn_extent_m: float = MISSING  # warn when the object is bigger than this (wrong units?)
+    record_object: bool = MISSING  # write conf/object/<name>.yaml for a command-line object
 
 
 @dataclass

@@ -44,6 +44,7 @@ def make_config(tmp_path: Path, overrides: list[str] | None = None) -> Config:
                 f"paths.processed={tmp_path}/processed",
                 f"paths.reports={tmp_path}/reports",
                 "progress=false",
+                "mesh.record_object=false",  # tests never write into conf/object/
                 *(overrides or []),
             ],
         )
@@ -57,9 +58,9 @@ def tmp_config(tmp_path: Path):
 
 def run_cli(*args: str, tmp_path: Path | None = None) -> subprocess.CompletedProcess[str]:
     """Run ``python -m pipeline`` from the project root; outputs into ``tmp_path`` if given."""
-    extra = []
+    extra = [] if "--help" in args else ["mesh.record_object=false"]  # never into conf/object/
     if tmp_path is not None:
-        extra = [f"paths.processed={tmp_path}/processed", f"paths.reports={tmp_path}/reports"]
+        extra += [f"paths.processed={tmp_path}/processed", f"paths.reports={tmp_path}/reports"]
     env = {**os.environ, "PYTHONHASHSEED": "0"}
     return subprocess.run(
         [sys.executable, "-m", "pipeline", *args, *extra],

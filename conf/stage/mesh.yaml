@@ -15,3 +15,4 @@ coacd_mcts_iterations: 60
 coacd_mcts_nodes: 15
 coacd_preprocess_resolution: 40
 warn_extent_m: 1.0  # warn when the object is bigger than this (wrong units?)
+record_object: true  # an object given on the command line becomes conf/object/<name>.yaml

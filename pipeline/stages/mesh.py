@@ -5,7 +5,8 @@ and the cleaned ``mesh.stl`` in metres; the time to ``reports/timings/mesh/<obje
 
 An object given on the command line (``object=custom object.path=part.stl object.name=part``) is
 recorded as ``conf/object/<name>.yaml`` so that later stages take ``object=part``; a config file
-of that name that the stage did not write is never overwritten.
+of that name that the stage did not write is never overwritten (``mesh.record_object=false``: no
+record; the tests run so, to keep the repository's conf/ clean).
 """
 
 from __future__ import annotations
@@ -103,7 +104,8 @@ def run(cfg: Config) -> None:
             out.table(result.objects, "objects", catalog.path(cfg, "objects"))
             out.table(result.parts, "convex_parts", catalog.path(cfg, "convex_parts"))
             out.file(catalog.path(cfg, "mesh.stl"), lambda p: _export_stl(result.mesh, p))
-        record_object(obj)
+        if cfg.mesh.record_object:
+            record_object(obj)
         row = result.objects.row(0, named=True)
         info.update(n_parts=row["n_parts"], n_faces=row["n_faces"], volume_m3=row["volume_m3"])
     log.info(
