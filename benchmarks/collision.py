@@ -8,10 +8,13 @@ noise: mostly free, so every pair runs the broad and often the narrow phase: the
 slower. Target (issue 4): >= 20,000 checks/s on 2 cores.
 
 ``mesh_robot``: the same on a robot with mesh collision geometry, once per
-``robot.collision.mesh_mode`` (hull, coacd, bvh; target for hull, issue 17: >= 20,000/s): the
-TALOS humanoid of ``example-robot-data`` when installed (its URDF as published, 14 arm joints,
-its SRDF's and robot_setup's disabled pairs, Robotiq grippers mounted pointing out of the
-wrists), else the mesh version of the test robot (``tests/robot/meshy.py``).
+``robot.collision.mesh_mode`` (hull, coacd, bvh; target for hull, issue 17: >= 20,000/s), plus
+``hull_exact``: hull mode with exact hulls (``meshes.HULL_TOLERANCE_M = 0``, hull mode before the
+simplified hulls) in the same run; both hull rows record ``hull``, the shapes' vertices, sphere
+radius and volume growth against the exact hulls. The robot is the TALOS humanoid of
+``example-robot-data`` when installed (its URDF as published, 14 arm joints, its SRDF's and
+robot_setup's disabled pairs, Robotiq grippers mounted pointing out of the wrists), else the mesh
+version of the test robot (``tests/robot/meshy.py``).
 """
 
 from __future__ import annotations
@@ -25,12 +28,15 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
+import coal
 import numpy as np
+import trimesh
 from hydra import compose, initialize_config_dir
 from tqdm import tqdm
 
 from pipeline import io
 from pipeline.config import CONF_DIR, RobotConfig, register_configs
+from pipeline.robot import meshes
 from pipeline.robot.pairs import collision_filter, srdf_pairs
 from pipeline.robots import build_from_config, description_path, full_geometry, load_robot
 from pipeline.runner import to_config
@@ -39,6 +45,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from machine import load, machine  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
+HULL_TOLERANCE_M = meshes.HULL_TOLERANCE_M
 
 
 def rate(robot, Q: np.ndarray) -> tuple[float, float, float]:
@@ -94,8 +101,9 @@ def mesh_robot_rows(n: int, threads: int, gripper: dict) -> dict:
     # the TCP's z must point out of the hand: TALOS's wrist frames have z along the forearm
     grip = {**gripper, "flange_T_tcp_rpy": [3.141592653589793, 0.0, 0.0]}
     grip["flange_T_tcp_xyz"] = [0.0, 0.0, -gripper["flange_T_tcp_xyz"][2]]
-    for mode in ("hull", "coacd", "bvh"):
-        cfg["collision"] = {"mesh_mode": mode}
+    for mode in ("hull", "hull_exact", "coacd", "bvh"):
+        cfg["collision"] = {"mesh_mode": mode.removesuffix("_exact")}
+        meshes.HULL_TOLERANCE_M = 0.0 if mode == "hull_exact" else HULL_TOLERANCE_M
         t0 = time.perf_counter()
         model, geom, xml, _ = full_geometry(cfg)
         build_s = time.perf_counter() - t0
@@ -121,9 +129,40 @@ def mesh_robot_rows(n: int, threads: int, gripper: dict) -> dict:
             "pairs_sampled": filt.n_checked,
             "home_collisions": [list(h) for h in robot.colliding_links()],
         }
+        if mode.startswith("hull"):
+            row["hull"] = hull_bound(cfg, meshes.HULL_TOLERANCE_M)
         row |= bench_robot(robot, n, threads)
         out["modes"][mode] = row
         tqdm.write(f"mesh robot {cfg['name']} {mode:5s} {row['checks_per_s']:7d} checks/s")
+    return out
+
+
+def hull_bound(cfg: dict, tol_m: float) -> dict:
+    """How far hull mode's shapes exceed the exact hulls, over the robot's distinct mesh files:
+    hull vertices before and after, the largest sphere radius (mm) and the largest volume growth
+    (%, Steiner's formula for a polytope swept by a sphere)."""
+    _, geom, _, _ = full_geometry({**cfg, "collision": {"mesh_mode": "bvh"}})
+    out = {"exact_vertices": 0, "vertices": 0, "max_radius_mm": 0.0, "max_volume_growth_pct": 0.0}
+    files = {
+        go.meshPath: go.geometry
+        for go in geom.geometryObjects
+        if isinstance(go.geometry, coal.BVHModelBase)
+    }
+    for bvh in files.values():
+        v = np.asarray(bvh.vertices())
+        exact = trimesh.Trimesh(*meshes.hull(v))
+        sv, sf, r = meshes.simplified_hull(v, tol_m)
+        simple = trimesh.Trimesh(sv, sf)
+        edges = simple.face_adjacency_edges
+        lengths = np.linalg.norm(sv[edges[:, 0]] - sv[edges[:, 1]], axis=1)
+        bend = 0.5 * (lengths * simple.face_adjacency_angles).sum()
+        swept = simple.volume + simple.area * r + bend * r**2 + 4 / 3 * np.pi * r**3
+        out["exact_vertices"] += len(exact.vertices)
+        out["vertices"] += len(sv)
+        out["max_radius_mm"] = max(out["max_radius_mm"], round(r * 1e3, 3))
+        growth = round(float(100 * (swept / exact.volume - 1)), 2)
+        out["max_volume_growth_pct"] = max(out["max_volume_growth_pct"], growth)
+    out["meshes"] = len(files)
     return out
 
 

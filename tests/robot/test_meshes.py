@@ -16,6 +16,7 @@ import pytest
 
 from pipeline.errors import ConfigError, PipelineError
 from pipeline.robot import meshes
+from pipeline.robot.gripper import convex_shape
 from pipeline.robots import build_from_config, load_robot
 
 from .helpers import ROOT, USER_GRIPPER, gripper_config, user_config
@@ -48,10 +49,9 @@ def test_scale_is_honoured(meshy_urdf):
     base.computeLocalAABB()
     np.testing.assert_allclose(base.aabb_local.max_ - base.aabb_local.min_, [0.2, 0.2, 0.6])
     head = robot.model.geom.geometryObjects[robot.model.geom.getGeometryId("head_0")].geometry
-    head.computeLocalAABB()
-    assert np.ptp([head.aabb_local.min_, head.aabb_local.max_], axis=0) == pytest.approx(
-        [0.16] * 3, abs=2e-3
-    )
+    head.computeLocalAABB()  # the simplified hull's box, grown by its sphere radius
+    size = np.ptp([head.aabb_local.min_, head.aabb_local.max_], axis=0)
+    assert size - 2 * head.getSweptSphereRadius() == pytest.approx([0.16] * 3, abs=2e-3)
 
 
 def test_mirroring_scale_mirrors_the_hull():
@@ -154,3 +154,108 @@ def _plain(cfg):
     from dataclasses import asdict
 
     return asdict(cfg)
+
+
+# ------------------------------------------------------------------ simplified hulls (hull mode)
+# Oracle: support functions. For convex sets A, B: A contains B iff h_A(d) >= h_B(d) for every
+# unit d, and their Hausdorff distance is max_d |h_A(d) - h_B(d)|; a polytope swept by a sphere
+# of radius r has h(d) = max_i v_i . d + r.
+TALOS_MESH = "package://example-robot-data/robots/talos_data/meshes/arm/arm_3_collision.STL"
+
+
+def _lumpy(seed: int) -> np.ndarray:
+    """(600, 3) metres: points near an ellipsoid's surface (semi-axes 0.3, 0.15, 0.1 m)."""
+    g = np.random.default_rng(seed)
+    d = g.normal(size=(600, 3))
+    return (
+        d
+        / np.linalg.norm(d, axis=1, keepdims=True)
+        * [0.3, 0.15, 0.1]
+        * g.uniform(0.995, 1, (600, 1))
+    )
+
+
+def _clouds():
+    out = [pytest.param(_lumpy(s), id=f"lumpy{s}") for s in range(3)]
+    found, _ = meshes.resolve(TALOS_MESH, ROOT, tuple(meshes.installed_share_dirs()))
+    if found is not None:
+        import trimesh
+
+        out.append(pytest.param(np.asarray(trimesh.load(found).vertices), id="talos_arm_3"))
+    return out
+
+
+def _directions(n: int = 20000) -> np.ndarray:
+    d = np.random.default_rng(7).normal(size=(n, 3))
+    return d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+@pytest.mark.parametrize("points", _clouds())
+def test_simplified_hull_contains_the_hull_and_stays_within_the_tolerance(points):
+    tol = meshes.HULL_TOLERANCE_M
+    hv, _ = meshes.hull(points)
+    sv, sf, r = meshes.simplified_hull(points, tol)
+    assert len(sv) < 0.75 * len(hv) and 0 < r <= tol
+    d = _directions()
+    exact, inner = (hv @ d.T).max(axis=0), (sv @ d.T).max(axis=0)
+    assert (inner <= exact + 1e-12).all()  # the polytope is inside the exact hull
+    assert (inner + r >= exact - 1e-9).all()  # swept by r it contains it
+    assert (inner + r - exact).max() <= tol  # the over-approximation bound
+    # every exact-hull vertex is inside or on the swept polytope, by coal's own distance
+    shape = convex_shape(sv, sf)
+    point = coal.Sphere(1e-12)
+    for v in hv:
+        res = coal.DistanceResult()
+        tf = coal.Transform3s(np.eye(3), v)
+        assert (
+            coal.distance(shape, coal.Transform3s(), point, tf, coal.DistanceRequest(), res)
+            <= r + 1e-9
+        )
+
+
+def test_small_hulls_and_zero_tolerance_stay_exact():
+    points = _lumpy(0)
+    hv, hf = meshes.hull(points)
+    for tol, pts in ((0.0, points), (meshes.HULL_TOLERANCE_M, hv[: meshes.HULL_KEEP_VERTICES])):
+        sv, sf, r = meshes.simplified_hull(pts, tol)
+        assert r == 0.0 and len(sv) == len(meshes.hull(pts)[0])
+
+
+@pytest.mark.parametrize("points", _clouds())
+def test_simplified_hull_is_never_free_where_the_hull_collides(points):
+    hv, hf = meshes.hull(points)
+    sv, sf, r = meshes.simplified_hull(points, meshes.HULL_TOLERANCE_M)
+    exact, simple = convex_shape(hv, hf), convex_shape(sv, sf)
+    simple.setSweptSphereRadius(r + meshes.HULL_RADIUS_PAD_M)
+    other, _ = meshes.hull(_lumpy(9) * 0.3)
+    obstacles = [
+        coal.Box(0.05, 0.2, 0.02),
+        convex_shape(*meshes.hull(other)),
+        coal.Capsule(0.01, 0.1),
+    ]
+    g = np.random.default_rng(3)
+    size = np.ptp(hv, axis=0)
+    hits = {"both": 0, "simple_only": 0, "free": 0}
+    for k in range(3000):
+        rot = coal.Quaternion(*(g.normal(size=4) / 2)).normalized().matrix()
+        tf = coal.Transform3s(rot, hv.mean(0) + g.uniform(-0.7, 0.7, 3) * size)
+        a = coal.collide(
+            exact,
+            coal.Transform3s(),
+            obstacles[k % 3],
+            tf,
+            coal.CollisionRequest(),
+            coal.CollisionResult(),
+        )
+        b = coal.collide(
+            simple,
+            coal.Transform3s(),
+            obstacles[k % 3],
+            tf,
+            coal.CollisionRequest(),
+            coal.CollisionResult(),
+        )
+        assert b or not a, f"pose {k}: the exact hull collides, the simplified one is free"
+        hits["both" if a else "simple_only" if b else "free"] += 1
+    assert hits["both"] > 300 and hits["free"] > 300  # both outcomes tested
+    assert hits["simple_only"] < 0.05 * hits["both"]  # only in the thin shell of <= 2 mm
