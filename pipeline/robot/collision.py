@@ -50,7 +50,6 @@ OBJECT_MODES = ("world", "right", "left")
 ENVIRONMENT = ("table", "obstacle")  # fixed world geometry: the table_collision category
 _FINGER_SIDE = {"finger_left": 0, "pad_left": 0, "finger_right": 1, "pad_right": 1}
 AABB_MARGIN_M = 1e-3  # broad-phase boxes are inflated by this much (metres)
-_AXES = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
 
 
 @dataclass(frozen=True)
@@ -67,6 +66,9 @@ class TableSpec:
         T = np.eye(4)
         T[:3, 3] = (*self.center_xy_m, self.height_m - self.thickness_m / 2.0)
         return T
+
+
+_Tree = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
 @dataclass
@@ -132,8 +134,10 @@ class CollisionScene:
         self._combined: dict[tuple[str, ...], object] = {}
         self._objects: dict[tuple[str, str, bool, frozenset[str] | None], object] = {}
         self._object_local: dict[str, np.ndarray] = {}  # name -> (parts, 2, 3) local AABBs
+        self._object_pairs: dict[tuple[str, str, bool, frozenset[str] | None], np.ndarray] = {}
         self._object_parts: dict[str, list[coal.Convex]] = {}
         self._local: np.ndarray | None = None  # (g, 2, 3) local AABBs, on first use
+        self._tree_arrays: _Tree | None = None
         self._arm_self: dict[str, object] = {}  # arm -> pool of its own self pairs
 
     # ------------------------------------------------------------------ building
@@ -293,7 +297,40 @@ class CollisionScene:
                     continue
                 pairs += [(i, first + k) for k in range(len(self._object_parts[name]))]
             self._objects[key] = self._pool(pairs, geom)
+            self._object_pairs[key] = np.array(  # (part, geometry), by geometry
+                [(j - first, i) for i, j in pairs], dtype=np.int64
+            ).reshape(-1, 2)
         return self._objects[key]
+
+    def _object_near(
+        self,
+        name: str,
+        mode: str,
+        vs_table: bool,
+        Q: np.ndarray,
+        owners: frozenset[str] | None = None,
+    ) -> np.ndarray:
+        """(n,) bool: rows of Q (n, nq_ext) where some pair of the object pool may collide
+        (the broad phase of the module docstring: the others provably do not)."""
+        self._object_pool(name, mode, vs_table, owners)
+        g, parts = len(self.info), self._object_local_box(name)
+        gos = self.geom.geometryObjects
+        joints = np.array(
+            [int(go.parentJoint) for go in gos] + [self._object_joint[mode]] * len(parts),
+            dtype=np.int64,
+        )
+        placements = np.concatenate(
+            [
+                np.array([go.placement.homogeneous for go in gos]),
+                np.tile(np.eye(4), (len(parts), 1, 1)),
+            ]
+        )
+        local = np.concatenate([self._local_box, parts])
+        box = self._boxes(Q, joints, placements, local)  # (n, g + parts, 6, 3)
+        half = (local[:, 1] - local[:, 0]) / 2.0 + AABB_MARGIN_M
+        pairs = self._object_pairs[(name, mode, vs_table, owners)] + np.array([g, 0])
+        idx = np.arange(len(Q))
+        return _any_overlap(box, box, idx, idx, pairs, half, half)
 
     # ------------------------------------------------------------------ queries
     def extended_q(
@@ -365,6 +402,8 @@ class CollisionScene:
         if pose is not None and "object_collision" in categories:
             assert obj is not None
             todo = np.flatnonzero(code == 0)
+            if len(todo):  # the broad phase, then coal on the rows whose boxes may touch
+                todo = todo[self._object_near(obj, pose[0], object_vs_table, Q[todo])]
             if len(todo):
                 pool = self._object_pool(obj, pose[0], object_vs_table)
                 sub = self._run(pool, Q[todo])
@@ -445,21 +484,18 @@ class CollisionScene:
             code[todo[hit[rows[giver][todo]]]] = obj_code
             todo = np.flatnonzero(code == 0)
             # against the receiver: the broad phase, then coal where the boxes may touch
-            mine = [i for i, g in enumerate(self.info) if g.owner == receiver]
+            pool = self._object_pool(name, giver, True, frozenset({receiver}))
             parts = self._object_local_box(name)
-            pairs = np.array([(k, i) for k in range(len(parts)) for i in mine], dtype=np.int64)
-            half = (parts[:, 1] - parts[:, 0]) / 2.0 + AABB_MARGIN_M
             near = _any_overlap(
                 self._object_boxes(name, giver, Qa[giver]),
                 box[receiver],
                 rows[giver][todo],
                 rows[receiver][todo],
-                pairs.reshape(-1, 2),
-                half,
+                self._object_pairs[(name, giver, True, frozenset({receiver}))],
+                (parts[:, 1] - parts[:, 0]) / 2.0 + AABB_MARGIN_M,
                 self._half,
             )
             if near.any():
-                pool = self._object_pool(name, giver, True, frozenset({receiver}))
                 sub = self._run(pool, combined(todo[near]))
                 code[todo[near][sub]] = obj_code
         names = np.array((OK, *CATEGORIES), dtype=STATUS_DTYPE)
@@ -482,8 +518,9 @@ class CollisionScene:
 
     def _object_boxes(self, name: str, mode: str, Q: np.ndarray) -> np.ndarray:
         """(n, parts, 6, 3): :meth:`world_boxes` of the object's parts on the joint of mode."""
-        T = self._joint_placements(Q)[self._object_joint[mode]]
-        return _boxes(T[:, None], self._object_local_box(name))
+        local = self._object_local_box(name)
+        joints = np.full(len(local), self._object_joint[mode], dtype=np.int64)
+        return self._boxes(Q, joints, np.tile(np.eye(4), (len(local), 1, 1)), local)
 
     def _arm_self_pool(self, arm: str):
         """The pool of the self pairs that involve ``arm`` (the arm with itself, with the body)."""
@@ -497,17 +534,31 @@ class CollisionScene:
         configurations Q (n, nq_ext): (n, g, 6, 3) metres, per geometry its world AABB (rows 0,
         1: min, max), then the oriented box that holds it (row 2: centre; rows 3-5: the
         rotation's transpose, i.e. its axes as rows; half extents: ``self._half``): the local
-        AABB carried by the numpy forward kinematics, inflated by AABB_MARGIN_M."""
-        Q = np.asarray(Q, dtype=np.float64).reshape(-1, self.nq)
-        oMi = self._joint_placements(Q)
-        T = np.stack(
-            [
-                oMi[int(go.parentJoint)] @ go.placement.homogeneous
-                for go in self.geom.geometryObjects
-            ],
-            axis=1,
-        )
-        return _boxes(T, self._local_box)
+        AABB carried by forward kinematics in numba, inflated by AABB_MARGIN_M."""
+        gos = self.geom.geometryObjects
+        joints = np.array([int(go.parentJoint) for go in gos], dtype=np.int64)
+        placements = np.array([go.placement.homogeneous for go in gos])
+        return self._boxes(Q, joints, placements, self._local_box)
+
+    def _boxes(self, Q, joints, placements, local) -> np.ndarray:  # noqa: ANN001
+        Q = np.ascontiguousarray(np.asarray(Q, dtype=np.float64).reshape(-1, self.nq))
+        return _geometry_boxes(Q, *self._tree(), joints, placements, local, AABB_MARGIN_M)
+
+    def _tree(self) -> _Tree:
+        """The scene model's joints as arrays for :func:`_geometry_boxes`."""
+        if self._tree_arrays is None:
+            m = self.model
+            kinds, axes = np.zeros(m.njoints, dtype=np.int64), np.zeros((m.njoints, 3))
+            for j in range(1, m.njoints):
+                kinds[j], axes[j] = _joint_kind(m.joints[j])
+            self._tree_arrays = (
+                np.array(m.parents, dtype=np.int64),
+                kinds,
+                axes,
+                np.array([M.homogeneous for M in m.jointPlacements]),
+                np.array(m.idx_qs, dtype=np.int64),
+            )
+        return self._tree_arrays
 
     @property
     def _local_box(self) -> np.ndarray:
@@ -520,16 +571,6 @@ class CollisionScene:
     def _half(self) -> np.ndarray:
         """(g, 3) metres: half extents of the broad phase's oriented boxes (margin included)."""
         return (self._local_box[:, 1] - self._local_box[:, 0]) / 2.0 + AABB_MARGIN_M
-
-    def _joint_placements(self, Q: np.ndarray) -> list[np.ndarray]:
-        """oMi: per joint of the scene model, (n, 4, 4) world placements at Q (n, nq_ext)."""
-        m = self.model
-        out = [np.broadcast_to(np.eye(4), (len(Q), 4, 4))]
-        for j in range(1, m.njoints):
-            i, nqj = int(m.idx_qs[j]), int(m.nqs[j])
-            M = _joint_motion(m.joints[j], Q[:, i : i + nqj])
-            out.append(out[int(m.parents[j])] @ m.jointPlacements[j].homogeneous @ M)
-        return out
 
     def _combined_pool(self, cats: tuple[str, ...]):
         if cats not in self._combined:
@@ -603,20 +644,6 @@ class CollisionScene:
         return out
 
 
-def _boxes(world_T_geom: np.ndarray, local: np.ndarray) -> np.ndarray:
-    """(n, g, 6, 3) broad-phase bounds (see :meth:`CollisionScene.world_boxes`) of geometries
-    at world_T_geom (n, g, 4, 4) (or (n, 1, 4, 4): one frame for all) with local AABBs
-    ``local`` (g, 2, 3), metres."""
-    R, p = world_T_geom[..., :3, :3], world_T_geom[..., :3, 3]
-    half = (local[:, 1] - local[:, 0]) / 2.0 + AABB_MARGIN_M
-    centre = np.einsum("ngij,gj->ngi", R, (local[:, 0] + local[:, 1]) / 2.0) + p
-    extent = np.einsum("ngij,gj->ngi", np.abs(R), half)
-    out = np.empty((len(world_T_geom), len(local), 6, 3))
-    out[:, :, 0], out[:, :, 1], out[:, :, 2] = centre - extent, centre + extent, centre
-    out[:, :, 3:6] = np.swapaxes(R, -1, -2)
-    return out
-
-
 def _local_boxes(geom: pin.GeometryModel) -> np.ndarray:
     """(g, 2, 3): each geometry's AABB in its own frame (coal's, plus any swept sphere)."""
     out = np.zeros((len(geom.geometryObjects), 2, 3))
@@ -629,23 +656,19 @@ def _local_boxes(geom: pin.GeometryModel) -> np.ndarray:
     return out
 
 
-def _joint_motion(joint: pin.JointModel, q: np.ndarray) -> np.ndarray:
-    """(n, 4, 4) motion of one joint for its q (n, nq_joint): revolute, prismatic, free-flyer."""
+def _joint_kind(joint: pin.JointModel) -> tuple[int, np.ndarray]:
+    """(kind, unit axis) of a joint for :func:`_geometry_boxes`: 1 revolute, 2 prismatic,
+    3 free-flyer; other joint types raise."""
     name = joint.shortname()
-    T = np.zeros((len(q), 4, 4))
-    T[:, 3, 3] = 1.0
-    if name in _AXES or name == "JointModelRevoluteUnaligned":
-        axis = np.eye(3)[_AXES[name]] if name in _AXES else np.asarray(joint.extract().axis)
-        T[:, :3, :3] = Rotation.from_rotvec(q[:, :1] * axis).as_matrix()
-    elif name == "JointModelPrismaticUnaligned":
-        T[:, :3, :3] = np.eye(3)
-        T[:, :3, 3] = q[:, :1] * np.asarray(joint.extract().axis)
-    elif name == "JointModelFreeFlyer":
-        T[:, :3, :3] = Rotation.from_quat(q[:, 3:7]).as_matrix()
-        T[:, :3, 3] = q[:, :3]
-    else:
-        raise NotImplementedError(f"broad phase: joint type {name} is not supported")
-    return T
+    for kind, prefix in ((1, "JointModelR"), (2, "JointModelP")):
+        if name in (f"{prefix}X", f"{prefix}Y", f"{prefix}Z"):
+            return kind, np.eye(3)[ord(name[-1]) - ord("X")]
+    if name in ("JointModelRevoluteUnaligned", "JointModelPrismaticUnaligned"):
+        axis = np.asarray(joint.extract().axis, dtype=np.float64)
+        return (1 if "Revolute" in name else 2), axis / np.linalg.norm(axis)
+    if name == "JointModelFreeFlyer":
+        return 3, np.zeros(3)
+    raise NotImplementedError(f"broad phase: joint type {name} is not supported")
 
 
 @nb.njit(cache=True, nogil=True)
@@ -684,32 +707,124 @@ def _any_overlap(
     half_a: np.ndarray,
     half_b: np.ndarray,
 ) -> np.ndarray:
-    """(n,) bool: for row r, some pair (p, q) of ``pairs`` (k, 2) whose boxes of
+    """(n,) bool: for row r, some pair (p, q) of ``pairs`` (k, 2), sorted by q, whose boxes of
     configurations ``ia[r]`` of ``box_a`` and ``ib[r]`` of ``box_b`` may overlap: their world
-    AABBs overlap and no separating axis of the two oriented boxes is found.
+    AABBs overlap and no separating axis of the two oriented boxes is found. A geometry q whose
+    AABB misses the union of the row's A boxes is skipped with all its pairs.
 
     box_a, box_b: (m, g, 6, 3) per configuration and geometry, as
     :meth:`CollisionScene.world_boxes` returns; half_a, half_b: (g, 3) their oriented boxes'
     half extents.
     """
-    n = ia.shape[0]
+    n, k = ia.shape[0], pairs.shape[0]
     out = np.zeros(n, dtype=np.bool_)
+    a_ids = np.unique(pairs[:, 0])
+    lo, hi = np.empty(3), np.empty(3)
     for r in range(n):
         A, B = box_a[ia[r]], box_b[ib[r]]
-        for t in range(pairs.shape[0]):
+        lo[:] = np.inf
+        hi[:] = -np.inf
+        for p in a_ids:
+            for d in range(3):
+                lo[d] = min(lo[d], A[p, 0, d])
+                hi[d] = max(hi[d], A[p, 1, d])
+        last, near_union = -1, False
+        for t in range(k):
             p, q = pairs[t, 0], pairs[t, 1]
-            if (
-                A[p, 0, 0] <= B[q, 1, 0]
-                and B[q, 0, 0] <= A[p, 1, 0]
-                and A[p, 0, 1] <= B[q, 1, 1]
-                and B[q, 0, 1] <= A[p, 1, 1]
-                and A[p, 0, 2] <= B[q, 1, 2]
-                and B[q, 0, 2] <= A[p, 1, 2]
-            ) and not _boxes_apart(
-                A[p, 2], A[p, 3:6].T, half_a[p], B[q, 2], B[q, 3:6].T, half_b[q]
-            ):
+            if q != last:
+                last = q
+                near_union = True
+                for d in range(3):
+                    if B[q, 0, d] > hi[d] or lo[d] > B[q, 1, d]:
+                        near_union = False
+            if not near_union:
+                continue
+            apart = False
+            for d in range(3):
+                if A[p, 0, d] > B[q, 1, d] or B[q, 0, d] > A[p, 1, d]:
+                    apart = True
+            if apart:
+                continue
+            if not _boxes_apart(A[p, 2], A[p, 3:6].T, half_a[p], B[q, 2], B[q, 3:6].T, half_b[q]):
                 out[r] = True
                 break
+    return out
+
+
+@nb.njit(cache=True, nogil=True)
+def _mul4(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    """out = a @ b for rigid transforms (4, 4) (last row 0, 0, 0, 1)."""
+    for i in range(3):
+        for j in range(4):
+            out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j]
+        out[i, 3] += a[i, 3]
+    out[3, 0], out[3, 1], out[3, 2], out[3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
+@nb.njit(cache=True, nogil=True)
+def _geometry_boxes(
+    Q: np.ndarray,
+    parents: np.ndarray,
+    kinds: np.ndarray,
+    axes: np.ndarray,
+    joint_placement: np.ndarray,
+    idx_q: np.ndarray,
+    geom_joint: np.ndarray,
+    geom_placement: np.ndarray,
+    local: np.ndarray,
+    margin: float,
+) -> np.ndarray:
+    """(n, g, 6, 3) broad-phase bounds (see :meth:`CollisionScene.world_boxes`) of geometries
+    on joints ``geom_joint`` (g,) at ``geom_placement`` (g, 4, 4) with local AABBs ``local``
+    (g, 2, 3), for configurations Q (n, nq) of a tree of joints: parents (J,), kinds (J,)
+    (0 fixed, 1 revolute, 2 prismatic, 3 free-flyer), unit axes (J, 3), joint placements
+    (J, 4, 4), first q index (J,)."""
+    n, J, g = Q.shape[0], parents.shape[0], geom_joint.shape[0]
+    out = np.empty((n, g, 6, 3))
+    oMi = np.zeros((J, 4, 4))
+    M, W, T = np.zeros((4, 4)), np.zeros((4, 4)), np.zeros((4, 4))
+    for r in range(n):
+        for d in range(4):
+            oMi[0, d, d] = 1.0
+        for j in range(1, J):
+            M[:] = 0.0
+            for d in range(4):
+                M[d, d] = 1.0
+            i, kind = idx_q[j], kinds[j]
+            if kind == 1:  # Rodrigues: I + sin K + (1 - cos) K^2
+                x, y, z = axes[j, 0], axes[j, 1], axes[j, 2]
+                c, s = np.cos(Q[r, i]), np.sin(Q[r, i])
+                v = 1.0 - c
+                M[0, 0], M[0, 1], M[0, 2] = c + x * x * v, x * y * v - z * s, x * z * v + y * s
+                M[1, 0], M[1, 1], M[1, 2] = y * x * v + z * s, c + y * y * v, y * z * v - x * s
+                M[2, 0], M[2, 1], M[2, 2] = z * x * v - y * s, z * y * v + x * s, c + z * z * v
+            elif kind == 2:
+                for d in range(3):
+                    M[d, 3] = Q[r, i] * axes[j, d]
+            elif kind == 3:  # xyz, quaternion xyzw
+                w = np.sqrt(
+                    Q[r, i + 3] ** 2 + Q[r, i + 4] ** 2 + Q[r, i + 5] ** 2 + Q[r, i + 6] ** 2
+                )
+                qx, qy, qz, qw = Q[r, i + 3] / w, Q[r, i + 4] / w, Q[r, i + 5] / w, Q[r, i + 6] / w
+                M[0, 0], M[0, 1] = 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw)
+                M[0, 2], M[1, 0] = 2 * (qx * qz + qy * qw), 2 * (qx * qy + qz * qw)
+                M[1, 1], M[1, 2] = 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)
+                M[2, 0], M[2, 1] = 2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw)
+                M[2, 2] = 1 - 2 * (qx * qx + qy * qy)
+                M[0, 3], M[1, 3], M[2, 3] = Q[r, i], Q[r, i + 1], Q[r, i + 2]
+            _mul4(oMi[parents[j]], joint_placement[j], W)
+            _mul4(W, M, oMi[j])
+        for k in range(g):
+            _mul4(oMi[geom_joint[k]], geom_placement[k], T)
+            for d in range(3):
+                c = T[d, 3]
+                e = 0.0
+                for t in range(3):
+                    c += T[d, t] * (local[k, 0, t] + local[k, 1, t]) / 2.0
+                    e += abs(T[d, t]) * ((local[k, 1, t] - local[k, 0, t]) / 2.0 + margin)
+                out[r, k, 0, d], out[r, k, 1, d], out[r, k, 2, d] = c - e, c + e, c
+                for t in range(3):
+                    out[r, k, 3 + t, d] = T[d, t]
     return out
 
 

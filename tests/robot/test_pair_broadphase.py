@@ -94,6 +94,38 @@ def test_check_pairs_with_a_held_object_equals_check(robots: dict[str, Robot], n
     assert "object_collision" in seen and "ok" in seen, seen
 
 
+@pytest.mark.parametrize("name", ROBOTS)
+def test_object_broad_phase_drops_no_collision(robots: dict[str, Robot], name: str) -> None:
+    """``check`` with an object (held, or resting near the TCP) equals coal on every row."""
+    import trimesh
+
+    robot = robots[name]
+    scene = robot.scene
+    m = trimesh.creation.box(extents=(0.1, 0.04, 0.16))
+    robot.add_object("slab", [(np.asarray(m.vertices), np.asarray(m.faces))])
+    arm_q, jaw, rows = _random_pairs(robot, 300, 300, seed=5)
+    rng = np.random.default_rng(1)
+    tcp_T_obj = np.tile(np.eye(4), (300, 1, 1))
+    tcp_T_obj[:, :3, 3] = rng.uniform(-0.1, 0.1, (300, 3))
+    for arm in robot.arm_names:
+        q = robot.full_q({arm: arm_q[arm]})
+        world_T_obj = robot.fk(arm, arm_q[arm]) @ tcp_T_obj
+        cases = [
+            ({"held_by": arm, "tcp_T_obj": tcp_T_obj}, arm, True),
+            ({"held_by": arm, "tcp_T_obj": tcp_T_obj, "object_vs_table": False}, arm, False),
+            ({"world_T_obj": world_T_obj}, "world", True),
+        ]
+        for kw, mode, vs_table in cases:
+            got = robot.check(
+                q, {arm: jaw[arm]}, obj="slab", categories=("object_collision",), **kw
+            )
+            pose = (mode, tcp_T_obj if mode != "world" else world_T_obj)
+            Q = scene.extended_q(q, {arm: jaw[arm]}, pose)
+            want = scene._run(scene._object_pool("slab", mode, vs_table), Q)
+            np.testing.assert_array_equal(got == "object_collision", want)
+            assert 0 < want.sum() < len(want)
+
+
 def test_world_boxes_follow_pinocchio(robots: dict[str, Robot]) -> None:
     """The broad phase's forward kinematics places every geometry where pinocchio does."""
     robot = robots["nextage"]
