@@ -58,7 +58,9 @@ def test_drop_links_removes_collision_only_and_refuses_a_pattern_that_matches_no
     out, dropped = drop_collisions(xml, ["panda_*finger"], "panda.urdf")
     assert dropped == ["panda_leftfinger", "panda_rightfinger"]
     with_geom = {
-        link.get("name") for link in ET.fromstring(out).findall("link") if link.find("collision") is not None
+        link.get("name")
+        for link in ET.fromstring(out).findall("link")
+        if link.find("collision") is not None
     }
     assert not {"panda_leftfinger", "panda_rightfinger"} & with_geom
     assert "panda_hand" in with_geom

@@ -156,7 +156,9 @@ def test_a_command_line_object_is_recorded_by_name(tmp_path, tmp_config):
     and never overwrites an object config it did not write."""
     from omegaconf import OmegaConf
 
-    cfg = tmp_config(["object=custom", "object.path=data/raw/objects/ttube.stl", "object.name=part"])
+    cfg = tmp_config(
+        ["object=custom", "object.path=data/raw/objects/ttube.stl", "object.name=part"]
+    )
     conf = tmp_path / "conf"
     path = mesh.record_object(cfg.object, conf)
     assert path == conf / "object" / "part.yaml"
