@@ -15,16 +15,31 @@ arm: right arm + gripper vs left arm + gripper; object: the object's convex part
 without the holding gripper). Categories run in the order of :data:`CATEGORIES`, each only on
 the rows still ``ok``, and stop at the first colliding pair; no contacts are computed.
 
+The broad phase (object rows in :meth:`CollisionScene.check`, every row of
+:meth:`CollisionScene.check_pairs`) proves, before coal, that a row cannot collide:
+
+1. every geometry (and each convex part of the object) is bounded by its local AABB (coal's,
+   plus any swept-sphere radius), placed by forward kinematics in numba and inflated by
+   :data:`AABB_MARGIN_M` (1 mm) on every side: an oriented box that contains the shape;
+2. for each active pair, the two boxes' world AABBs are compared, and where they overlap the
+   15 axes of the separating-axis test look for a plane between the oriented boxes (the |R|
+   terms get 1e-9, so that near-parallel edges cannot fake a separation);
+3. a row all of whose pairs are separated is ``ok`` without a coal call; every other row goes
+   to coal with all its pairs, exactly as before.
+
+It is conservative: a shape lies inside its box, so separated boxes mean separated shapes, and
+the 1 mm margin is far above both the rounding of the numba kinematics against pinocchio's
+(~1e-15 m) and coal's tolerances (GJK ~1e-6 m with security margin 0); the statuses are
+therefore the ones coal gives on every row. A scene with a joint type it does not model
+(anything but revolute, prismatic, unbounded revolute, free-flyer) sends every row to coal.
+
 :meth:`CollisionScene.check_pairs` checks combinations of per-arm configurations (a hand-over
-pair: left grasp i with right grasp j) without a C++ call per combination where none is needed:
-self collision is a property of one arm's configuration (its pairs are the arm with itself and
-with the fixed body), so it is computed once per distinct configuration; for arm–arm collision
-a broad phase in numpy/numba first bounds every geometry by its world AABB (its local AABB
-transformed, inflated by :data:`AABB_MARGIN_M`), once per distinct configuration, and only the
-combinations in which some arm–arm pair's boxes overlap go to coal. The prefilter is
-conservative: a geometry lies inside its box, so disjoint boxes cannot collide, and the margin
-(1 mm) is far above both the rounding of the numpy forward kinematics (~1e-15 m against
-pinocchio's) and coal's tolerances; the result is therefore the one :meth:`check` gives.
+pair: left grasp i with right grasp j): self collision is a property of one arm's
+configuration (its pairs are the arm with itself and with the fixed body), so it runs once per
+distinct configuration; the boxes are computed once per distinct configuration too, and only
+the combinations in which an arm–arm pair may touch go to coal. A held object is checked
+against the giver's side (body, table, the giver's arm) once per giver configuration and
+against the receiver's arm and gripper after the broad phase.
 """
 
 from __future__ import annotations
@@ -137,7 +152,7 @@ class CollisionScene:
         self._object_pairs: dict[tuple[str, str, bool, frozenset[str] | None], np.ndarray] = {}
         self._object_parts: dict[str, list[coal.Convex]] = {}
         self._local: np.ndarray | None = None  # (g, 2, 3) local AABBs, on first use
-        self._tree_arrays: _Tree | None = None
+        self._tree_arrays: _Tree | bool | None = None  # False: not supported
         self._arm_self: dict[str, object] = {}  # arm -> pool of its own self pairs
 
     # ------------------------------------------------------------------ building
@@ -402,7 +417,7 @@ class CollisionScene:
         if pose is not None and "object_collision" in categories:
             assert obj is not None
             todo = np.flatnonzero(code == 0)
-            if len(todo):  # the broad phase, then coal on the rows whose boxes may touch
+            if len(todo) and self._tree() is not None:  # the broad phase, then coal
                 todo = todo[self._object_near(obj, pose[0], object_vs_table, Q[todo])]
             if len(todo):
                 pool = self._object_pool(obj, pose[0], object_vs_table)
@@ -442,7 +457,8 @@ class CollisionScene:
         n = len(rows[arms[0]])
         pose = {a: None if held is None or held[0] != a else (a, held[2]) for a in arms}
         Qa = {a: self.extended_q(self._with_arm(a, arm_q[a]), {a: jaw_m[a]}, pose[a]) for a in arms}
-        box = {a: self.world_boxes(Qa[a]) for a in arms}  # (m_a, g, 6, 3), when needed
+        broad = self._tree() is not None  # else every combination goes to coal
+        box = {a: self.world_boxes(Qa[a]) for a in arms} if broad else {}  # (m_a, g, 6, 3)
         code = np.zeros(n, dtype=np.int8)
 
         def combined(todo: np.ndarray) -> np.ndarray:
@@ -469,7 +485,11 @@ class CollisionScene:
                 dtype=np.int64,
             ).reshape(-1, 2)
             ia, ib = rows[arms[0]][todo], rows[arms[1]][todo]
-            near = _any_overlap(box[arms[0]], box[arms[1]], ia, ib, pairs, self._half, self._half)
+            near = (
+                _any_overlap(box[arms[0]], box[arms[1]], ia, ib, pairs, self._half, self._half)
+                if broad
+                else np.ones(len(todo), dtype=bool)
+            )
             if near.any():
                 sub = self._run(self._combined_pool(("arm_collision",)), combined(todo[near]))
                 code[todo[near][sub]] = CATEGORIES.index("arm_collision") + 1
@@ -486,15 +506,17 @@ class CollisionScene:
             # against the receiver: the broad phase, then coal where the boxes may touch
             pool = self._object_pool(name, giver, True, frozenset({receiver}))
             parts = self._object_local_box(name)
-            near = _any_overlap(
-                self._object_boxes(name, giver, Qa[giver]),
-                box[receiver],
-                rows[giver][todo],
-                rows[receiver][todo],
-                self._object_pairs[(name, giver, True, frozenset({receiver}))],
-                (parts[:, 1] - parts[:, 0]) / 2.0 + AABB_MARGIN_M,
-                self._half,
-            )
+            near = np.ones(len(todo), dtype=bool)
+            if broad:
+                near = _any_overlap(
+                    self._object_boxes(name, giver, Qa[giver]),
+                    box[receiver],
+                    rows[giver][todo],
+                    rows[receiver][todo],
+                    self._object_pairs[(name, giver, True, frozenset({receiver}))],
+                    (parts[:, 1] - parts[:, 0]) / 2.0 + AABB_MARGIN_M,
+                    self._half,
+                )
             if near.any():
                 sub = self._run(pool, combined(todo[near]))
                 code[todo[near][sub]] = obj_code
@@ -541,16 +563,24 @@ class CollisionScene:
         return self._boxes(Q, joints, placements, self._local_box)
 
     def _boxes(self, Q, joints, placements, local) -> np.ndarray:  # noqa: ANN001
+        tree = self._tree()
+        if tree is None:
+            raise NotImplementedError("broad phase: the scene has joints of unsupported types")
         Q = np.ascontiguousarray(np.asarray(Q, dtype=np.float64).reshape(-1, self.nq))
-        return _geometry_boxes(Q, *self._tree(), joints, placements, local, AABB_MARGIN_M)
+        return _geometry_boxes(Q, *tree, joints, placements, local, AABB_MARGIN_M)
 
-    def _tree(self) -> _Tree:
-        """The scene model's joints as arrays for :func:`_geometry_boxes`."""
+    def _tree(self) -> _Tree | None:
+        """The scene model's joints as arrays for :func:`_geometry_boxes`; None if a joint
+        type is not supported (then every row goes to coal)."""
         if self._tree_arrays is None:
             m = self.model
             kinds, axes = np.zeros(m.njoints, dtype=np.int64), np.zeros((m.njoints, 3))
             for j in range(1, m.njoints):
-                kinds[j], axes[j] = _joint_kind(m.joints[j])
+                kind = _joint_kind(m.joints[j])
+                if kind is None:
+                    self._tree_arrays = False
+                    return None
+                kinds[j], axes[j] = kind
             self._tree_arrays = (
                 np.array(m.parents, dtype=np.int64),
                 kinds,
@@ -558,7 +588,7 @@ class CollisionScene:
                 np.array([M.homogeneous for M in m.jointPlacements]),
                 np.array(m.idx_qs, dtype=np.int64),
             )
-        return self._tree_arrays
+        return self._tree_arrays if isinstance(self._tree_arrays, tuple) else None
 
     @property
     def _local_box(self) -> np.ndarray:
@@ -656,19 +686,24 @@ def _local_boxes(geom: pin.GeometryModel) -> np.ndarray:
     return out
 
 
-def _joint_kind(joint: pin.JointModel) -> tuple[int, np.ndarray]:
+def _joint_kind(joint: pin.JointModel) -> tuple[int, np.ndarray] | None:
     """(kind, unit axis) of a joint for :func:`_geometry_boxes`: 1 revolute, 2 prismatic,
-    3 free-flyer; other joint types raise."""
+    3 free-flyer, 4 unbounded revolute (q = cos, sin); None for other joint types."""
     name = joint.shortname()
-    for kind, prefix in ((1, "JointModelR"), (2, "JointModelP")):
+    for kind, prefix in ((1, "JointModelR"), (2, "JointModelP"), (4, "JointModelRUB")):
         if name in (f"{prefix}X", f"{prefix}Y", f"{prefix}Z"):
             return kind, np.eye(3)[ord(name[-1]) - ord("X")]
-    if name in ("JointModelRevoluteUnaligned", "JointModelPrismaticUnaligned"):
+    unaligned = {
+        "JointModelRevoluteUnaligned": 1,
+        "JointModelPrismaticUnaligned": 2,
+        "JointModelRevoluteUnboundedUnaligned": 4,
+    }
+    if name in unaligned:
         axis = np.asarray(joint.extract().axis, dtype=np.float64)
-        return (1 if "Revolute" in name else 2), axis / np.linalg.norm(axis)
+        return unaligned[name], axis / np.linalg.norm(axis)
     if name == "JointModelFreeFlyer":
         return 3, np.zeros(3)
-    raise NotImplementedError(f"broad phase: joint type {name} is not supported")
+    return None
 
 
 @nb.njit(cache=True, nogil=True)
@@ -778,7 +813,7 @@ def _geometry_boxes(
     on joints ``geom_joint`` (g,) at ``geom_placement`` (g, 4, 4) with local AABBs ``local``
     (g, 2, 3), for configurations Q (n, nq) of a tree of joints: parents (J,), kinds (J,)
     (0 fixed, 1 revolute, 2 prismatic, 3 free-flyer), unit axes (J, 3), joint placements
-    (J, 4, 4), first q index (J,)."""
+    (J, 4, 4), first q index (J,); 4: unbounded revolute, q = (cos, sin)."""
     n, J, g = Q.shape[0], parents.shape[0], geom_joint.shape[0]
     out = np.empty((n, g, 6, 3))
     oMi = np.zeros((J, 4, 4))
@@ -791,9 +826,13 @@ def _geometry_boxes(
             for d in range(4):
                 M[d, d] = 1.0
             i, kind = idx_q[j], kinds[j]
-            if kind == 1:  # Rodrigues: I + sin K + (1 - cos) K^2
+            if kind == 1 or kind == 4:  # Rodrigues: I + sin K + (1 - cos) K^2
                 x, y, z = axes[j, 0], axes[j, 1], axes[j, 2]
-                c, s = np.cos(Q[r, i]), np.sin(Q[r, i])
+                if kind == 1:
+                    c, s = np.cos(Q[r, i]), np.sin(Q[r, i])
+                else:  # q = (cos, sin)
+                    h = np.sqrt(Q[r, i] ** 2 + Q[r, i + 1] ** 2)
+                    c, s = Q[r, i] / h, Q[r, i + 1] / h
                 v = 1.0 - c
                 M[0, 0], M[0, 1], M[0, 2] = c + x * x * v, x * y * v - z * s, x * z * v + y * s
                 M[1, 0], M[1, 1], M[1, 2] = y * x * v + z * s, c + y * y * v, y * z * v - x * s

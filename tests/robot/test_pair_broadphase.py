@@ -126,6 +126,19 @@ def test_object_broad_phase_drops_no_collision(robots: dict[str, Robot], name: s
             assert 0 < want.sum() < len(want)
 
 
+def test_without_the_broad_phase_the_results_are_the_same(robots: dict[str, Robot]) -> None:
+    """A scene with a joint type the broad phase does not model sends every row to coal."""
+    robot = robots["nextage"]
+    arm_q, jaw, rows = _random_pairs(robot, 80, 2000, seed=2)
+    got = robot.scene.check_pairs(arm_q, jaw, rows)
+    saved, robot.scene._tree_arrays = robot.scene._tree_arrays, False
+    try:
+        assert robot.scene._tree() is None
+        np.testing.assert_array_equal(robot.scene.check_pairs(arm_q, jaw, rows), got)
+    finally:
+        robot.scene._tree_arrays = saved
+
+
 def test_world_boxes_follow_pinocchio(robots: dict[str, Robot]) -> None:
     """The broad phase's forward kinematics places every geometry where pinocchio does."""
     robot = robots["nextage"]
