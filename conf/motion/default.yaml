@@ -3,6 +3,7 @@
 planner: rrtconnect  # rrtconnect (OMPL) | ddrrt (ours, as the paper)
 resolution_rad: 0.02  # max joint step between checked states while searching
 verify_resolution_rad: 0.005  # ... of the final paths (and of the validator)
+verify_step_m: 0.001  # ... and no moving point travels farther between two checked states
 verify_retries: 2
 jaw_step_m: 0.002
 # RRTConnect stops after this many motion checks per joint-space segment (deterministic;

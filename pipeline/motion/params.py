@@ -15,6 +15,9 @@ class MotionParams:
     planner: str  # rrtconnect | ddrrt
     resolution_rad: float  # max joint step between checked states while searching
     verify_resolution_rad: float  # ... of the final paths (validate at this or coarser)
+    # ... and no point of the moving arms, grippers or held object moves farther than this
+    # between two checked states of a final path (a bound from joint levers; 0: off)
+    verify_step_m: float
     verify_retries: int  # searches again when a path fails verification
     jaw_step_m: float  # jaw states checked at a grasp / release
     # RRTConnect stops after this many motion checks per joint-space segment (deterministic;

@@ -40,8 +40,16 @@ class SegmentChecker:
     """Validity of the moving arms' joints ``x`` (n, d) for one segment (d: their dofs, in the
     segment's arm order); every other joint stays at ``seg.q_start``."""
 
-    def __init__(self, robot: Robot, obj: str | None, seg: Segment, resolution_rad: float):
+    def __init__(
+        self,
+        robot: Robot,
+        obj: str | None,
+        seg: Segment,
+        resolution_rad: float,
+        step_m: float = 0.0,
+    ):
         self.robot, self.seg, self.res = robot, seg, resolution_rad
+        self.step_m = step_m  # > 0: also bound every point's displacement between states
         idx = [np.asarray(robot.arm(a).q_idx) for a in seg.arms]
         self.idx = np.concatenate(idx) if idx else np.zeros(0, dtype=np.int64)
         self.lower = np.concatenate([robot.arm(a).lower for a in seg.arms]) if idx else self.idx
@@ -60,6 +68,26 @@ class SegmentChecker:
         elif obj is not None:
             self.kw.update(obj=obj, world_T_obj=seg.world_T_obj)
         self.n_checked = 0
+        self._lever: np.ndarray | None = None
+        self._obj = obj
+
+    @property
+    def lever(self) -> np.ndarray:
+        """(d,) per moving joint: a bound on any moving point's displacement per joint unit
+        (:meth:`Robot.levers`; a held object's points add its offset and radius)."""
+        if self._lever is None:
+            names = self.robot.arm_names
+            holders = self.seg.holders(names) if self._obj is not None else []
+            parts = []
+            for a in self.seg.arms:
+                lev = self.robot.levers(a)
+                if a in holders and self._obj is not None:
+                    t = np.asarray(self.seg.tcp_T_obj[names.index(a)])[:3, 3]
+                    extra = float(np.linalg.norm(t)) + self.robot.object_radius(self._obj)
+                    lev = np.where(self.robot.arm(a).chain.kind == 0, lev + extra, lev)
+                parts.append(lev)
+            self._lever = np.concatenate(parts) if parts else np.zeros(0)
+        return self._lever
 
     def full(self, x: np.ndarray) -> np.ndarray:
         """(n, nq) robot configurations for moving-arm joints x (n, d)."""
@@ -79,8 +107,13 @@ class SegmentChecker:
         return self.status(x) == "ok"
 
     def states(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """(k, d) states after a up to b on the straight line, max joint step <= resolution."""
-        k = max(1, int(np.ceil(np.max(np.abs(b - a), initial=0.0) / self.res)))
+        """(k, d) states after a up to b on the straight line: max joint step <= resolution and,
+        with ``step_m``, no point of the moving arms (gripper, held object) moves farther than
+        ``step_m`` between two states (by the levers' bound)."""
+        d = np.abs(b - a)
+        k = max(1, int(np.ceil(np.max(d, initial=0.0) / self.res)))
+        if self.step_m > 0.0 and len(d):
+            k = max(k, int(np.ceil(float(d @ self.lever) / self.step_m)))
         t = np.arange(1, k + 1)[:, None] / k
         return a + t * (b - a)
 
@@ -135,14 +168,15 @@ def plan_segment(
     """Plan one segment. ``before``: the previous segment (events check the state between).
 
     Joint-space paths are searched with motions checked at ``resolution_rad``, shortcut, then
-    verified at ``verify_resolution_rad`` (a shortcut's cut points fall between the states
+    verified at ``verify_resolution_rad`` and ``verify_step_m`` (no moving point travels
+    farther between two checked states; a shortcut's cut points fall between the states
     checked before); a path failing verification is searched again with the next seed, the
     last attempt at the verification resolution.
     """
     t0 = time.perf_counter()
     if seg.event:
         return _event(robot, obj, seg, before, params, t0)
-    check = SegmentChecker(robot, obj, seg, params.verify_resolution_rad)
+    check = SegmentChecker(robot, obj, seg, params.verify_resolution_rad, params.verify_step_m)
     a, b = seg.q_start[check.idx], seg.q_goal[check.idx]
     for name, x in (("start", a), ("goal", b)):
         if np.any(x < check.lower - 1e-9) or np.any(x > check.upper + 1e-9):
@@ -157,6 +191,7 @@ def plan_segment(
     for attempt in range(params.verify_retries + 1):
         last = attempt == params.verify_retries
         check.res = params.verify_resolution_rad if last else params.resolution_rad
+        check.step_m = params.verify_step_m if last else 0.0
         if check.motion_ok(a, b):
             x, name = np.stack([a, b]), "direct"
         else:
@@ -166,7 +201,7 @@ def plan_segment(
                 return _fail(check, t0, "no_path", name)
             if params.shortcut:
                 x = shortcut(x, check, rng, params.shortcut_iters)
-        check.res = params.verify_resolution_rad
+        check.res, check.step_m = params.verify_resolution_rad, params.verify_step_m
         st = check.path_status(x)
         if st == "ok":
             return _done(check, t0, x, name, None)

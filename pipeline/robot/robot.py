@@ -59,6 +59,7 @@ class Robot:
         self.dropped_links: tuple[str, ...] = ()  # links without collision (robot.drop_links)
         # the robot maker's SRDFs and the link-name prefix of each (robot.srdf, cell parts)
         self.srdf_sources: tuple[tuple[str, str], ...] = ()
+        self._object_radius: dict[str, float] = {}
 
     # ------------------------------------------------------------------ layout
     @property
@@ -215,6 +216,42 @@ class Robot:
     def add_object(self, name: str, parts: list[tuple[np.ndarray, np.ndarray]]) -> None:
         """Register an object for collision checks by its convex parts (object frame, metres)."""
         self.scene.add_object(name, parts)
+        norms = [np.linalg.norm(np.asarray(v, dtype=np.float64), axis=1).max() for v, _ in parts]
+        self._object_radius[name] = float(max(norms, default=0.0))
+
+    def object_radius(self, name: str) -> float:
+        """The largest distance (m) of a registered object's points from its frame's origin."""
+        return self._object_radius[name]
+
+    def levers(self, arm: str) -> np.ndarray:
+        """(dof,) metres per joint unit: a bound on how far any point of the arm's links and
+        gripper (not a held object) moves per radian (revolute) or metre (prismatic) of each
+        joint. A revolute joint's lever is the farthest such point from its origin: the chain's
+        link offsets after it plus the largest geometry radius of a body beyond (coal's local
+        AABB radius about the body's joint), the gripper's about the TCP."""
+        a = self.arm(arm)
+        c = a.chain
+        geom = self.model.geom
+        body_r = np.zeros(a.dof)
+        for k, jid in enumerate(a.joint_ids):
+            for go in geom.geometryObjects:
+                if int(go.parentJoint) != int(jid):
+                    continue
+                go.geometry.computeLocalAABB()
+                centre = go.placement.act(np.asarray(go.geometry.aabb_center))
+                body_r[k] = max(body_r[k], np.linalg.norm(centre) + go.geometry.aabb_radius)
+        g = self.grippers[arm]
+        grip_r = float(np.linalg.norm(g.palm_size_m)) + g.finger_length_m + g.stroke_max_m
+        link = np.array([np.linalg.norm(P[:3, 3]) for P in c.parent_T_joint[1:]] + [0.0])
+        out = np.zeros(a.dof)
+        for i in range(a.dof):
+            reach, best = 0.0, 0.0
+            for k in range(i, a.dof):
+                best = max(best, reach + body_r[k])
+                reach += link[k]
+            best = max(best, reach - link[-1] + np.linalg.norm(c.last_T_tcp[:3, 3]) + grip_r)
+            out[i] = best if c.kind[i] == 0 else 1.0
+        return out
 
     def in_scene(self, table: TableSpec | None, obstacles: tuple[Obstacle, ...]) -> Robot:
         """The same robot in another cell: ``table`` (None: keep this one's) and obstacles.

@@ -306,3 +306,50 @@ def test_a_regrasp_right_after_the_pick_puts_the_object_back_down_first():
     kinds = [s.kind for s in expand(robot, steps)]
     lift = kinds.index("lift")
     assert kinds[lift + 1 : lift + 4] == ["descend", "release", "retreat"]
+
+
+@pytest.mark.parametrize("robot_name", ["nextage", "talos"])
+def test_levers_bound_every_moving_points_displacement(robot_name):
+    """verify_step_m rests on Robot.levers: along a straight joint line no point of an arm's
+    links or gripper moves farther than sum |dq_i| * lever_i (checked on the geometry's AABB
+    corners and the TCP, for random lines)."""
+    import pinocchio as pin
+
+    from tests.robot.helpers import load
+
+    robot = load(robot_name)
+    rng = np.random.default_rng(0)
+    model, geom = robot.model.model, robot.model.geom
+    data, gdata = model.createData(), geom.createData()
+
+    def points(q):
+        pin.forwardKinematics(model, data, q)
+        pin.updateGeometryPlacements(model, data, geom, gdata)
+        out = []
+        for k, go in enumerate(geom.geometryObjects):
+            go.geometry.computeLocalAABB()
+            lo, hi = (
+                np.asarray(go.geometry.aabb_local.min_),
+                np.asarray(go.geometry.aabb_local.max_),
+            )
+            corners = np.array(
+                [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+            )
+            M = gdata.oMg[k]
+            out.append(corners @ M.rotation.T + M.translation)
+        return np.concatenate(out)
+
+    for arm in robot.arm_names:
+        a = robot.arm(arm)
+        lever = robot.levers(arm)
+        for _ in range(5):
+            q0 = robot.q_home
+            q1 = q0.copy()
+            q0[a.q_idx] = rng.uniform(a.lower, a.upper)
+            q1[a.q_idx] = np.clip(q0[a.q_idx] + rng.normal(0, 0.05, a.dof), a.lower, a.upper)
+            bound = float(np.abs(q1 - q0)[a.q_idx] @ lever)
+            moved = np.linalg.norm(points(q1) - points(q0), axis=1).max()
+            tcp = np.linalg.norm(
+                robot.fk(arm, q1[a.q_idx])[:3, 3] - robot.fk(arm, q0[a.q_idx])[:3, 3]
+            )
+            assert moved <= bound + 1e-9 and tcp <= bound + 1e-9
