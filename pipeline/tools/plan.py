@@ -127,7 +127,7 @@ def run(cfg: Config) -> None:
             tp.result,
             task.condition,
         )
-        print(f"scene '{inputs.scene.name}': {removed} offline grips blocked by obstacles")
+        print(f"scene '{inputs.scene.name}': {removed} offline graph edges blocked by obstacles")
         reason = "" if res.success else f"every plan's grips hit the scene ({res.failure})"
         tp = replace(tp, result=res, reason=reason)
     print(
