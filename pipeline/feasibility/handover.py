@@ -21,7 +21,7 @@ from pipeline.feasibility.grips import (
     approach_in_cone,
     handover_feasibility,
 )
-from pipeline.robot.collision import OK, STATUS_DTYPE
+from pipeline.robot.collision import AABB_MARGIN_M, OK, STATUS_DTYPE, boxes_may_touch
 from pipeline.robot.gripper import Gripper, GripperObjectChecker, shape_sizes, tcp_T_shapes
 from pipeline.robot.robot import Robot
 from pipeline.vocab import (
@@ -93,8 +93,10 @@ def gripper_pair_clear(
     """Whether left grasp ``left[i]`` and right grasp ``right[i]`` can be held together: the two
     grippers (closed to their jaw widths) do not collide.
 
-    A broad phase on the boxes' bounds clears most pairs at once; coal decides the rest, once
-    per distinct pair.
+    A broad phase on the boxes' bounds clears most pairs at once; the separating-axis test of
+    :func:`~pipeline.robot.collision.boxes_may_touch` clears most of the others (boxes grown by
+    1 mm are apart) or finds them colliding (boxes shrunk by 1 mm still overlap); coal decides
+    the rest, once per distinct pair.
     """
     box = gripper_aabbs(g, obj_T_grasp, jaw_m)  # (k, 5, 2, 3)
     out = np.ones(len(left), dtype=bool)
@@ -103,6 +105,22 @@ def gripper_pair_clear(
         a, b = box[left[lo : lo + 65536]], box[right[lo : lo + 65536]]
         overlap = (a[:, :, None, 0] <= b[:, None, :, 1]) & (b[:, None, :, 0] <= a[:, :, None, 1])
         near[lo : lo + 65536] = overlap.all(axis=-1).any(axis=(1, 2))
+    # the separating axes of the boxes clear most near pairs, and prove that most of the
+    # others collide, without coal (both conservative: see boxes_may_touch); coal decides the
+    # rest
+    obj_T_boxes = obj_T_grasp[:, None] @ tcp_T_shapes(g, jaw_m)  # (k, 5, 4, 4)
+    half = shape_sizes(g) / 2.0
+    five = np.arange(len(half))
+    pairs = np.stack(np.meshgrid(five, five, indexing="ij"), axis=-1).reshape(-1, 2)
+    for margin in (AABB_MARGIN_M, -AABB_MARGIN_M):
+        rows = np.flatnonzero(near)
+        touch = boxes_may_touch(
+            obj_T_boxes, half, obj_T_boxes, half, left[rows], right[rows], pairs, margin
+        )
+        if margin > 0:
+            near[rows[~touch]] = False  # apart
+        else:
+            out[rows[touch]] = near[rows[touch]] = False  # surely overlapping
     for gl in np.unique(left[near]):
         rows = np.flatnonzero(near & (left == gl))
         checker = GripperObjectChecker(g, gripper_parts(g, obj_T_grasp[gl], float(jaw_m[gl])))

@@ -674,6 +674,40 @@ class CollisionScene:
         return out
 
 
+def boxes_may_touch(
+    a_T_box: np.ndarray,
+    half_a: np.ndarray,
+    b_T_box: np.ndarray,
+    half_b: np.ndarray,
+    ia: np.ndarray,
+    ib: np.ndarray,
+    pairs: np.ndarray,
+    margin_m: float = AABB_MARGIN_M,
+) -> np.ndarray:
+    """The broad phase of the module docstring on given boxes (any one frame, metres).
+
+    a_T_box: (m_a, g_a, 4, 4) box centres, half_a: (g_a, 3) half extents; b likewise; row r
+    pairs set ``ia[r]`` of a with set ``ib[r]`` of b, (n,) int; pairs: (k, 2) [box of a, box
+    of b]. Returns (n,) bool: False where every pair is provably apart (boxes inflated by
+    ``margin_m``, AABBs then the separating-axis test), True where some pair may touch.
+
+    With a negative ``margin_m`` (boxes shrunk) True means that some pair surely overlaps: the
+    shrunk boxes have no separating axis, so the boxes themselves overlap by at least
+    ``-margin_m`` (a penetration coal cannot miss).
+    """
+    boxes = []
+    for T, half in ((a_T_box, half_a), (b_T_box, half_b)):
+        R, p, h = T[..., :3, :3], T[..., :3, 3], np.maximum(np.asarray(half) + margin_m, 0.0)
+        extent = np.einsum("ngij,gj->ngi", np.abs(R), h)
+        out = np.empty((*T.shape[:2], 6, 3))
+        out[:, :, 0], out[:, :, 1], out[:, :, 2] = p - extent, p + extent, p
+        out[:, :, 3:6] = np.swapaxes(R, -1, -2)
+        boxes.append((out, h))
+    (box_a, h_a), (box_b, h_b) = boxes
+    order = np.argsort(pairs[:, 1], kind="stable")
+    return _any_overlap(box_a, box_b, ia, ib, np.ascontiguousarray(pairs[order]), h_a, h_b)
+
+
 def _local_boxes(geom: pin.GeometryModel) -> np.ndarray:
     """(g, 2, 3): each geometry's AABB in its own frame (coal's, plus any swept sphere)."""
     out = np.zeros((len(geom.geometryObjects), 2, 3))

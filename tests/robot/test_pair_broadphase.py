@@ -193,3 +193,51 @@ def test_handover_tables_are_byte_identical_to_the_unoptimised_path(
         out[label] = {p.name: p.read_bytes() for p in sorted(d.glob("*.parquet"))}
     assert len(out["new"]) == 3
     assert out["new"] == out["old"]
+
+
+def _pair_clear_reference(g, obj_T_grasp, jaw_m, left, right):  # noqa: ANN001, ANN202
+    """gripper_pair_clear before the separating-axis step: AABBs, then coal per near pair."""
+    from pipeline.feasibility.handover import gripper_aabbs, gripper_parts
+    from pipeline.robot.gripper import GripperObjectChecker
+
+    box = gripper_aabbs(g, obj_T_grasp, jaw_m)
+    a, b = box[left], box[right]
+    overlap = (a[:, :, None, 0] <= b[:, None, :, 1]) & (b[:, None, :, 0] <= a[:, :, None, 1])
+    near = overlap.all(axis=-1).any(axis=(1, 2))
+    out = np.ones(len(left), dtype=bool)
+    for gl in np.unique(left[near]):
+        rows = np.flatnonzero(near & (left == gl))
+        checker = GripperObjectChecker(g, gripper_parts(g, obj_T_grasp[gl], float(jaw_m[gl])))
+        out[rows] = ~checker.collides(obj_T_grasp[right[rows]], jaw_m[right[rows]])
+    return out
+
+
+def test_gripper_pair_clearance_equals_the_coal_only_path(smoke_data) -> None:
+    """Every (left, right) pair of the smoke grasps, and of the grasps turned by 1-5 degrees
+    (near-touching pairs), with and without the separating-axis step."""
+    from scipy.spatial.transform import Rotation
+
+    from pipeline import catalog, io
+    from pipeline.feasibility.handover import gripper_pair_clear
+    from pipeline.robot.gripper import Gripper
+    from tests.robot.helpers import gripper_config
+
+    _, cfg = smoke_data
+    grasps = io.read_table(
+        catalog.path(cfg, "grasps", gripper="robotiq85", object="ttube"), "grasps"
+    )
+    G = grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4)
+    jaw = grasps["jaw_width_m"].to_numpy()
+    turn = np.tile(np.eye(4), (len(G), 1, 1))
+    turn[:, :3, :3] = Rotation.from_rotvec(
+        np.random.default_rng(0).uniform(-0.09, 0.09, (len(G), 3))
+    ).as_matrix()
+    G = np.concatenate([G, turn @ G])
+    jaw = np.concatenate([jaw, jaw])
+    g = Gripper.from_config(gripper_config("robotiq85"))
+    k = len(G)
+    left, right = np.repeat(np.arange(k), k), np.tile(np.arange(k), k)
+    got = gripper_pair_clear(g, G, jaw, left, right)
+    want = _pair_clear_reference(g, G, jaw, left, right)
+    np.testing.assert_array_equal(got, want)
+    assert 0 < (~want).sum() < len(want)
