@@ -65,6 +65,8 @@ OBJECT_MODES = ("world", "right", "left")
 ENVIRONMENT = ("table", "obstacle")  # fixed world geometry: the table_collision category
 _FINGER_SIDE = {"finger_left": 0, "pad_left": 0, "finger_right": 1, "pad_right": 1}
 AABB_MARGIN_M = 1e-3  # broad-phase boxes are inflated by this much (metres)
+PROBE_ROWS = 256  # object rows: the broad phase is skipped for the rest of a batch whose
+MAX_NEAR_FRACTION = 0.5  # first PROBE_ROWS rows are near more often than this
 
 
 @dataclass(frozen=True)
@@ -317,6 +319,19 @@ class CollisionScene:
             ).reshape(-1, 2)
         return self._objects[key]
 
+    def _maybe_near(
+        self, name: str, mode: str, vs_table: bool, Q: np.ndarray, todo: np.ndarray
+    ) -> np.ndarray:
+        """The rows of ``todo`` (indices into Q) that may touch the object. The broad phase
+        costs about half a coal query per row, so when the first PROBE_ROWS rows are mostly
+        near (fingers closed around a resting object, say), the rest go to coal unfiltered:
+        either way no row that may collide is left out."""
+        head = self._object_near(name, mode, vs_table, Q[todo[:PROBE_ROWS]])
+        if len(todo) <= PROBE_ROWS or head.mean() > MAX_NEAR_FRACTION:
+            return np.concatenate([todo[:PROBE_ROWS][head], todo[PROBE_ROWS:]])
+        rest = self._object_near(name, mode, vs_table, Q[todo[PROBE_ROWS:]])
+        return todo[np.concatenate([head, rest])]
+
     def _object_near(
         self,
         name: str,
@@ -418,7 +433,7 @@ class CollisionScene:
             assert obj is not None
             todo = np.flatnonzero(code == 0)
             if len(todo) and self._tree() is not None:  # the broad phase, then coal
-                todo = todo[self._object_near(obj, pose[0], object_vs_table, Q[todo])]
+                todo = self._maybe_near(obj, pose[0], object_vs_table, Q, todo)
             if len(todo):
                 pool = self._object_pool(obj, pose[0], object_vs_table)
                 sub = self._run(pool, Q[todo])

@@ -95,8 +95,15 @@ def test_check_pairs_with_a_held_object_equals_check(robots: dict[str, Robot], n
 
 
 @pytest.mark.parametrize("name", ROBOTS)
-def test_object_broad_phase_drops_no_collision(robots: dict[str, Robot], name: str) -> None:
+@pytest.mark.parametrize("max_near", [0.0, 0.5, 1.0])  # the probe skips it, either, never
+def test_object_broad_phase_drops_no_collision(
+    robots: dict[str, Robot], name: str, max_near: float, monkeypatch: pytest.MonkeyPatch
+) -> None:
     """``check`` with an object (held, or resting near the TCP) equals coal on every row."""
+    from pipeline.robot import collision
+
+    monkeypatch.setattr(collision, "MAX_NEAR_FRACTION", max_near)
+    monkeypatch.setattr(collision, "PROBE_ROWS", 64)
     import trimesh
 
     robot = robots[name]
