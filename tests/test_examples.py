@@ -7,10 +7,10 @@ import polars as pl
 import pytest
 
 from pipeline import catalog
-
-from .conftest import run_stage
+from tests.conftest import run_stage
 
 SMOKE = ["object=ttube", "scale=smoke", "compute.n_jobs=1", "scale.n_queries=1"]
+AUTO = ["queries.planners=[auto]"]  # the other planners' motions are the same code, 3x the time
 
 
 @pytest.mark.slow
@@ -20,9 +20,10 @@ def test_published_robot_plans_validated_motions(smoke_data, robot: str) -> None
     common = [*SMOKE, f"robot={robot}"]
     run_stage(tmp, "grasps", common)  # its gripper: robotiq85 (mounted) or its own hand
     for stage in ("poses", "ikcd", "handover", "graph", "queries"):
-        cfg = run_stage(tmp, stage, common)
+        cfg = run_stage(tmp, stage, common + (AUTO if stage == "queries" else []))
     res = pl.read_parquet(catalog.path(cfg, "results", robot=robot, object="ttube"))
-    auto = res.filter(pl.col("planner") == "auto")
+    assert set(res["planner"]) == {"auto"}
+    auto = res
     assert auto.height == 4, "one task per condition"
     assert auto["success"].sum() >= 2, auto.select("condition", "failure")
     ok = res.filter(pl.col("success"))

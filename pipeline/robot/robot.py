@@ -60,6 +60,7 @@ class Robot:
         # the robot maker's SRDFs and the link-name prefix of each (robot.srdf, cell parts)
         self.srdf_sources: tuple[tuple[str, str], ...] = ()
         self._object_radius: dict[str, float] = {}
+        self._levers: dict[str, np.ndarray] = {}
 
     # ------------------------------------------------------------------ layout
     @property
@@ -229,6 +230,8 @@ class Robot:
         joint. A revolute joint's lever is the farthest such point from its origin: the chain's
         link offsets after it plus the largest geometry radius of a body beyond (coal's local
         AABB radius about the body's joint), the gripper's about the TCP."""
+        if arm in self._levers:
+            return self._levers[arm]
         a = self.arm(arm)
         c = a.chain
         geom = self.model.geom
@@ -251,6 +254,7 @@ class Robot:
                 reach += link[k]
             best = max(best, reach - link[-1] + np.linalg.norm(c.last_T_tcp[:3, 3]) + grip_r)
             out[i] = best if c.kind[i] == 0 else 1.0
+        self._levers[arm] = out
         return out
 
     def in_scene(self, table: TableSpec | None, obstacles: tuple[Obstacle, ...]) -> Robot:
