@@ -7,15 +7,22 @@ ttube, into a scratch folder, with timers wrapped around the leaf calls of each 
 ============================  ===============================================================
 IK                            ``IKSolver.solve`` (batched damped least squares)
 arm collision                 ``CollisionScene.check`` without an object (self, table, arm-arm)
+                              and ``CollisionScene.check_pairs`` (the pairs' arm-arm)
 object collision              ``CollisionScene.check`` with the object (resting or held)
 pair clearance                ``gripper_pair_clear`` (gripper-gripper, once per grasp pair)
 table writing                 ``io.write_table`` (Parquet)
 other                         the stage's wall time minus the above (Python around the calls)
 ============================  ===============================================================
 
+Phases are wall seconds; ``CPU`` is the process's CPU seconds for the stage, the figure to
+compare when the load average (other jobs on the machine) differs between runs.
+
 ``--src DIR`` profiles the code of another checkout (e.g. a ``git worktree`` of an older
 commit) with the same inputs, so that before and after are measured in one run on one machine;
 ``--label`` names the run in the JSON. The markdown table holds every label measured so far.
+``--override`` adds a Hydra override to every stage: ``--override 'scale.handover_lattice=[1,1,1]'``
+profiles one lattice point (its 42 directions x 8 rolls) at paper grasp density, a subset on
+which an older checkout (``--src``) is measured beside the current code in minutes.
 """
 
 from __future__ import annotations
@@ -50,7 +57,7 @@ def _wrap(owner: object, name: str, phase, totals: dict[str, float]) -> None:  #
     setattr(owner, name, timed)
 
 
-def profile(tmp: Path, robot: str, obj: str, scale: str) -> dict:
+def profile(tmp: Path, robot: str, obj: str, scale: str, overrides: list[str]) -> dict:
     from hydra import compose, initialize_config_dir
 
     from pipeline import io
@@ -68,6 +75,8 @@ def profile(tmp: Path, robot: str, obj: str, scale: str) -> dict:
 
     _wrap(ik.IKSolver, "solve", lambda a, k: "ik", totals)
     _wrap(collision.CollisionScene, "check", check_phase, totals)
+    if hasattr(collision.CollisionScene, "check_pairs"):  # arm-arm checks of hand-over pairs
+        _wrap(collision.CollisionScene, "check_pairs", lambda a, k: "arm_collision", totals)
     _wrap(fh, "gripper_pair_clear", lambda a, k: "pair_clearance", totals)
     _wrap(io, "write_table", lambda a, k: "table_writing", totals)
 
@@ -80,19 +89,20 @@ def profile(tmp: Path, robot: str, obj: str, scale: str) -> dict:
         f"paths.processed={tmp}/processed",
         f"paths.reports={tmp}/reports",
         "progress=false",
+        *overrides,
     ]
     out: dict[str, dict[str, float]] = {}
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
         for stage in ("mesh", "grasps", "placements", "poses", "ikcd", "handover"):
             cfg = to_config(compose(config_name="config", overrides=[f"stage={stage}", *common]))
             before = dict(totals)
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             COMMANDS[stage].load().run(cfg)
-            wall = time.perf_counter() - t0
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
             if stage in ("ikcd", "handover"):
                 phases = {p: round(totals[p] - before.get(p, 0.0), 2) for p in PHASES}
                 phases["other"] = round(wall - sum(phases.values()), 2)
-                out[stage] = {"wall_s": round(wall, 2), **phases}
+                out[stage] = {"wall_s": round(wall, 2), "cpu_s": round(cpu, 2), **phases}
                 print(f"{stage}: {json.dumps(out[stage])}", flush=True)
     return out
 
@@ -105,16 +115,22 @@ def markdown(runs: dict[str, dict]) -> str:
         "is one run; labels measured in the same invocation share the machine state (see "
         "`offline_profile.json` for the CPU count and load average).",
         "",
-        "| run | stage | wall | IK | arm collision | object collision | pair clearance "
-        "| table writing | other |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
+        "| run | stage | wall | CPU | IK | arm collision | object collision | pair clearance "
+        "| table writing | other | overrides | CPUs, load (1 min) start → end |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|",
     ]
     for label, run in runs.items():
+        m = run.get("machine", {})
+        start, end = m.get("load_avg_start", ["?"])[0], m.get("load_avg_end", ["?"])[0]
+        where = f"{m.get('cpus')}, {start} → {end}"
+        over = " ".join(f"`{o}`" for o in run.get("overrides", [])) or "—"
         for stage in ("ikcd", "handover"):
             r = run["stages"][stage]
-            cells = [r["wall_s"], *(r[p] for p in PHASES), r["other"]]
-            lines.append(f"| {label} | {stage} | " + " | ".join(f"{c:.1f}" for c in cells) + " |")
-    return "\n".join(lines) + "\n"
+            cells = [r["wall_s"], r.get("cpu_s"), *(r[p] for p in PHASES), r["other"]]
+            nums = " | ".join("" if c is None else f"{c:.1f}" for c in cells)
+            lines.append(f"| {label} | {stage} | {nums} | {over} | {where} |")
+    notes = [f"- {label}: {run['note']}" for label, run in runs.items() if run.get("note")]
+    return "\n".join([*lines, *([""] + notes if notes else [])]) + "\n"
 
 
 def main() -> None:
@@ -124,19 +140,23 @@ def main() -> None:
     ap.add_argument("--scale", default="paper")
     ap.add_argument("--src", type=Path, default=ROOT, help="checkout whose code to profile")
     ap.add_argument("--label", default="current")
+    ap.add_argument("--override", action="append", default=[], help="a Hydra override")
+    ap.add_argument("--note", default="", help="a remark shown under the table")
     args = ap.parse_args()
     sys.path.insert(0, str(args.src.resolve()))
     start = load()
     with tempfile.TemporaryDirectory(prefix="offline-profile-") as tmp:
-        stages = profile(Path(tmp), args.robot, args.object, args.scale)
+        stages = profile(Path(tmp), args.robot, args.object, args.scale, args.override)
     runs = json.loads(OUT_JSON.read_text())["runs"] if OUT_JSON.exists() else {}
     runs[args.label] = {
         "robot": args.robot,
         "object": args.object,
         "scale": args.scale,
+        "overrides": args.override,
         "src": str(args.src),
         "stages": stages,
         "machine": machine(start),
+        "note": args.note,
     }
     OUT_JSON.write_text(json.dumps({"runs": runs}, indent=2) + "\n")
     OUT_MD.write_text(markdown(runs))

@@ -277,9 +277,10 @@ def pair_approach_status(
     arm's self and arm–body pairs at these configurations were checked per arm. Nor, by
     default, the object: the per-arm pre-grasp check already had the object at the hand-over
     pose, and here it only moves to where the giver's TCP puts it (within the IK tolerance).
-    Measured: at default scale (nextage × ttube) the object check rejects 1 more pair of 339 k,
-    while at paper scale it is most of the stage's 1,800 s of object checks
-    (``reports/benchmarks/offline_profile.md``); ``handover.approach_object_check: true`` turns
+    Measured: at default scale (nextage × ttube) the object check rejects 1 more pair of 339 k;
+    on one paper-scale lattice point (336 poses) it adds 6.6 s CPU to the stage's 14.4 s (it
+    added 52 s before :meth:`CollisionScene.check_pairs` bounded it;
+    ``reports/benchmarks/offline_profile.md``); ``handover.approach_object_check: true`` turns
     it on. The straight approach between pre-grasp and grasp is left to the motion planner.
     """
     if index is None:
