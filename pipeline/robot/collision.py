@@ -499,6 +499,7 @@ class CollisionScene:
                 ],
                 dtype=np.int64,
             ).reshape(-1, 2)
+            pairs = pairs[np.argsort(pairs[:, 1], kind="stable")]  # by b: see _any_overlap
             ia, ib = rows[arms[0]][todo], rows[arms[1]][todo]
             near = (
                 _any_overlap(box[arms[0]], box[arms[1]], ia, ib, pairs, self._half, self._half)
@@ -756,13 +757,16 @@ def _joint_kind(joint: pin.JointModel) -> tuple[int, np.ndarray] | None:
 
 
 @nb.njit(cache=True, nogil=True)
-def _boxes_apart(ca, Ra, ha, cb, Rb, hb) -> bool:  # noqa: ANN001
-    """Whether two oriented boxes (centre (3,), rotation (3, 3), half extents (3,)) are
+def _boxes_apart(ca, Ua, ha, cb, Ub, hb, R, A, t) -> bool:  # noqa: ANN001
+    """Whether two oriented boxes (centre (3,), axes as rows (3, 3), half extents (3,)) are
     disjoint: a separating axis among the 15 of the SAT (Gottschalk et al.); the |R| terms get
-    1e-9 so that near-parallel edge axes cannot fake a separation."""
-    R = Ra.T @ Rb  # b's axes in a's frame
-    A = np.abs(R) + 1e-9
-    t = Ra.T @ (cb - ca)
+    1e-9 so that near-parallel edge axes cannot fake a separation. R, A: (3, 3) and t: (3,)
+    scratch arrays."""
+    for i in range(3):  # R: b's axes in a's frame; t: b's centre in a's frame
+        t[i] = Ua[i, 0] * (cb[0] - ca[0]) + Ua[i, 1] * (cb[1] - ca[1]) + Ua[i, 2] * (cb[2] - ca[2])
+        for j in range(3):
+            R[i, j] = Ua[i, 0] * Ub[j, 0] + Ua[i, 1] * Ub[j, 1] + Ua[i, 2] * Ub[j, 2]
+            A[i, j] = abs(R[i, j]) + 1e-9
     for i in range(3):
         if abs(t[i]) > ha[i] + hb[0] * A[i, 0] + hb[1] * A[i, 1] + hb[2] * A[i, 2]:
             return True
@@ -800,18 +804,20 @@ def _any_overlap(
     :meth:`CollisionScene.world_boxes` returns; half_a, half_b: (g, 3) their oriented boxes'
     half extents.
     """
-    n, k = ia.shape[0], pairs.shape[0]
+    n, k, m = ia.shape[0], pairs.shape[0], box_a.shape[0]
     out = np.zeros(n, dtype=np.bool_)
+    Rs, As, ts = np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
     a_ids = np.unique(pairs[:, 0])
-    lo, hi = np.empty(3), np.empty(3)
-    for r in range(n):
-        A, B = box_a[ia[r]], box_b[ib[r]]
-        lo[:] = np.inf
-        hi[:] = -np.inf
+    union = np.empty((m, 2, 3))  # per configuration of a, the AABB of its boxes in pairs
+    union[:, 0], union[:, 1] = np.inf, -np.inf
+    for c in range(m):
         for p in a_ids:
             for d in range(3):
-                lo[d] = min(lo[d], A[p, 0, d])
-                hi[d] = max(hi[d], A[p, 1, d])
+                union[c, 0, d] = min(union[c, 0, d], box_a[c, p, 0, d])
+                union[c, 1, d] = max(union[c, 1, d], box_a[c, p, 1, d])
+    for r in range(n):
+        A, B = box_a[ia[r]], box_b[ib[r]]
+        lo, hi = union[ia[r], 0], union[ia[r], 1]
         last, near_union = -1, False
         for t in range(k):
             p, q = pairs[t, 0], pairs[t, 1]
@@ -829,7 +835,9 @@ def _any_overlap(
                     apart = True
             if apart:
                 continue
-            if not _boxes_apart(A[p, 2], A[p, 3:6].T, half_a[p], B[q, 2], B[q, 3:6].T, half_b[q]):
+            if not _boxes_apart(
+                A[p, 2], A[p, 3:6], half_a[p], B[q, 2], B[q, 3:6], half_b[q], Rs, As, ts
+            ):
                 out[r] = True
                 break
     return out
