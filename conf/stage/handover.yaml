@@ -11,6 +11,6 @@ poses_per_chunk: 8  # unit of parallel work and of resuming
 allow_empty: false  # true: write the tables even when no row is feasible for either arm
 # each pair's approach (an arm at its pre-grasp, the other at its grasp holding the object) is
 # checked arm against arm; true also checks the held object there, which the per-arm pre-grasp
-# check covers up to the IK tolerance (1 more pair of 339 k at default scale) at most of the
-# stage's time at paper scale (reports/benchmarks/offline_profile.md)
+# check covers up to the IK tolerance (1 more pair of 339 k at default scale), at +70 % of the
+# stage's CPU at paper scale (one lattice point 21.1 vs 12.5 s: reports/benchmarks/offline_profile.md)
 approach_object_check: false
