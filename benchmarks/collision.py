@@ -12,9 +12,10 @@ slower. Target (issue 4): >= 20,000 checks/s on 2 cores.
 ``hull_exact``: hull mode with exact hulls (``meshes.HULL_TOLERANCE_M = 0``, hull mode before the
 simplified hulls) in the same run; both hull rows record ``hull``, the shapes' vertices, sphere
 radius and volume growth against the exact hulls. The robot is the TALOS humanoid of
-``example-robot-data`` when installed (its URDF as published, 14 arm joints, its SRDF's and
-robot_setup's disabled pairs, Robotiq grippers mounted pointing out of the wrists), else the mesh
-version of the test robot (``tests/robot/meshy.py``).
+``example-robot-data`` when installed, as ``conf/robot/talos.yaml`` configures it (its URDF as
+published, 14 arm joints, its SRDF's and robot_setup's disabled pairs, Robotiq grippers mounted
+pointing out of the wrists, its own grippers' links dropped), else the mesh version of the test
+robot (``tests/robot/meshy.py``).
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from hydra import compose, initialize_config_dir
 from tqdm import tqdm
 
 from pipeline import io
-from pipeline.config import CONF_DIR, RobotConfig, register_configs
+from pipeline.config import CONF_DIR, register_configs
 from pipeline.robot import meshes
 from pipeline.robot.pairs import collision_filter, srdf_pairs
 from pipeline.robots import build_from_config, description_path, full_geometry, load_robot
@@ -57,32 +58,18 @@ def rate(robot, Q: np.ndarray) -> tuple[float, float, float]:
     return len(Q) / wall, len(Q) / cpu, float((status == "ok").mean())
 
 
-TALOS = "package://example-robot-data/robots/talos_data"
-
-
-def talos_config() -> dict | None:
-    """TALOS as a robot config (plain dict), or None when example-robot-data is missing."""
-    arms = {}
-    for side, sign in (("right", -1.0), ("left", 1.0)):
-        home = [0.25847 * sign, 0.173046 * sign, -0.0002 * sign, -0.525366, 0.0, 0.0, 0.1]
-        arms[side] = {
-            "joints": [f"arm_{side}_{i}_joint" for i in range(1, 8)],
-            "flange": f"gripper_{side}_base_link",
-            "home": home,
-        }
-    cfg = asdict(RobotConfig(name="talos", urdf=f"{TALOS}/robots/talos_reduced.urdf"))
-    cfg.update(
-        srdf=f"{TALOS}/srdf/talos.srdf",
-        arms=arms,
-        table={"height_m": -0.05, "center_xy_m": [0.55, 0.0], "size_xy_m": [0.35, 0.7]},
-        handover_box={"min_m": [0.35, -0.1, 0.1], "max_m": [0.5, 0.1, 0.3]},
-    )
-    cfg["table"]["thickness_m"] = 0.05
+def talos_config() -> tuple[dict, dict] | None:
+    """TALOS as conf/robot/talos.yaml has it (mounted Robotiq grippers, its own dropped), robot
+    and gripper as plain dicts, or None when example-robot-data is missing. Call it inside
+    Hydra's initialize_config_dir (main's)."""
+    cfg = to_config(compose(config_name="config", overrides=["robot=talos"]))
+    assert cfg.robot is not None and cfg.gripper is not None
+    robot = asdict(cfg.robot)
     try:
-        description_path(cfg, cfg["urdf"])
+        description_path(robot, robot["urdf"])
     except Exception:
         return None
-    return cfg
+    return robot, asdict(cfg.gripper)
 
 
 def meshy_config(tmp: Path) -> dict:
@@ -96,11 +83,8 @@ def meshy_config(tmp: Path) -> dict:
 def mesh_robot_rows(n: int, threads: int, gripper: dict) -> dict:
     """Checks/s of the mesh robot per mesh mode, with the time to build its filter."""
     tmp = Path(tempfile.mkdtemp())
-    cfg = talos_config() or meshy_config(tmp)
+    cfg, grip = talos_config() or (meshy_config(tmp), gripper)
     out: dict = {"robot": cfg["name"], "urdf": cfg["urdf"], "modes": {}}
-    # the TCP's z must point out of the hand: TALOS's wrist frames have z along the forearm
-    grip = {**gripper, "flange_T_tcp_rpy": [3.141592653589793, 0.0, 0.0]}
-    grip["flange_T_tcp_xyz"] = [0.0, 0.0, -gripper["flange_T_tcp_xyz"][2]]
     for mode in ("hull", "hull_exact", "coacd", "bvh"):
         cfg["collision"] = {"mesh_mode": mode.removesuffix("_exact")}
         meshes.HULL_TOLERANCE_M = 0.0 if mode == "hull_exact" else HULL_TOLERANCE_M
