@@ -6,7 +6,8 @@ K, each box clear of the task's initial and goal footprints; every plan motion-p
 checked by the independent validator, obstacles included), reading the offline tables from
 ``DIR`` (e.g. a clone built by ``benchmarks/rebuild.py --keep``; without it the offline stages
 run first into a scratch folder). Writes ``reports/benchmarks/clutter.json`` and the report
-section ``reports/clutter.md`` with ``reports/figures/clutter.png``.
+section ``reports/clutter.md`` with ``reports/figures/clutter.png``. ``--scale paper`` runs every
+stage at that scale and writes ``clutter_paper.{json,md,png}`` beside them instead.
 """
 
 from __future__ import annotations
@@ -43,7 +44,9 @@ def run(stage: str, processed: Path, reports: Path, *args: str) -> None:
     subprocess.run(cmd, cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
 
 
-def measure(processed: Path, robot: str, obj: str, ks: list[int], n: int) -> dict:
+def measure(
+    processed: Path, robot: str, obj: str, ks: list[int], n: int, scale: str = "default"
+) -> dict:
     out = {}
     for k in ks:
         with tempfile.TemporaryDirectory(prefix="clutter-") as tmp:
@@ -55,6 +58,7 @@ def measure(processed: Path, robot: str, obj: str, ks: list[int], n: int) -> dic
                 Path(tmp) / "reports",
                 f"robot={robot}",
                 f"object={obj}",
+                f"scale={scale}",
                 f"scale.n_queries={n}",
                 f"queries.n_obstacles={k}",
             )
@@ -91,11 +95,13 @@ def markdown(result: dict) -> str:
     lines = [
         "# Success under clutter",
         "",
-        f"{result['robot']} x {result['object']}, scale=default, {result['n_queries']} tasks per "
+        f"{result['robot']} x {result['object']}, scale={result['scale']}, {result['n_queries']} "
+        "tasks per "
         "condition (the same tasks for every K), K seeded boxes per task on the table, clear of "
         "its initial and goal footprints. A success is a trajectory that passed the independent "
         "validator with the boxes; single counts the ir-gr and il-gl tasks only. Written by "
-        "`benchmarks/clutter.py`.",
+        f"`benchmarks/clutter.py`. Machine: {result['machine']['cpus']} CPUs, load "
+        f"{result['machine']['load_avg_start']} → {result['machine']['load_avg_end']}.",
         "",
         "| K boxes | single | dual | auto | online median (s) | motion median (s) |",
         "|---:|---:|---:|---:|---:|---:|",
@@ -108,7 +114,7 @@ def markdown(result: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def figure(result: dict) -> None:
+def figure(result: dict, path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -124,8 +130,8 @@ def figure(result: dict) -> None:
     ax.legend()
     ax.set_title(f"{result['robot']} x {result['object']}: success under clutter")
     fig.tight_layout()
-    FIG.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(FIG, dpi=120)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
 
 
 def main() -> None:
@@ -135,7 +141,10 @@ def main() -> None:
     ap.add_argument("--object", default="ttube")
     ap.add_argument("--k", type=int, nargs="*", default=[0, 3, 6, 10])
     ap.add_argument("--n", type=int, default=10, help="tasks per condition")
+    ap.add_argument("--scale", default="default", help="scale of every stage (default, paper)")
     args = ap.parse_args()
+    tag = "" if args.scale == "default" else f"_{args.scale}"
+    out, md, fig = (f.with_name(f.stem + tag + f.suffix) for f in (OUT, MD, FIG))
     start = load()
     with tempfile.TemporaryDirectory(prefix="clutter-offline-") as tmp:
         processed = args.processed
@@ -143,19 +152,21 @@ def main() -> None:
             processed = Path(tmp) / "processed"
             for stage in OFFLINE:
                 extra = ["gripper=robotiq85"] if stage == "grasps" else [f"robot={args.robot}"]
-                run(stage, processed, Path(tmp) / "reports", f"object={args.object}", *extra)
-        by_k = measure(processed, args.robot, args.object, args.k, args.n)
+                scale = f"scale={args.scale}"
+                run(stage, processed, Path(tmp) / "reports", f"object={args.object}", scale, *extra)
+        by_k = measure(processed, args.robot, args.object, args.k, args.n, args.scale)
     result = {
         "robot": args.robot,
         "object": args.object,
         "n_queries": args.n,
+        "scale": args.scale,
         "by_k": by_k,
         "machine": machine(start),
     }
-    OUT.write_text(json.dumps(result, indent=2) + "\n")
-    MD.write_text(markdown(result))
-    figure(result)
-    print(MD.read_text())
+    out.write_text(json.dumps(result, indent=2) + "\n")
+    md.write_text(markdown(result))
+    figure(result, fig)
+    print(md.read_text())
 
 
 if __name__ == "__main__":
