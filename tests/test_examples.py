@@ -3,6 +3,8 @@ smoke scale, their URDFs as example-robot-data ships them: the README's "Your ow
 
 from __future__ import annotations
 
+import shutil
+
 import polars as pl
 import pytest
 
@@ -13,10 +15,21 @@ SMOKE = ["object=ttube", "scale=smoke", "compute.n_jobs=1", "scale.n_queries=1"]
 AUTO = ["queries.planners=[auto]"]  # the other planners' motions are the same code, 3x the time
 
 
+@pytest.fixture(scope="module")
+def example_data(smoke_data, tmp_path_factory):
+    """A folder of its own with the session's smoke mesh and placements of ttube (the other
+    tests count the robots with results in the session's folder)."""
+    src, _ = smoke_data
+    tmp = tmp_path_factory.mktemp("examples")
+    for sub in ("mesh", "placements"):
+        shutil.copytree(src / "processed" / sub, tmp / "processed" / sub)
+    return tmp
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("robot", ["talos", "dualpanda"])
-def test_published_robot_plans_validated_motions(smoke_data, robot: str) -> None:
-    tmp, _ = smoke_data  # the smoke mesh and placements of ttube
+def test_published_robot_plans_validated_motions(example_data, robot: str) -> None:
+    tmp = example_data
     common = [*SMOKE, f"robot={robot}"]
     run_stage(tmp, "grasps", common)  # its gripper: robotiq85 (mounted) or its own hand
     for stage in ("poses", "ikcd", "handover", "graph", "queries"):
