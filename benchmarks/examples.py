@@ -13,14 +13,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import subprocess
-import sys
 import tempfile
-import time
 from pathlib import Path
 
 import polars as pl
-from machine import load, machine
+from machine import load, machine, pipeline_run
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT_JSON = ROOT / "reports/benchmarks/examples.json"
@@ -30,19 +27,7 @@ STAGES = ["mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph", 
 
 
 def run(args: list[str], work: Path) -> float:
-    cmd = [
-        sys.executable,
-        "-m",
-        "pipeline",
-        *args,
-        f"paths.processed={work}/processed",
-        f"paths.reports={work}/reports",
-        "progress=false",
-    ]
-    print("$", " ".join(cmd[2:]), flush=True)
-    t0 = time.perf_counter()
-    subprocess.run(cmd, cwd=ROOT, check=True)
-    return round(time.perf_counter() - t0, 2)
+    return pipeline_run(args, work / "processed", work / "reports")
 
 
 def success_table(results: pl.DataFrame) -> pl.DataFrame:

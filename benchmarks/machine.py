@@ -8,6 +8,12 @@ from __future__ import annotations
 
 import os
 import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def load() -> list[float]:
@@ -25,3 +31,21 @@ def machine(load_at_start: list[float] | None = None) -> dict[str, object]:
         "python": platform.python_version(),
         "processor": platform.machine(),
     }
+
+
+def pipeline_run(args: list[str], processed: str | Path, reports: str | Path) -> float:
+    """Run ``python -m pipeline <args>`` from the project root with outputs under ``processed``
+    and ``reports`` (progress lines off); its wall time in seconds. Raises on a failed stage."""
+    cmd = [
+        sys.executable,
+        "-m",
+        "pipeline",
+        *args,
+        f"paths.processed={processed}",
+        f"paths.reports={reports}",
+        "progress=false",
+    ]
+    print("$", " ".join(cmd[1:]), flush=True)
+    t0 = time.perf_counter()
+    subprocess.run(cmd, cwd=ROOT, check=True)
+    return round(time.perf_counter() - t0, 3)

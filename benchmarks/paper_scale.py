@@ -12,12 +12,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import subprocess
-import sys
-import time
 from pathlib import Path
 
-from machine import machine
+from machine import machine, pipeline_run
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "reports/benchmarks/paper_scale.json"
@@ -25,21 +22,7 @@ STAGES = ["mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph", 
 
 
 def run_stage(name: str, processed: str, reports: str, extra: list[str]) -> float:
-    cmd = [
-        sys.executable,
-        "-m",
-        "pipeline",
-        f"stage={name}",
-        "scale=paper",
-        f"paths.processed={processed}",
-        f"paths.reports={reports}",
-        "progress=false",
-        *extra,
-    ]
-    print("$", " ".join(cmd[1:]), flush=True)
-    t0 = time.perf_counter()
-    subprocess.run(cmd, cwd=ROOT, check=True)
-    return round(time.perf_counter() - t0, 3)
+    return pipeline_run([f"stage={name}", "scale=paper", *extra], processed, reports)
 
 
 def per_pair(reports: Path, name: str) -> dict[str, float]:
