@@ -302,7 +302,7 @@ class IkcdStageConfig:
     lift_m: float = MISSING  # lift: up in world z
     ik_attempts: int = MISSING  # IK solutions tried per target before a collision counts
     ik_table_seeds: int = MISSING  # restarts from the nearest FK-table samples after the first try
-    ik_table_iters: int = MISSING  # iterations per restart (fewer, shorter than online IK's 8 x 40)
+    ik_table_iters: int = MISSING  # iterations per restart (offline and online)
     grasps_per_chunk: int = MISSING  # unit of parallel work and of resuming
     allow_empty: bool = MISSING  # write the table even when no row is feasible (else exit 2)
 

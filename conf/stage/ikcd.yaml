@@ -5,6 +5,6 @@ pregrasp_m: 0.05  # pre-grasp: back along the approach axis
 lift_m: 0.05  # lift: up in world z
 ik_attempts: 2  # IK solutions tried per target before a collision counts
 ik_table_seeds: 3  # restarts from the nearest FK-table samples after the first try
-ik_table_iters: 20  # iterations per restart (fewer, shorter than online IK's 8 x 40)
+ik_table_iters: 20  # iterations per restart (online IK uses the same schedule)
 grasps_per_chunk: 16  # unit of parallel work and of resuming
 allow_empty: false  # true: write the tables even when no row is feasible for either arm

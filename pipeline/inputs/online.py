@@ -7,10 +7,12 @@ lives here.)
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, replace
 
 import numpy as np
 import polars as pl
+from joblib import effective_n_jobs
 
 from pipeline import catalog
 from pipeline.config import Config, TableConfig
@@ -18,7 +20,7 @@ from pipeline.errors import ConfigError, TableError
 from pipeline.feasibility.grips import KeyPoseParams
 from pipeline.frames import q_matrix
 from pipeline.inputs.mesh import load_mesh_outputs
-from pipeline.inputs.robot import robot_with_object
+from pipeline.inputs.robot import key_pose_params, robot_with_object
 from pipeline.inputs.scene import Scene, load_scene, robot_in_scene
 from pipeline.motion.replanning import ArmGrips, GripIndex
 from pipeline.regrasp.contract import SearchGraph
@@ -69,7 +71,8 @@ def load_online(cfg: Config) -> OnlineInputs:
         table_height_m=cfg.robot.table.height_m,
     )
     parts = load_mesh_outputs(cfg, name).parts
-    base = robot_with_object(cfg.robot, cfg.gripper, name, parts)
+    threads = online_threads(cfg)
+    base = robot_with_object(cfg.robot, cfg.gripper, name, parts, threads)
     assert base.table is not None
     scene = load_scene(cfg, base.table)
     robot = robot_in_scene(base, scene)
@@ -77,7 +80,9 @@ def load_online(cfg: Config) -> OnlineInputs:
         robot.add_object(name, parts)
     t = scene.table
     table = TableConfig(t.height_m, list(t.center_xy_m), list(t.size_xy_m), t.thickness_m)
-    params = KeyPoseParams(cfg.ikcd.pregrasp_m, cfg.ikcd.lift_m, cfg.ikcd.ik_attempts)
+    # the offline stages' IK schedule (one schedule everywhere), the targets over the cores
+    params = key_pose_params(cfg)
+    params = replace(params, ik=replace(params.ik or robot.ik_params, parallel=threads > 1))
     warm_up(robot, obj, params, table.center_xy_m)
     return OnlineInputs(
         robot=robot,
@@ -89,6 +94,12 @@ def load_online(cfg: Config) -> OnlineInputs:
         handover_T=hposes["world_T_obj"].to_numpy().reshape(-1, 4, 4),
         scene=scene,
     )
+
+
+def online_threads(cfg: Config) -> int:
+    """Threads of one online task's batched IK and collision calls: the cores that
+    ``compute.n_jobs`` gives (1 with ``compute=sequential``); the results do not depend on it."""
+    return max(1, min(effective_n_jobs(cfg.compute.n_jobs), os.cpu_count() or 1))
 
 
 def warm_up(robot: Robot, obj: ObjectGrasps, params: KeyPoseParams, xy: list[float]) -> None:

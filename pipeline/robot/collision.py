@@ -67,6 +67,7 @@ _FINGER_SIDE = {"finger_left": 0, "pad_left": 0, "finger_right": 1, "pad_right":
 AABB_MARGIN_M = 1e-3  # broad-phase boxes are inflated by this much (metres)
 PROBE_ROWS = 256  # object rows: the broad phase is skipped for the rest of a batch whose
 MAX_NEAR_FRACTION = 0.5  # first PROBE_ROWS rows are near more often than this
+MIN_ROWS_PER_THREAD = 16  # smaller batches run on one thread (waking threads costs more)
 
 
 @dataclass(frozen=True)
@@ -628,7 +629,8 @@ class CollisionScene:
         """(n,) bool: any active pair in collision, for extended configurations Q (n, nq_ext)."""
         if len(pool.getGeometryModels()[0].collisionPairs) == 0:
             return np.zeros(len(Q), dtype=bool)
-        out = pin.computeCollisionsInParallel(self.n_threads, pool, np.asfortranarray(Q.T), True)
+        threads = self.n_threads if len(Q) >= MIN_ROWS_PER_THREAD * self.n_threads else 1
+        out = pin.computeCollisionsInParallel(threads, pool, np.asfortranarray(Q.T), True)
         return np.asarray(out, dtype=bool).reshape(len(Q))
 
     def shapes_at(

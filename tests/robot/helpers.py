@@ -41,9 +41,9 @@ def robot_gripper(name: str) -> GripperConfig:
     return out
 
 
-def load(name: str) -> Robot:
+def load(name: str, n_threads: int = 1) -> Robot:
     """A robot of conf/robot/ with its gripper, as the stages load it."""
-    return load_robot(robot_config(name), robot_gripper(name))
+    return load_robot(robot_config(name), robot_gripper(name), n_threads)
 
 
 USER_GRIPPER = "robotiq85"  # what twoarm.yaml's defaults choose

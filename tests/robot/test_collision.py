@@ -167,3 +167,16 @@ def test_disabled_pairs_are_not_checked(robots: dict[str, Robot]) -> None:
     assert frozenset(("RARM_JOINT5_Link", "right_gripper")) not in links  # one body
     assert frozenset(("RARM_JOINT1_Link", "CHEST_JOINT0_Link")) in links
     assert frozenset(("right_gripper", "left_gripper")) in links
+
+
+def test_threads_give_the_same_statuses() -> None:
+    """A robot loaded with 2 collision threads (online planning) checks batches alike."""
+    from .helpers import load
+
+    one, two = load("hrp5p"), load("hrp5p", n_threads=2)
+    gen = np.random.default_rng(8)
+    lo, hi = one.model.model.lowerPositionLimit, one.model.model.upperPositionLimit
+    Q = gen.uniform(lo, hi, (300, one.nq))
+    assert two.scene.n_threads == 2
+    assert two.check(Q).tolist() == one.check(Q).tolist()
+    assert two.check(Q[:3]).tolist() == one.check(Q[:3]).tolist()  # below MIN_ROWS_PER_THREAD
