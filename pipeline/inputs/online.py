@@ -80,9 +80,7 @@ def load_online(cfg: Config) -> OnlineInputs:
         robot.add_object(name, parts)
     t = scene.table
     table = TableConfig(t.height_m, list(t.center_xy_m), list(t.size_xy_m), t.thickness_m)
-    # the offline stages' IK schedule (one schedule everywhere), the targets over the cores
-    params = key_pose_params(cfg)
-    params = replace(params, ik=replace(params.ik or robot.ik_params, parallel=threads > 1))
+    params = key_pose_params(cfg)  # the offline stages' IK schedule: one schedule everywhere
     warm_up(robot, obj, params, table.center_xy_m)
     return OnlineInputs(
         robot=robot,
@@ -97,8 +95,9 @@ def load_online(cfg: Config) -> OnlineInputs:
 
 
 def online_threads(cfg: Config) -> int:
-    """Threads of one online task's batched IK and collision calls: the cores that
-    ``compute.n_jobs`` gives (1 with ``compute=sequential``); the results do not depend on it."""
+    """Threads of one online task's batched IK and collision calls (the robot's n_threads):
+    the cores that ``compute.n_jobs`` gives (1 with ``compute=sequential``); the results do not
+    depend on it."""
     return max(1, min(effective_n_jobs(cfg.compute.n_jobs), os.cpu_count() or 1))
 
 

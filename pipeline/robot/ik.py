@@ -37,7 +37,6 @@ class IKParams:
     table_rot_scale_m: float = 0.3  # weight of the rotation (quaternion) in the seed lookup
     table_seed: int = 7919  # not 0: callers often draw test targets with seed 0
     table_eps: float = 1.0  # approximate nearest neighbours (scipy cKDTree eps)
-    parallel: bool = False  # targets spread over numba's threads (same results; online planning)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -233,11 +232,13 @@ class IKSolver:
         return self._table()[1][: self.params.table_size]
 
     def solve(
-        self, world_T_tcp: np.ndarray, seed: np.ndarray | None = None
+        self, world_T_tcp: np.ndarray, seed: np.ndarray | None = None, parallel: bool = False
     ) -> tuple[np.ndarray, np.ndarray]:
         """IK for TCP targets.
 
         world_T_tcp: (n, 4, 4) float64, metres. seed: (dof,) or (n, dof) rad, default home.
+        parallel: spread the targets over numba's threads (each is solved on its own: the
+        same results).
         Returns q: (n, dof) float64 rad (the seed where unsolved) and ok: (n,) bool.
         """
         c, p = self.chain, self.params
@@ -250,7 +251,7 @@ class IKSolver:
         args = (c.parent_T_joint, c.axis, c.kind, c.last_T_tcp, c.lower, c.upper, targets)
         if n == 0:
             return q_out, ok
-        batch = _solve_batch_parallel if p.parallel else _solve_batch
+        batch = _solve_batch_parallel if parallel else _solve_batch
         batch(*args, first, self.home, self._prm, p.iters_first, p.iters_null, q_out, ok)
         todo = np.flatnonzero(~ok)
         if len(todo) and p.n_table_seeds > 0:
