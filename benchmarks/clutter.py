@@ -115,20 +115,30 @@ def markdown(result: dict) -> str:
 
 
 def figure(result: dict, path: Path) -> None:
+    """Validated success (left) and the online time per task (right) against K."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     ks = [int(k) for k in result["by_k"]]
-    fig, ax = plt.subplots(figsize=(5, 3.2))
+    rows = [result["by_k"][str(k)] for k in ks]
+    fig, (ax, at) = plt.subplots(1, 2, figsize=(9, 3.2))
     for p in ("single", "dual", "auto"):
-        ax.plot(ks, [result["by_k"][str(k)][p]["rate"] for k in ks], marker="o", label=p)
+        ax.plot(ks, [r[p]["rate"] for r in rows], marker="o", label=p)
     ax.set_xlabel("random boxes per task (K)")
     ax.set_ylabel("validated success")
     ax.set_ylim(0, 1.05)
+    ax.set_xticks(ks)
     ax.legend()
-    ax.set_title(f"{result['robot']} x {result['object']}: success under clutter")
+    at.plot(ks, [r["online_median_s"] for r in rows], marker="o", label="median")
+    at.plot(ks, [r["online_mean_s"] for r in rows], marker="s", ls="--", label="mean")
+    at.set_xlabel("random boxes per task (K)")
+    at.set_ylabel("online time per task (s)")
+    at.set_ylim(0, None)
+    at.set_xticks(ks)
+    at.legend()
+    fig.suptitle(f"{result['robot']} x {result['object']}, scale={result.get('scale', 'default')}: clutter")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
