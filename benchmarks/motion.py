@@ -72,9 +72,7 @@ class Inputs:
         self.G = np.asarray(grasps["obj_T_grasp"].to_list(), dtype=np.float64).reshape(-1, 4, 4)
         self.jaw = grasps["jaw_width_m"].to_numpy()
         self.open = self.robot.grippers["right"].open_jaw(self.jaw)
-        pl_ = io.read_table(
-            catalog.path(cfg, "placements", object=obj), "placements"
-        )
+        pl_ = io.read_table(catalog.path(cfg, "placements", object=obj), "placements")
         self.placements = np.asarray(pl_["table_T_obj"].to_list()).reshape(-1, 4, 4)
         self.key = KeyPoseParams(cfg.ikcd.pregrasp_m, cfg.ikcd.lift_m, cfg.ikcd.ik_attempts)
 

@@ -34,12 +34,21 @@ def gripper_of(robot: str) -> str:
 
 
 def stage(name: str, tmp: Path, *args: str) -> dict:
-    cmd = [sys.executable, "-m", "pipeline", f"stage={name}", *args,
-           f"paths.processed={tmp}/processed", f"paths.reports={tmp}/reports", "progress=false"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "pipeline",
+        f"stage={name}",
+        *args,
+        f"paths.processed={tmp}/processed",
+        f"paths.reports={tmp}/reports",
+        "progress=false",
+    ]
     subprocess.run(cmd, cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
     key = [a.split("=", 1)[1] for a in args if a.split("=")[0] in ("robot", "gripper", "object")]
-    return json.loads((tmp / "reports/timings" / name / Path(*key[:-1], f"{key[-1]}.json"))
-                      .read_text())
+    return json.loads(
+        (tmp / "reports/timings" / name / Path(*key[:-1], f"{key[-1]}.json")).read_text()
+    )
 
 
 def measure(robot: str, obj: str, scale: str, tmp: Path) -> dict:

@@ -21,7 +21,8 @@ from pipeline.feasibility.grips import (
     approach_in_cone,
     handover_feasibility,
 )
-from pipeline.robot.collision import AABB_MARGIN_M, OK, STATUS_DTYPE, boxes_may_touch
+from pipeline.robot.broadphase import AABB_MARGIN_M, boxes_may_touch
+from pipeline.robot.collision import OK, STATUS_DTYPE
 from pipeline.robot.gripper import Gripper, GripperObjectChecker, shape_sizes, tcp_T_shapes
 from pipeline.robot.robot import Robot
 from pipeline.vocab import (
@@ -94,7 +95,7 @@ def gripper_pair_clear(
     grippers (closed to their jaw widths) do not collide.
 
     A broad phase on the boxes' bounds clears most pairs at once; the separating-axis test of
-    :func:`~pipeline.robot.collision.boxes_may_touch` clears most of the others (boxes grown by
+    :func:`~pipeline.robot.broadphase.boxes_may_touch` clears most of the others (boxes grown by
     1 mm are apart) or finds them colliding (boxes shrunk by 1 mm still overlap); coal decides
     the rest, once per distinct pair.
     """
