@@ -7,12 +7,10 @@ lives here.)
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, replace
 
 import numpy as np
 import polars as pl
-from joblib import effective_n_jobs
 
 from pipeline import catalog
 from pipeline.config import Config, TableConfig
@@ -71,8 +69,7 @@ def load_online(cfg: Config) -> OnlineInputs:
         table_height_m=cfg.robot.table.height_m,
     )
     parts = load_mesh_outputs(cfg, name).parts
-    threads = online_threads(cfg)
-    base = robot_with_object(cfg.robot, cfg.gripper, name, parts, threads)
+    base = robot_with_object(cfg.robot, cfg.gripper, name, parts)
     assert base.table is not None
     scene = load_scene(cfg, base.table)
     robot = robot_in_scene(base, scene)
@@ -92,13 +89,6 @@ def load_online(cfg: Config) -> OnlineInputs:
         handover_T=hposes["world_T_obj"].to_numpy().reshape(-1, 4, 4),
         scene=scene,
     )
-
-
-def online_threads(cfg: Config) -> int:
-    """Threads of one online task's batched IK and collision calls (the robot's n_threads):
-    the cores that ``compute.n_jobs`` gives (1 with ``compute=sequential``); the results do not
-    depend on it."""
-    return max(1, min(effective_n_jobs(cfg.compute.n_jobs), os.cpu_count() or 1))
 
 
 def warm_up(robot: Robot, obj: ObjectGrasps, params: KeyPoseParams, xy: list[float]) -> None:

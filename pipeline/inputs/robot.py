@@ -23,10 +23,8 @@ def robot_with_object(
     gripper_cfg: GripperConfig,
     obj: str,
     parts: list[tuple[np.ndarray, np.ndarray]],
-    n_threads: int = 1,
 ) -> Robot:
-    """The process's cached robot with the object registered for collision checks
-    (``n_threads``: threads per batched collision call)."""
-    robot = load_robot(robot_cfg, gripper_cfg, n_threads)
+    """The process's cached robot with the object registered for collision checks."""
+    robot = load_robot(robot_cfg, gripper_cfg)
     robot.add_object(obj, parts)
     return robot

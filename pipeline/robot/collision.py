@@ -58,7 +58,6 @@ ENVIRONMENT = ("table", "obstacle")  # fixed world geometry: the table_collision
 _FINGER_SIDE = {"finger_left": 0, "pad_left": 0, "finger_right": 1, "pad_right": 1}
 PROBE_ROWS = 256  # object rows: the broad phase is skipped for the rest of a batch whose
 MAX_NEAR_FRACTION = 0.5  # first PROBE_ROWS rows are near more often than this
-MIN_ROWS_PER_THREAD = 16  # smaller batches run on one thread (waking threads costs more)
 
 
 @dataclass(frozen=True)
@@ -621,8 +620,7 @@ class CollisionScene:
         """(n,) bool: any active pair in collision, for extended configurations Q (n, nq_ext)."""
         if len(pool.getGeometryModels()[0].collisionPairs) == 0:
             return np.zeros(len(Q), dtype=bool)
-        threads = self.n_threads if len(Q) >= MIN_ROWS_PER_THREAD * self.n_threads else 1
-        out = pin.computeCollisionsInParallel(threads, pool, np.asfortranarray(Q.T), True)
+        out = pin.computeCollisionsInParallel(self.n_threads, pool, np.asfortranarray(Q.T), True)
         return np.asarray(out, dtype=bool).reshape(len(Q))
 
     def shapes_at(

@@ -173,26 +173,6 @@ def _solve_batch(P, A, K, tip, lo, hi, targets, seeds, home, prm, max_iter, n_nu
                 break
 
 
-@nb.njit(cache=True, nogil=True, parallel=True)
-def _solve_batch_parallel(
-    P, A, K, tip, lo, hi, targets, seeds, home, prm, max_iter, n_null, q_out, ok
-):
-    """:func:`_solve_batch` with the targets spread over numba's threads (each target is solved
-    on its own, so the results are the same)."""
-    dof = A.shape[0]
-    for t in nb.prange(targets.shape[0]):
-        if ok[t]:
-            continue
-        q = np.empty(dof)
-        for s in range(seeds.shape[1]):
-            if _solve_one(
-                P, A, K, tip, lo, hi, targets[t], seeds[t, s], home, prm, max_iter, n_null, q
-            ):
-                ok[t] = True
-                q_out[t] = q
-                break
-
-
 def _features(world_T_tcp: np.ndarray, rot_scale: float) -> np.ndarray:
     """Seed-lookup features (n, 7): position (m) and the unit quaternion scaled to metres."""
     quat = Rotation.from_matrix(world_T_tcp[:, :3, :3]).as_quat()
@@ -232,13 +212,11 @@ class IKSolver:
         return self._table()[1][: self.params.table_size]
 
     def solve(
-        self, world_T_tcp: np.ndarray, seed: np.ndarray | None = None, parallel: bool = False
+        self, world_T_tcp: np.ndarray, seed: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
         """IK for TCP targets.
 
         world_T_tcp: (n, 4, 4) float64, metres. seed: (dof,) or (n, dof) rad, default home.
-        parallel: spread the targets over numba's threads (each is solved on its own: the
-        same results).
         Returns q: (n, dof) float64 rad (the seed where unsolved) and ok: (n,) bool.
         """
         c, p = self.chain, self.params
@@ -251,8 +229,7 @@ class IKSolver:
         args = (c.parent_T_joint, c.axis, c.kind, c.last_T_tcp, c.lower, c.upper, targets)
         if n == 0:
             return q_out, ok
-        batch = _solve_batch_parallel if parallel else _solve_batch
-        batch(*args, first, self.home, self._prm, p.iters_first, p.iters_null, q_out, ok)
+        _solve_batch(*args, first, self.home, self._prm, p.iters_first, p.iters_null, q_out, ok)
         todo = np.flatnonzero(~ok)
         if len(todo) and p.n_table_seeds > 0:
             tree, table_q = self._table()
@@ -261,7 +238,7 @@ class IKSolver:
             _, idx = tree.query(feats, k=k, eps=p.table_eps)
             seeds = np.ascontiguousarray(table_q[np.asarray(idx).reshape(len(todo), k)])
             sub_q, sub_ok = q_out[todo].copy(), np.zeros(len(todo), dtype=np.bool_)
-            batch(
+            _solve_batch(
                 *args[:-1],
                 targets[todo],
                 seeds,

@@ -140,8 +140,7 @@ class Robot:
         a = self.arm(arm)
         s = a.home if seed is None else np.asarray(seed, dtype=np.float64)
         s_rows = np.broadcast_to(s, (len(T), a.dof))
-        solver = self.ik_solver(arm, params)
-        q[near], ok[near] = solver.solve(T[near], s_rows[near], parallel=self.n_threads > 1)
+        q[near], ok[near] = self.ik_solver(arm, params).solve(T[near], s_rows[near])
         q[far] = s_rows[far]
         status = np.where(ok, OK, np.where(far, OUT_OF_REACH, IK_FAIL)).astype(STATUS_DTYPE)
         return q, status

@@ -170,7 +170,7 @@ def test_disabled_pairs_are_not_checked(robots: dict[str, Robot]) -> None:
 
 
 def test_threads_give_the_same_statuses() -> None:
-    """A robot loaded with 2 collision threads (online planning) checks batches alike."""
+    """A robot loaded with 2 collision threads (the benchmarks) checks batches alike."""
     from .helpers import load
 
     one, two = load("hrp5p"), load("hrp5p", n_threads=2)
@@ -179,4 +179,3 @@ def test_threads_give_the_same_statuses() -> None:
     Q = gen.uniform(lo, hi, (300, one.nq))
     assert two.scene.n_threads == 2
     assert two.check(Q).tolist() == one.check(Q).tolist()
-    assert two.check(Q[:3]).tolist() == one.check(Q[:3]).tolist()  # below MIN_ROWS_PER_THREAD

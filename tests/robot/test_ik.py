@@ -93,22 +93,3 @@ def test_ik_free_rows_do_not_depend_on_the_batch(robots: dict[str, Robot]) -> No
         "table_collision",
         "arm_collision",
     }
-
-
-def test_parallel_ik_gives_the_serial_results(robots: dict[str, Robot]) -> None:
-    """A robot with 2 threads (online planning) spreads IK targets over numba's threads: the
-    same q and statuses."""
-    from dataclasses import replace
-
-    from .helpers import load
-
-    robot, threaded = robots["hrp2kai"], load("hrp2kai", n_threads=2)
-    a = robot.arm("left")
-    gen = np.random.default_rng(11)
-    T = robot.fk("left", gen.uniform(a.lower, a.upper, (300, a.dof)))
-    T[::3, :3, 3] += gen.normal(0.0, 0.3, (100, 3))  # some unsolvable: the table seeds run
-    params = replace(robot.ik_params, n_table_seeds=3, iters_table=20)
-    q_s, s_s = robot.ik("left", T, params=params)
-    q_p, s_p = threaded.ik("left", T, params=params)
-    assert s_p.tolist() == s_s.tolist() and len(set(s_s.tolist())) > 1
-    np.testing.assert_array_equal(q_p, q_s)

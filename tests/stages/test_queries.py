@@ -171,15 +171,3 @@ def test_a_stored_trajectory_passes_a_second_validation(queries):
         task["goal_world_T_obj"].to_numpy().reshape(4, 4),
     )
     assert check.ok, check.reasons
-
-
-def test_online_threads_follow_compute(queries):
-    """Online IK and collision use the cores compute.n_jobs gives; one with compute=sequential."""
-    import os
-    from dataclasses import replace
-
-    from pipeline.inputs.online import online_threads
-
-    cfg = queries[0]
-    assert online_threads(replace(cfg, compute=replace(cfg.compute, n_jobs=1))) == 1
-    assert online_threads(replace(cfg, compute=replace(cfg.compute, n_jobs=-1))) == os.cpu_count()
