@@ -17,6 +17,7 @@ import tempfile
 from pathlib import Path
 
 import polars as pl
+from machine import load, machine
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "reports/benchmarks/offline.json"
@@ -54,6 +55,7 @@ def stage(name: str, tmp: Path, *args: str) -> dict:
 def measure(robot: str, obj: str, scale: str, tmp: Path) -> dict:
     common = [f"object={obj}", f"scale={scale}"]
     gripper = gripper_of(robot)
+    start = load()
     if not (tmp / "processed/grasps" / gripper / obj).exists():
         stage("mesh", tmp, *common)
         stage("grasps", tmp, f"gripper={gripper}", *common)
@@ -75,6 +77,7 @@ def measure(robot: str, obj: str, scale: str, tmp: Path) -> dict:
         "feasible": t_ikcd["feasible"] + t_ho["feasible"],
         "handover_poses": t_ho["n_poses"],
         "handover_pairs": t_ho["pairs"],
+        "machine": machine(start),  # CPU count and load average, start and end
     }
     print(f"{robot}/{obj} [{scale}]: {json.dumps(result)}", flush=True)
     return result
