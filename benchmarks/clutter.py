@@ -1,13 +1,14 @@
 """Success under clutter: validated success and online time against the number of random boxes.
 
 ``python benchmarks/clutter.py --processed DIR`` runs the ``queries`` stage on nextage x ttube
-for K = 0, 3, 6, 10 seeded boxes per task (``queries.n_obstacles=K``: the same tasks for every
-K, each box clear of the task's initial and goal footprints; every plan motion-planned and
-checked by the independent validator, obstacles included), reading the offline tables from
-``DIR`` (e.g. a clone built by ``benchmarks/rebuild.py --keep``; without it the offline stages
-run first into a scratch folder). Writes ``reports/benchmarks/clutter.json`` and the report
-section ``reports/clutter.md`` with ``reports/figures/clutter.png``. ``--scale paper`` runs every
-stage at that scale and writes ``clutter_paper.{json,md,png}`` beside them instead.
+for K = 0, 3, 6, 10 seeded boxes per task (``queries.scene=random queries.n_obstacles=K``: the
+same tasks for every K, each box clear of the task's initial and goal footprints; every plan
+motion-planned and checked by the independent validator, obstacles included), reading the
+offline tables from ``DIR`` (e.g. a clone built by ``benchmarks/rebuild.py --keep``; without it
+the offline stages run first into a scratch folder). Writes ``reports/benchmarks/clutter.json``
+and the report section ``reports/clutter.md`` with ``reports/figures/clutter.png``. ``--scale
+paper`` runs every stage at that scale and writes ``clutter_paper.{json,md,png}`` beside them
+instead.
 """
 
 from __future__ import annotations
@@ -60,6 +61,7 @@ def measure(
                 f"object={obj}",
                 f"scale={scale}",
                 f"scale.n_queries={n}",
+                f"queries.scene={'random' if k else 'fixed'}",
                 f"queries.n_obstacles={k}",
             )
             d = work / "queries" / robot / obj

@@ -352,7 +352,9 @@ class QueriesStageConfig:
     motion: bool = MISSING  # plan and validate the motion of the auto planner's plan (Alg. 1)
     planners: list[str] = MISSING
     conditions: list[str] = MISSING
-    n_obstacles: int = MISSING  # seeded boxes per task, clear of its footprints (clutter runs)
+    scene: str = MISSING  # fixed: every task in the cell of scene=...; random: each task also
+    # gets n_obstacles seeded boxes, clear of its footprints (clutter runs)
+    n_obstacles: int = MISSING  # K boxes per task with scene=random
 
 
 @dataclass

@@ -6,5 +6,8 @@ max_tries: 50  # samples per pose until the condition's arm has a feasible grasp
 motion: true  # plan and validate the motion of every plan (Alg. 1); false: graph plans only
 planners: [single, dual, auto]
 conditions: [ir-gr, il-gl, ir-gl, il-gr]
-n_obstacles: 0  # K > 0: each task also gets K seeded boxes on the table, clear of its initial and
-# goal footprints (the same tasks as K = 0), and is planned in that cell; the tasks table records them
+scene: fixed  # every task in the cell of scene=<name> (default: the empty table); random: each
+# task also gets queries.n_obstacles seeded boxes on the table, clear of its initial and goal
+# footprints (the same tasks as without them), and is planned in that cell; the tasks table
+# records them
+n_obstacles: 0  # K >= 1 with scene=random

@@ -38,6 +38,7 @@ import polars as pl
 from pipeline import catalog, io, schemas
 from pipeline.common import progress, rng, show_progress, timed
 from pipeline.config import Config
+from pipeline.errors import ConfigError
 from pipeline.frames import steps_frame
 from pipeline.geometry.obstacles import Obstacle, random_boxes
 from pipeline.inputs.mesh import load_mesh_outputs
@@ -219,11 +220,11 @@ def compute(
     configurations, ``mesh``: the object mesh's vertices (n, 3) metres and faces (f, 3), for
     the validator; both None when ``queries.motion`` is off).
 
-    With ``queries.n_obstacles`` = K > 0 each task also gets K seeded boxes on the table, clear
-    of its initial and goal footprints (the same tasks as K = 0: the boxes have their own
-    random stream), and is planned in that cell: G_i and G_g again, the offline grips checked
-    on the found paths, motion and validation with the boxes (``parts``: the object's convex
-    parts, to register it in each task's cell)."""
+    With ``queries.scene=random`` and ``queries.n_obstacles`` = K each task also gets K seeded
+    boxes on the table, clear of its initial and goal footprints (the same tasks as K = 0: the
+    boxes have their own random stream), and is planned in that cell: G_i and G_g again, the
+    offline grips checked on the found paths, motion and validation with the boxes (``parts``:
+    the object's convex parts, to register it in each task's cell)."""
     assert cfg.robot is not None and cfg.object is not None
     margin, tries = cfg.poses.table_margin_m, cfg.queries.max_tries
     radius = footprint_radius(mesh[0] if mesh is not None else None)
@@ -393,8 +394,26 @@ def timings_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
     return pl.DataFrame(rows, schema=schemas.ONLINE_TIMINGS.columns)
 
 
+def check_scene_mode(cfg: Config) -> None:
+    """``queries.scene`` is fixed (no random boxes) or random with K >= 1 boxes per task."""
+    q = cfg.queries
+    if q.scene not in ("fixed", "random"):
+        raise ConfigError(f"queries.scene={q.scene}: use fixed or random")
+    if q.scene == "random" and q.n_obstacles < 1:
+        raise ConfigError(
+            f"queries.scene=random needs queries.n_obstacles=K >= 1 boxes per task "
+            f"(got {q.n_obstacles})"
+        )
+    if q.scene == "fixed" and q.n_obstacles != 0:
+        raise ConfigError(
+            f"queries.n_obstacles={q.n_obstacles} needs queries.scene=random (random boxes per "
+            "task); with scene=fixed every task is planned in the cell of scene=<name>"
+        )
+
+
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
+    check_scene_mode(cfg)
     robot, obj = cfg.robot.name, cfg.object.name
     assert cfg.gripper is not None
     inputs = load_online(cfg)

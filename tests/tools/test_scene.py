@@ -139,6 +139,28 @@ def test_bad_scenes_are_one_line_and_exit_2(smoke_data, tmp_path, override, mess
     assert len(err) == 1 and message in err[0], r.stderr
 
 
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["queries.n_obstacles=3"], "queries.n_obstacles=3 needs queries.scene=random"),
+        (["queries.scene=random"], "queries.scene=random needs queries.n_obstacles=K >= 1"),
+        (["queries.scene=busy"], "queries.scene=busy: use fixed or random"),
+    ],
+)
+def test_random_scene_settings_are_one_line_and_exit_2(smoke_data, tmp_path, overrides, message):
+    tmp, _ = smoke_data
+    r = run_cli(
+        "stage=queries",
+        *SMOKE,
+        *overrides,
+        f"paths.processed={tmp}/processed",
+        f"paths.reports={tmp_path}/reports",
+    )
+    assert r.returncode == 2, r.stdout + r.stderr
+    err = [line for line in r.stderr.splitlines() if line.startswith("error:")]
+    assert len(err) == 1 and message in err[0], r.stderr
+
+
 def test_obstacle_config_poses_are_in_the_table_frame(base):
     _, cfg, inp = base
     from pipeline.inputs.scene import obstacle
@@ -166,8 +188,8 @@ def trimesh_box():
 
 
 def test_queries_with_random_boxes_plan_and_validate_in_each_tasks_cell(base):
-    """queries.n_obstacles=K: the same tasks as K = 0 (own random stream), K boxes clear of
-    both footprints, every counted plan validated in the task's cell."""
+    """queries.scene=random queries.n_obstacles=K: the same tasks as K = 0 (own random
+    stream), K boxes clear of both footprints, every counted plan validated in the task's cell."""
     import json
 
     from pipeline.stages.queries import boxes_json, compute, footprint_radius
@@ -176,7 +198,8 @@ def test_queries_with_random_boxes_plan_and_validate_in_each_tasks_cell(base):
     over = ["scale.n_queries=1", "queries.conditions=[ir-gr,il-gl]"]
     outs = {}
     for k in (0, 3):
-        cfg = make_config(tmp, ["stage=queries", *SMOKE, *over, f"queries.n_obstacles={k}"])
+        mode = ["queries.scene=random"] if k else []
+        cfg = make_config(tmp, ["stage=queries", *SMOKE, *over, *mode, f"queries.n_obstacles={k}"])
         inp = load_online(cfg)
         mesh = load_mesh_outputs(cfg, cfg.object.name)
         arrays = (np.asarray(mesh.mesh.vertices), np.asarray(mesh.mesh.faces))
