@@ -218,6 +218,7 @@ stages:
       - pipeline/geometry/poses.py
       - pipeline/regrasp
       - pipeline/robot/__init__.py
+      - pipeline/robot/broadphase.py
       - pipeline/robot/chain.py
       - pipeline/robot/collision.py
       - pipeline/robot/gripper.py
