@@ -125,12 +125,16 @@ def test_blocked_initial_pose_is_no_plan_naming_the_obstacle(smoke_data, tmp_pat
 def test_bad_scenes_are_one_line_and_exit_2(smoke_data, tmp_path, override, message):
     tmp, _ = smoke_data
     ensure_graph(tmp)
+    task = ["task.init=[3,0.35,0.05,0]", "task.goal=[3,0.35,-0.15,1.0]"]
+    _assert_one_error_line(tmp, tmp_path, ["stage=plan", override, *task], message)
+
+
+def _assert_one_error_line(tmp, tmp_path, overrides: list[str], message: str) -> None:
+    """The CLI with ``overrides`` exits 2 with one ``error:`` line that says ``message``."""
     r = run_cli(
-        "stage=plan",
+        *overrides[:1],
         *SMOKE,
-        override,
-        "task.init=[3,0.35,0.05,0]",
-        "task.goal=[3,0.35,-0.15,1.0]",
+        *overrides[1:],
         f"paths.processed={tmp}/processed",
         f"paths.reports={tmp_path}/reports",
     )
@@ -149,16 +153,7 @@ def test_bad_scenes_are_one_line_and_exit_2(smoke_data, tmp_path, override, mess
 )
 def test_random_scene_settings_are_one_line_and_exit_2(smoke_data, tmp_path, overrides, message):
     tmp, _ = smoke_data
-    r = run_cli(
-        "stage=queries",
-        *SMOKE,
-        *overrides,
-        f"paths.processed={tmp}/processed",
-        f"paths.reports={tmp_path}/reports",
-    )
-    assert r.returncode == 2, r.stdout + r.stderr
-    err = [line for line in r.stderr.splitlines() if line.startswith("error:")]
-    assert len(err) == 1 and message in err[0], r.stderr
+    _assert_one_error_line(tmp, tmp_path, ["stage=queries", *overrides], message)
 
 
 def test_obstacle_config_poses_are_in_the_table_frame(base):
