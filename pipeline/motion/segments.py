@@ -264,7 +264,7 @@ def expand(
     return b.out
 
 
-def _pick(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None:
+def _pick(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool, lift: bool = True) -> None:
     g = ks.grip
     if b.holder() is not None or any(x >= 0 for x in b.s.grasp):
         raise ValueError(f"step {b.step}: pick while the object is held")
@@ -275,7 +275,9 @@ def _pick(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None:
     b.move("transit", {g.arm: g.q_pregrasp}, e)
     b.move("approach", {g.arm: g.q_grasp}, e)
     b.event("grasp", g.arm, g.jaw_m, g, e)
-    if g.q_lift is not None:
+    if not lift:  # the object stays on the table (a regrasp that the place step ends): held low
+        b.s.low = True
+    elif g.q_lift is not None:
         b.move("lift", {g.arm: g.q_lift}, e, vs_table=False)
 
 
@@ -321,7 +323,9 @@ def _regrasp(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None:
         b.move("descend", {a: held.q_grasp}, ks.block, vs_table=False)
     b.s.low = False
     _release(b, a, ks.block, go_home=ks.grip.arm != a)
-    _pick(b, replace(ks, kind="pick"), nxt, dual)
+    # a regrasp at the goal pose, then the place (a replan around a blocked place of the first
+    # grasp): the new grasp is released where it was taken, without a lift in between
+    _pick(b, replace(ks, kind="pick"), nxt, dual, lift=nxt is None or nxt.kind != "place")
 
 
 def _handover(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None:

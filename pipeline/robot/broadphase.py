@@ -1,7 +1,8 @@
 """The broad phase of the collision checks: boxes that prove, before coal, that shapes are apart.
 
-The broad phase (object rows in :meth:`CollisionScene.check`, every row of
-:meth:`CollisionScene.check_pairs`) proves, before coal, that a row cannot collide:
+The broad phase (object rows in :meth:`pipeline.robot.collision.CollisionScene.check`, every
+row of :meth:`~pipeline.robot.collision.CollisionScene.check_pairs`) proves, before coal, that a
+row cannot collide:
 
 1. every geometry (and each convex part of the object) is bounded by its local AABB (coal's,
    plus any swept-sphere radius), placed by forward kinematics in numba and inflated by

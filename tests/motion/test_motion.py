@@ -308,6 +308,35 @@ def test_a_regrasp_right_after_the_pick_puts_the_object_back_down_first():
     assert kinds[lift + 1 : lift + 4] == ["descend", "release", "retreat"]
 
 
+def test_a_regrasp_at_the_goal_then_the_place_releases_the_new_grasp_where_it_was_taken():
+    """A replan around a blocked place may carry the object to the goal with one grasp, regrasp
+    there and place with another (seen on hrp5p x connector: pick g298, transfer, regrasp
+    g298 -> g31 at the goal, place g31). The new grasp is not lifted: grasp, then release and
+    retreat, and the object ends at the goal pose."""
+    from tests.motion.conftest import on_table, table_grips
+
+    robot, _ = scene()
+    a, b = on_table(0.30, -0.12), on_table(0.40, -0.04, yaw=0.4)
+    ga, gb = table_grips("right", a), table_grips("right", b)
+    both = sorted(set(ga) & set(gb))
+    g1 = both[0]
+    g2 = next(g for g in sorted(gb) if g != g1)
+    steps = [
+        KeyStep("pick", ga[g1], mark(1)),
+        KeyStep("transfer", gb[g1], mark(2)),
+        KeyStep("regrasp-on-table", gb[g2], mark(3)),
+        KeyStep("place", gb[g2], mark(4)),
+    ]
+    segs = expand(robot, steps)
+    by_step = [[s.kind for s in segs if s.block == mark(k)] for k in (3, 4)]
+    assert by_step == [
+        ["release", "retreat", "transit", "approach", "grasp"],  # the regrasp: no lift
+        ["release", "retreat", "transit"],  # the place, then home
+    ]
+    assert segs[-1].grasp == (-1, -1)
+    np.testing.assert_allclose(segs[-1].world_T_obj, gb[g2].world_T_obj, atol=1e-9)
+
+
 @pytest.mark.parametrize("robot_name", ["nextage", "talos"])
 def test_levers_bound_every_moving_points_displacement(robot_name):
     """verify_step_m rests on Robot.levers: along a straight joint line no point of an arm's
