@@ -9,7 +9,10 @@ jaw_step_m: 0.002
 # RRTConnect stops after this many motion checks per joint-space segment (deterministic;
 # a search that succeeds needs at most a few hundred), or at time_limit_s, a safety net
 max_motion_checks: 1000
-time_limit_s: 10.0  # per joint-space segment
+# per joint-space segment; far above the budget's need, or results depend on the machine's
+# load: 1000 checks of a long hrp2kai transit took 10-12 s at load 3, and 10 s here changed the
+# replans or outcome of 8 of 360 rows of three pairs between two runs at different loads
+time_limit_s: 300.0
 range_rad: 0.0  # RRTConnect range; 0: OMPL's default
 shortcut: true
 shortcut_iters: 60
