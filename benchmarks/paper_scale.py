@@ -5,7 +5,8 @@ five objects, as the README's loop does (``python -m pipeline stage=<s> scale=pa
 paths.processed=data/paper paths.reports=reports/paper``), and records the wall time of each
 stage and the total. ``--stages ikcd handover`` runs a subset; the timings of stages run earlier
 are kept in the JSON, so the experiment can be run in parts. The per-pair times come from the
-stages' own timing files (``reports/paper/timings``).
+stages' own timing files (``reports/paper/timings``). A subset of the dataset goes to its own JSON:
+``--out reports/benchmarks/paper_scale_ttube.json object=ttube`` (the overrides are recorded).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import argparse
 import json
 from pathlib import Path
 
-from machine import machine, pipeline_run
+from machine import load, machine, pipeline_run
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "reports/benchmarks/paper_scale.json"
@@ -40,19 +41,27 @@ def main() -> None:
     ap.add_argument("--stages", nargs="+", default=STAGES, choices=STAGES)
     ap.add_argument("--processed", default="data/paper")
     ap.add_argument("--reports", default="reports/paper")
+    ap.add_argument("--out", type=Path, default=OUT, help="the JSON (kept across parts)")
     ap.add_argument("extra", nargs="*", help="more Hydra overrides, e.g. compute.n_jobs=2")
     args = ap.parse_args()
 
-    result = json.loads(OUT.read_text()) if OUT.exists() else {}
+    out = args.out if args.out.is_absolute() else ROOT / args.out
+    result = json.loads(out.read_text()) if out.exists() else {}
     result.setdefault("stages", {})
-    result["machine"] = machine()
+    result["overrides"] = args.extra
+    start = load()
     for name in args.stages:
         wall = run_stage(name, args.processed, args.reports, args.extra)
-        result["stages"][name] = {"wall_s": wall, "per_pair_s": per_pair(ROOT / args.reports, name)}
+        result["machine"] = machine(start)
+        result["stages"][name] = {
+            "wall_s": wall,
+            "per_pair_s": per_pair(ROOT / args.reports, name),
+            "load_avg_end": load(),
+        }
         result["total_s"] = round(sum(s["wall_s"] for s in result["stages"].values()), 3)
         result["complete"] = all(s in result["stages"] for s in STAGES)
-        OUT.parent.mkdir(parents=True, exist_ok=True)
-        OUT.write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
         print(f"{name}: {wall:.1f} s (total so far {result['total_s']:.0f} s)", flush=True)
 
 
