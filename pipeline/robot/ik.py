@@ -7,6 +7,13 @@ configurations of the nearest neighbours of the target in a precomputed table of
 (scipy ``cKDTree`` over position + scaled rotation). Redundant arms (dof > 6) move in the
 null space of the task towards the home posture at every step. A target is solved when the
 position error is below ``tol_m`` and the rotation error below ``tol_rad``.
+
+A target the arm provably cannot reach is not iterated on (:class:`WristBound`): the last
+joint's origin is rigid in the TCP frame, so the target fixes where it must be, and no
+configuration puts it farther from the first joint's axis circle than the links between can
+stretch. Such rows fail exactly as the solver would fail them (``ok`` False, ``q`` the seed);
+an unreachable target costs the solver all its restarts (~30x a solved one), so this only
+saves time.
 """
 
 from __future__ import annotations
@@ -18,7 +25,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
-from pipeline.robot.chain import SerialChain, fk, fk_jacobian, pose_error
+from pipeline.robot.chain import REVOLUTE, SerialChain, fk, fk_jacobian, pose_error
 
 
 @dataclass(frozen=True)
@@ -173,6 +180,46 @@ def _solve_batch(P, A, K, tip, lo, hi, targets, seeds, home, prm, max_iter, n_nu
                 break
 
 
+class WristBound:
+    """A necessary condition for a TCP target to be reachable (the module docstring).
+
+    o_n, the origin of the last (revolute) joint, is ``world_T_tcp @ inv(last_T_tcp)``'s
+    translation for every q. o_2, the second joint's origin, lies on a circle about the first
+    joint's axis (radius ``rho2``, height ``h2`` above o_1), and |o_n - o_2| <= ``reach``: the
+    sum of the link offsets between (plus prismatic travel). A solution within the solver's
+    tolerances moves o_n by at most ``tol_m + tol_rad * |tcp offset|`` from where the target
+    puts it: that is the margin, so a row the solver would solve is never cut.
+    """
+
+    def __init__(self, chain: SerialChain, params: IKParams):
+        P = chain.parent_T_joint
+        off = np.linalg.norm(P[:, :3, 3], axis=1)  # (dof,) |joint k's offset from k-1|
+        travel = np.where(chain.kind == REVOLUTE, 0.0, np.maximum(-chain.lower, chain.upper))
+        self.tcp_inv = np.linalg.inv(chain.last_T_tcp)
+        self.o1 = P[0, :3, 3].copy()
+        t1 = P[1, :3, 3] if chain.dof > 1 else np.zeros(3)
+        if chain.kind[0] == REVOLUTE:  # o_2 on a circle about the first axis
+            self.axis = P[0, :3, :3] @ chain.axis[0]
+            a0 = float(chain.axis[0] @ t1)
+            self.h2, self.rho2 = a0, float(np.linalg.norm(t1 - a0 * chain.axis[0]))
+            reach = float(np.sum(off[2:]) + np.sum(travel[1:-1]))
+        else:  # a sphere about o_1
+            self.axis, self.h2, self.rho2 = np.array([0.0, 0.0, 1.0]), 0.0, 0.0
+            reach = float(np.sum(off[1:]) + np.sum(travel[:-1]))
+        lever = float(np.linalg.norm(chain.last_T_tcp[:3, 3]))
+        self.limit = reach + params.tol_m + 2.0 * params.tol_rad * lever + 1e-6
+        self.active = bool(chain.kind[-1] == REVOLUTE and chain.dof > 1)
+
+    def may_reach(self, world_T_tcp: np.ndarray) -> np.ndarray:
+        """(n,) bool: False where no configuration reaches the target (n, 4, 4)."""
+        if not self.active:
+            return np.ones(len(world_T_tcp), dtype=bool)
+        v = (world_T_tcp @ self.tcp_inv)[:, :3, 3] - self.o1
+        h = v @ self.axis
+        rho = np.linalg.norm(v - h[:, None] * self.axis, axis=1)
+        return np.hypot(rho - self.rho2, h - self.h2) <= self.limit
+
+
 def _features(world_T_tcp: np.ndarray, rot_scale: float) -> np.ndarray:
     """Seed-lookup features (n, 7): position (m) and the unit quaternion scaled to metres."""
     quat = Rotation.from_matrix(world_T_tcp[:, :3, :3]).as_quat()
@@ -192,6 +239,7 @@ class IKSolver:
         )
         self._tree: cKDTree | None = None
         self._table_q: np.ndarray | None = None
+        self.bound = WristBound(chain, self.params)
 
     def _table(self) -> tuple[cKDTree, np.ndarray]:
         if self._tree is None or self._table_q is None:
@@ -225,10 +273,12 @@ class IKSolver:
         first = self.home if seed is None else np.asarray(seed, dtype=np.float64)
         first = np.ascontiguousarray(np.broadcast_to(first, (n, c.dof))).reshape(n, 1, c.dof)
         q_out = np.array(first[:, 0], dtype=np.float64)
-        ok = np.zeros(n, dtype=np.bool_)
-        args = (c.parent_T_joint, c.axis, c.kind, c.last_T_tcp, c.lower, c.upper, targets)
         if n == 0:
-            return q_out, ok
+            return q_out, np.zeros(0, dtype=np.bool_)
+        # the solver skips rows already ok: unreachable rows are marked so until the end
+        cut = ~self.bound.may_reach(targets)
+        ok = cut.copy()
+        args = (c.parent_T_joint, c.axis, c.kind, c.last_T_tcp, c.lower, c.upper, targets)
         _solve_batch(*args, first, self.home, self._prm, p.iters_first, p.iters_null, q_out, ok)
         todo = np.flatnonzero(~ok)
         if len(todo) and p.n_table_seeds > 0:
@@ -250,4 +300,5 @@ class IKSolver:
                 sub_ok,
             )
             q_out[todo], ok[todo] = sub_q, sub_ok
+        ok[cut] = False
         return q_out, ok

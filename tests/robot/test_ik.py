@@ -93,3 +93,68 @@ def test_ik_free_rows_do_not_depend_on_the_batch(robots: dict[str, Robot]) -> No
         "table_collision",
         "arm_collision",
     }
+
+
+def _random_poses(gen: np.random.Generator, n: int, centre: np.ndarray, half: float) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+
+    T = np.tile(np.eye(4), (n, 1, 1))
+    T[:, :3, :3] = Rotation.random(n, random_state=int(gen.integers(2**31))).as_matrix()
+    T[:, :3, 3] = centre + gen.uniform(-half, half, (n, 3))
+    return T
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_the_wrist_bound_only_skips_rows_the_solver_fails(
+    robots: dict[str, Robot], name: str
+) -> None:
+    """The unreachable-target cut changes no result: the same q and ok as the solver without
+    it, on reachable (FK) targets and on random poses around the shoulder; and it does cut."""
+    from pipeline.robot.ik import IKSolver
+
+    robot = robots[name]
+    a = robot.arm("right")
+    gen = np.random.default_rng(11)
+    reachable = robot.fk("right", gen.uniform(a.lower, a.upper, (200, a.dof)))
+    centre = a.chain.parent_T_joint[0][:3, 3]
+    T = np.concatenate([reachable, _random_poses(gen, 400, centre, 0.7)])
+    cut = IKSolver(a.chain, a.home, robot.ik_params)
+    full = IKSolver(a.chain, a.home, robot.ik_params)
+    full.bound.active = False
+    q1, ok1 = cut.solve(T)
+    q0, ok0 = full.solve(T)
+    np.testing.assert_array_equal(q1, q0)
+    np.testing.assert_array_equal(ok1, ok0)
+    may = cut.bound.may_reach(T)
+    assert may[:200].all()  # FK targets are reachable by construction
+    assert (~may).sum() >= 50 and not ok0[~may].any()
+
+
+def test_the_wrist_bound_holds_for_chains_with_offsets_and_prismatic_joints() -> None:
+    """Every FK pose of random chains (revolute or prismatic first joint, a prismatic joint
+    in the middle, tilted axes and offsets) passes the bound; poses far enough fail it."""
+    from scipy.spatial.transform import Rotation
+
+    from pipeline.robot.chain import PRISMATIC, REVOLUTE, SerialChain, fk
+    from pipeline.robot.ik import IKParams, WristBound
+
+    gen = np.random.default_rng(2)
+    for first in (REVOLUTE, PRISMATIC):
+        dof = 6
+        P = np.tile(np.eye(4), (dof, 1, 1))
+        P[:, :3, :3] = Rotation.random(dof, random_state=3).as_matrix()
+        P[:, :3, 3] = gen.uniform(-0.2, 0.2, (dof, 3))
+        axis = gen.normal(size=(dof, 3))
+        axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+        kind = np.array([first, REVOLUTE, PRISMATIC, REVOLUTE, REVOLUTE, REVOLUTE])
+        lower = np.where(kind == PRISMATIC, -0.1, -np.pi)
+        upper = np.where(kind == PRISMATIC, 0.15, np.pi)
+        tip = np.eye(4)
+        tip[:3, 3] = (0.05, -0.02, 0.18)
+        chain = SerialChain(P, axis, kind, tip, lower, upper)
+        bound = WristBound(chain, IKParams())
+        T = fk(chain, gen.uniform(lower, upper, (20_000, dof)))
+        assert bound.may_reach(T).all()
+        far = T.copy()
+        far[:, :3, 3] += 3.0
+        assert not bound.may_reach(far).any()
