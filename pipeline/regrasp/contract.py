@@ -214,12 +214,22 @@ def _offline_costs(
     e_hand, e_l, e_r = _pair_legs(graph)
     pair_cost = cost[e_hand] + tie[e_l] + tie[e_r]
     pair_cost[blocked[e_hand] | blocked[e_l] | blocked[e_r]] = BIG
-    order = np.lexsort((pair_cost, pair_group))
-    first = np.flatnonzero(np.r_[True, np.diff(pair_group[order]) != 0]) if len(order) else order
-    best = order[first]
+    best = _first_min(pair_group, pair_cost)
     hand_cost = pair_cost[best]
     hand_w = np.stack([e_l[best], e_hand[best], e_r[best]], axis=1)
     return np.concatenate([grip_cost, hand_cost]), np.concatenate([grip_w, hand_w]).astype(np.int64)
+
+
+def _first_min(group: IntArray, cost: FloatArray) -> IntArray:
+    """Per group 0..k-1 (each non-empty), the first row of least cost: the first row of each
+    group in ``np.lexsort((cost, group))`` (stable), without sorting millions of pairs."""
+    k = int(group.max()) + 1 if len(group) else 0
+    least = np.full(k, np.inf)
+    np.minimum.at(least, group, cost)
+    rows = np.flatnonzero(cost == least[group])
+    first = np.full(k, len(group), dtype=np.int64)
+    np.minimum.at(first, group[rows], rows)
+    return first
 
 
 def _csr_structure(u: IntArray, v: IntArray, n: int) -> tuple[IntArray, IntArray, IntArray]:

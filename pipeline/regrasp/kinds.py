@@ -227,13 +227,21 @@ def _paired_hgrips(
     kr = _grip_key(np.full(len(pairs), RIGHT), pairs.handover_id, pairs.grasp_right, g)
     il, ir = _lookup(keys, kl), _lookup(keys, kr)
     ok = (il >= 0) & (ir >= 0)
-    pair_key = np.unique(il[ok] * max(len(keys), 1) + ir[ok])
+    pair_key = il[ok] * max(len(keys), 1) + ir[ok]
+    if not _increasing(pair_key):  # the handover stage writes them sorted and unique
+        pair_key = np.unique(pair_key)
     il, ir = pair_key // max(len(keys), 1), pair_key % max(len(keys), 1)
     used = np.zeros(len(keys), dtype=bool)
     used[il] = used[ir] = True
     new_index = np.cumsum(used) - 1
-    order = np.lexsort((new_index[ir], new_index[il], handover.pose_id[il]))
-    return handover.take(used), new_index[il][order], new_index[ir][order]
+    # sorted by il (so by its pose: keys are sorted by (arm, pose, grasp)), then ir: the order
+    # of (pose, left, right) already, which lexsort (stable) would leave as it is
+    return handover.take(used), new_index[il], new_index[ir]
+
+
+def _increasing(a: IntArray) -> bool:
+    """Strictly increasing (then np.unique would return ``a`` itself)."""
+    return bool(np.all(a[1:] > a[:-1]))
 
 
 def _lookup(sorted_keys: IntArray, keys: IntArray) -> IntArray:

@@ -349,3 +349,32 @@ def test_alg1_blacklists_exactly_the_failed_transition(planner: str) -> None:
     assert seen >= {"pick", "place", "transfer"} | (
         {"hand-over", "carry"} if planner != "single" else {"regrasp-on-table"}
     ), seen
+
+
+def test_pairs_in_any_order_build_the_same_graph() -> None:
+    """The build takes sorted, unique pairs as they come (the handover stage writes them so)
+    and sorts the others: shuffled pairs with duplicates give the same arrays."""
+    table, hand, pairs, _ = random_instance(
+        np.random.default_rng(8), n_handover=4, p_hand=0.6, p_pair=0.6
+    )
+    assert len(pairs) > 20
+    rng = np.random.default_rng(9)
+    rows = np.r_[rng.permutation(len(pairs)), rng.integers(0, len(pairs), 10)]
+    mixed = HandoverPairs(pairs.handover_id[rows], pairs.grasp_left[rows], pairs.grasp_right[rows])
+    a = contract(build_super_graph(table, hand, pairs, n_grasps=8))
+    b = contract(build_super_graph(table, hand, mixed, n_grasps=8))
+    for name in ("edge_src", "edge_dst", "edge_cost"):
+        np.testing.assert_array_equal(getattr(a.graph, name), getattr(b.graph, name))
+    np.testing.assert_array_equal(a.cedge_cost, b.cedge_cost)
+    np.testing.assert_array_equal(a.cedge_witness, b.cedge_witness)
+
+
+def test_first_least_cost_row_per_group_is_the_stable_sorts() -> None:
+    from pipeline.regrasp.contract import _first_min
+
+    rng = np.random.default_rng(4)
+    group = rng.permutation(np.r_[np.arange(300), rng.integers(0, 300, 5000)])
+    cost = rng.integers(0, 4, len(group)).astype(float)  # many ties
+    order = np.lexsort((cost, group))
+    first = order[np.flatnonzero(np.r_[True, np.diff(group[order]) != 0])]
+    np.testing.assert_array_equal(_first_min(group, cost), first)
