@@ -144,6 +144,9 @@ class CollisionScene:
         self._object_local: dict[str, np.ndarray] = {}  # name -> (parts, 2, 3) local AABBs
         self._object_pairs: dict[tuple[str, str, bool, frozenset[str] | None], np.ndarray] = {}
         self._object_parts: dict[str, list[coal.Convex]] = {}
+        # per object pool: the broad phase's (joints, placements, local boxes, half extents,
+        # pairs), which do not change between calls
+        self._object_broad: dict[tuple[str, str, bool, frozenset[str] | None], tuple] = {}
         self._local: np.ndarray | None = None  # (g, 2, 3) local AABBs, on first use
         self._tree_arrays: _Tree | bool | None = None  # False: not supported
         self._arm_self: dict[str, object] = {}  # arm -> pool of its own self pairs
@@ -333,23 +336,27 @@ class CollisionScene:
     ) -> np.ndarray:
         """(n,) bool: rows of Q (n, nq_ext) where some pair of the object pool may collide
         (the broad phase of the module docstring: the others provably do not)."""
-        self._object_pool(name, mode, vs_table, owners)
-        g, parts = len(self.info), self._object_local_box(name)
-        gos = self.geom.geometryObjects
-        joints = np.array(
-            [int(go.parentJoint) for go in gos] + [self._object_joint[mode]] * len(parts),
-            dtype=np.int64,
-        )
-        placements = np.concatenate(
-            [
-                np.array([go.placement.homogeneous for go in gos]),
-                np.tile(np.eye(4), (len(parts), 1, 1)),
-            ]
-        )
-        local = np.concatenate([self._local_box, parts])
+        key = (name, mode, vs_table, owners)
+        if key not in self._object_broad:
+            self._object_pool(name, mode, vs_table, owners)
+            g, parts = len(self.info), self._object_local_box(name)
+            gos = self.geom.geometryObjects
+            joints = np.array(
+                [int(go.parentJoint) for go in gos] + [self._object_joint[mode]] * len(parts),
+                dtype=np.int64,
+            )
+            placements = np.concatenate(
+                [
+                    np.array([go.placement.homogeneous for go in gos]),
+                    np.tile(np.eye(4), (len(parts), 1, 1)),
+                ]
+            )
+            local = np.concatenate([self._local_box, parts])
+            half = (local[:, 1] - local[:, 0]) / 2.0 + AABB_MARGIN_M
+            pairs = self._object_pairs[key] + np.array([g, 0])
+            self._object_broad[key] = (joints, placements, local, half, pairs)
+        joints, placements, local, half, pairs = self._object_broad[key]
         box = self._boxes(Q, joints, placements, local)  # (n, g + parts, 6, 3)
-        half = (local[:, 1] - local[:, 0]) / 2.0 + AABB_MARGIN_M
-        pairs = self._object_pairs[(name, mode, vs_table, owners)] + np.array([g, 0])
         idx = np.arange(len(Q))
         return any_overlap(box, box, idx, idx, pairs, half, half)
 
