@@ -32,6 +32,7 @@ own, so an empty blacklist leaves the search unchanged.
 
 from __future__ import annotations
 
+import weakref
 from collections import defaultdict
 from dataclasses import dataclass, field
 
@@ -307,21 +308,12 @@ class _Pairs:
         g = sg.graph
         self.n_grip_cedges = g.n_table_edges
         self.n_offline = sg.n_offline_cedges
-        hand0 = g.e_handover0
-        e_hand = hand0 + np.arange(g.n_edges - hand0)
-        first_hgrip = g.n_grip
-        tr_h = g.e_transfer_hgrip0
-        self.e_hand = e_hand
-        self.e_l = tr_h + g.edge_src[e_hand] - first_hgrip
-        self.e_r = tr_h + g.edge_dst[e_hand] - first_hgrip
+        self.e_hand, self.e_l, self.e_r, self.order, self.start = _pair_index(sg)
         cost, tie = g.edge_cost, g.edge_tie
-        self.cost = cost[e_hand] + tie[self.e_l] + tie[self.e_r]
+        self.cost = cost[self.e_hand] + tie[self.e_l] + tie[self.e_r]
         self.hold = g.edge_dst - g.hub0  # contracted hold hub of a TRANSFER leg
         b = sg.blocked
-        self.cost[b[e_hand] | b[self.e_l] | b[self.e_r]] = BIG
-        order = np.argsort(sg.pair_group, kind="stable")
-        self.order = order
-        self.start = np.searchsorted(sg.pair_group[order], np.arange(sg.n_offline_cedges + 1))
+        self.cost[b[self.e_hand] | b[self.e_l] | b[self.e_r]] = BIG
 
     def of_group(self, c: int) -> np.ndarray:
         k = c - self.n_grip_cedges
@@ -339,6 +331,34 @@ class _Pairs:
             if self.hold[leg] == x:
                 return leg
         return -1
+
+
+_PAIR_INDEX: dict[int, tuple[weakref.ref, tuple[IntArray, ...]]] = {}
+
+
+def _pair_index(sg: SearchGraph) -> tuple[IntArray, ...]:
+    """(e_hand, e_l, e_r, order, start) of the hand-over pairs: their edge and legs, and the
+    pairs sorted by group with each group's start. They depend on the graph only, and the
+    sort of millions of pairs cost ~1 s a replan: built once per graph (the search graphs
+    of one query, blocked edges aside, share their ``pair_group`` array)."""
+    key = id(sg.pair_group)
+    hit = _PAIR_INDEX.get(key)
+    if hit is not None and hit[0]() is sg.pair_group:
+        return hit[1]
+    g = sg.graph
+    hand0 = g.e_handover0
+    e_hand = hand0 + np.arange(g.n_edges - hand0)
+    first_hgrip = g.n_grip
+    tr_h = g.e_transfer_hgrip0
+    e_l = tr_h + g.edge_src[e_hand] - first_hgrip
+    e_r = tr_h + g.edge_dst[e_hand] - first_hgrip
+    order = np.argsort(sg.pair_group, kind="stable")
+    start = np.searchsorted(sg.pair_group[order], np.arange(sg.n_offline_cedges + 1))
+    out = (e_hand, e_l, e_r, order, start)
+    for k in [k for k, (ref, _) in _PAIR_INDEX.items() if ref() is None]:
+        del _PAIR_INDEX[k]
+    _PAIR_INDEX[key] = (weakref.ref(sg.pair_group), out)
+    return out
 
 
 def _is_group(sg: SearchGraph, c: int) -> bool:
