@@ -287,9 +287,13 @@ def success_markdown(
         "applicable (the single-arm planner cannot start with one arm and end with the other). "
         "The paper's columns: 10 random tasks over its five objects.",
         "",
-        "## Pooled over every robot and object",
-        "",
     ]
+    scopes = sorted(s for s in table["scope"].unique().to_list() if s != "pooled")
+    if missing:  # say what the pool holds, not "every" pair
+        names = ", ".join(scopes) or "none"
+        lines += [f"## Pooled over the {len(scopes)} robot × object pair(s) run: {names}", ""]
+    else:
+        lines += ["## Pooled over every robot and object", ""]
     pooled = table.filter(pl.col("scope") == "pooled")
     lines += _success_block(pooled, with_paper=True)
     if "min_clearance_m" in pooled.columns and pooled["min_clearance_m"].drop_nulls().len():
@@ -318,7 +322,6 @@ def success_markdown(
             f"| {r['planner']} | `{r['cause']}` | {r['rows']} |"
             for r in causes.iter_rows(named=True)
         ] or ["| – | none | 0 |"]
-    scopes = sorted(s for s in table["scope"].unique().to_list() if s != "pooled")
     for scope in scopes:
         lines += ["", f"## {scope}", ""]
         lines += _success_block(table.filter(pl.col("scope") == scope), with_paper=False)

@@ -135,3 +135,7 @@ def test_success_table_marks_not_applicable():
     assert ("any", "auto") not in pooled
     md = tables.success_markdown(t, [])
     assert "| ir-gl | × |" in md and "| ir-gr | 1/2 | – | 1/1 |" in md
+    assert "## Pooled over every robot and object" in md
+    part = tables.success_markdown(t, ["r/other"])  # a pair missing: the heading says which ran
+    assert "## Pooled over the 1 robot × object pair(s) run: r/o" in part
+    assert "every robot and object" not in part
