@@ -284,7 +284,8 @@ def _touch_downs(
     g = sg.graph
     legs = np.flatnonzero((g.edge_dst == x + g.hub0) & (g.edge_kind == EdgeKind.TRANSFER))
     legs = legs[~sg.blocked[legs] & ~np.isin(legs, list(excluded))]
-    return [(int(e), 2.0 * float(g.edge_cost[e])) for e in legs]
+    cost = g.edge_base[legs] + g.edge_tie[legs]  # edge_cost of the legs (it sums all edges)
+    return [(int(e), 2.0 * float(c)) for e, c in zip(legs, cost, strict=True)]
 
 
 def expand_restricted(
