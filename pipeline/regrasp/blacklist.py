@@ -309,9 +309,8 @@ class _Pairs:
         g = sg.graph
         self.n_grip_cedges = g.n_table_edges
         self.n_offline = sg.n_offline_cedges
-        self.e_hand, self.e_l, self.e_r, self.order, self.start = _pair_index(sg)
-        cost, tie = g.edge_cost, g.edge_tie
-        self.cost = cost[self.e_hand] + tie[self.e_l] + tie[self.e_r]
+        self.e_hand, self.e_l, self.e_r, self.order, self.start, cost = _pair_index(sg)
+        self.cost = cost.copy()
         self.hold = g.edge_dst - g.hub0  # contracted hold hub of a TRANSFER leg
         b = sg.blocked
         self.cost[b[self.e_hand] | b[self.e_l] | b[self.e_r]] = BIG
@@ -334,14 +333,15 @@ class _Pairs:
         return -1
 
 
-_PAIR_INDEX: dict[int, tuple[weakref.ref, tuple[IntArray, ...]]] = {}
+_PAIR_INDEX: dict[int, tuple[weakref.ref, tuple[np.ndarray, ...]]] = {}
 
 
-def _pair_index(sg: SearchGraph) -> tuple[IntArray, ...]:
-    """(e_hand, e_l, e_r, order, start) of the hand-over pairs: their edge and legs, and the
-    pairs sorted by group with each group's start. They depend on the graph only, and the
-    sort of millions of pairs cost ~1 s a replan: built once per graph (the search graphs
-    of one query, blocked edges aside, share their ``pair_group`` array)."""
+def _pair_index(sg: SearchGraph) -> tuple[np.ndarray, ...]:
+    """(e_hand, e_l, e_r, order, start, cost) of the hand-over pairs: their edge and legs, the
+    pairs sorted by group with each group's start, and each pair's cost with nothing blocked.
+    They depend on the graph only, and the sort and gathers of millions of pairs cost ~1 s a
+    replan: built once per graph (the search graphs of one query, blocked edges aside, share
+    their ``pair_group`` array)."""
     key = id(sg.pair_group)
     hit = _PAIR_INDEX.get(key)
     if hit is not None and hit[0]() is sg.pair_group:
@@ -355,7 +355,8 @@ def _pair_index(sg: SearchGraph) -> tuple[IntArray, ...]:
     e_r = tr_h + g.edge_dst[e_hand] - first_hgrip
     order = np.argsort(sg.pair_group, kind="stable")
     start = np.searchsorted(sg.pair_group[order], np.arange(sg.n_offline_cedges + 1))
-    out = (e_hand, e_l, e_r, order, start)
+    cost = g.edge_cost[e_hand] + g.edge_tie[e_l] + g.edge_tie[e_r]
+    out = (e_hand, e_l, e_r, order, start, cost)
     for k in [k for k, (ref, _) in _PAIR_INDEX.items() if ref() is None]:
         del _PAIR_INDEX[k]
     _PAIR_INDEX[key] = (weakref.ref(sg.pair_group), out)
