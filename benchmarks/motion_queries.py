@@ -7,13 +7,23 @@ RRTConnect and our DD-RRT) on the same tasks (``--tasks`` per condition), into a
 and records per planner the median motion time of a full plan (all segments, with Alg. 1's
 replans, the final displacement-bounded check and the independent validator), the rate of tasks
 whose trajectory validated, and replans per task. The synthetic-segment numbers of
-``benchmarks/motion.py`` are kept under ``synthetic``.
+``benchmarks/motion.py`` are kept under ``synthetic``. ``--scale paper`` plans the paper-scale
+tasks (DIR then holds paper-scale outputs).
+
+``--profile`` runs each under cProfile, into ``<planner>_profiled`` (beside an unprofiled run's
+figures), with ``profile_per_plan_s``: the mean seconds per
+planned task in the joint-space and Cartesian search with its shortcuts (``plan_segment``
+without the final check), the final displacement-bounded check of each path
+(``SegmentChecker.path_status``), the independent validator (``validate``) and Alg. 1's graph
+replanning (``replan``). cProfile slows Python code more than C++ calls, so these are shares
+rather than times.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import pstats
 import shutil
 import subprocess
 import sys
@@ -28,11 +38,52 @@ OUT = ROOT / "reports/benchmarks/motion.json"
 UPSTREAM = ("mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph")
 
 
-def run(robot: str, obj: str, planner: str, tasks: int, tmp: Path) -> dict:
+PHASES = {  # profile_per_plan_s: phase -> (module path, function) of pipeline code
+    "plan_segment": ("pipeline/motion/planner.py", "plan_segment"),
+    "final_check": ("pipeline/motion/planner.py", "path_status"),
+    "validator": ("pipeline/motion/validate.py", "validate"),
+    "replan_search": ("pipeline/motion/replanning.py", "replan"),
+    "task_motion": ("pipeline/motion/replanning.py", "plan_task_motion"),
+}
+
+
+def phases(prof: Path, n: int) -> dict[str, float]:
+    """Cumulative seconds per PHASES entry, per planned task (search: plan_segment without the
+    final check)."""
+    stats = pstats.Stats(str(prof)).stats  # type: ignore[attr-defined]
+    cum = dict.fromkeys(PHASES, 0.0)
+    for (path, _, func), row in stats.items():
+        for name, (mod, fn) in PHASES.items():
+            if func == fn and path.endswith(mod):
+                cum[name] += row[3]
+    out = {k: round(v / max(n, 1), 4) for k, v in cum.items()}
+    out["search"] = round(out.pop("plan_segment") - out["final_check"], 4)
+    out["other"] = round(
+        out["task_motion"]
+        - out["search"]
+        - out["final_check"]
+        - out["validator"]
+        - out["replan_search"],
+        4,
+    )
+    return out
+
+
+def run(
+    robot: str,
+    obj: str,
+    planner: str,
+    tasks: int,
+    tmp: Path,
+    scale: str = "default",
+    profile: bool = False,
+) -> dict:
     """One queries run with the auto planner only and motion.planner=planner."""
+    prof = tmp / f"{planner}.prof"
     subprocess.run(
         [
             sys.executable,
+            *(["-m", "cProfile", "-o", str(prof)] if profile else []),
             "-m",
             "pipeline",
             "stage=queries",
@@ -40,6 +91,7 @@ def run(robot: str, obj: str, planner: str, tasks: int, tmp: Path) -> dict:
             f"object={obj}",
             f"motion.planner={planner}",
             "queries.planners=[auto]",
+            f"scale={scale}",
             f"scale.n_queries={tasks}",
             "progress=false",
             f"paths.processed={tmp}/processed",
@@ -55,7 +107,9 @@ def run(robot: str, obj: str, planner: str, tasks: int, tmp: Path) -> dict:
     planned = auto.filter(pl.col("motion_success").is_not_null()).join(
         times.select("task_id", "motion_s"), on="task_id"
     )
+    extra = {"profile_per_plan_s": phases(prof, planned.height)} if profile else {}
     return {
+        **extra,
         "tasks": auto.height,
         "searched": int(planned.height),
         "median_motion_s": round(float(planned["motion_s"].median() or 0.0), 4),
@@ -77,13 +131,17 @@ def main() -> None:
     ap.add_argument("--object", default="ttube")
     ap.add_argument("--tasks", type=int, default=10, help="tasks per condition")
     ap.add_argument("--processed", type=Path, default=ROOT / "data/processed")
+    ap.add_argument("--scale", default="default")
+    ap.add_argument("--profile", action="store_true", help="add profile_per_plan_s (cProfile)")
+    ap.add_argument("--planners", nargs="+", default=["rrtconnect", "ddrrt"])
     args = ap.parse_args()
-    key = f"{args.robot}/{args.object}"
+    key = f"{args.robot}/{args.object}" + ("" if args.scale == "default" else f"/{args.scale}")
     data = json.loads(OUT.read_text()) if OUT.exists() else {}
     entry = data.get(key, {})
-    synthetic = entry.pop("synthetic", None) or {k: v for k, v in entry.items()}
-    source = "queries stage, auto planner only, default scale"
-    out: dict = {"synthetic": synthetic, "source": source}
+    source = f"queries stage, auto planner only, scale={args.scale}"
+    out: dict = {"source": source}
+    if args.scale == "default":  # benchmarks/motion.py's synthetic plans share this key
+        out["synthetic"] = entry.pop("synthetic", None) or dict(entry)
     start = load()
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
@@ -97,11 +155,15 @@ def main() -> None:
                 shutil.copytree(
                     src / args.robot / args.object, tmp / "processed" / s / args.robot / args.object
                 )
-        for planner in ("rrtconnect", "ddrrt"):
-            out[planner] = run(args.robot, args.object, planner, args.tasks, tmp)
-            print(planner, json.dumps(out[planner]), flush=True)
-    out["machine"] = machine(start)
-    data[key] = out
+        suffix = "_profiled" if args.profile else ""  # beside the unprofiled times
+        for planner in args.planners:
+            out[planner + suffix] = run(
+                args.robot, args.object, planner, args.tasks, tmp, args.scale, args.profile
+            )
+            print(planner, json.dumps(out[planner + suffix]), flush=True)
+    out["machine" + suffix] = machine(start)
+    keep = {k: v for k, v in entry.items() if k.endswith("_profiled") != args.profile}
+    data[key] = {**keep, **out} if args.scale != "default" else out
     OUT.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 

@@ -11,7 +11,12 @@ IK,CD(G_i) + IK,CD(G_g) + SG + search (``pipeline.regrasp.partial``). Rejected s
 feasible grasp) are not timed. Merges ``{"<robot>/<object>": {"median_online_s": ...,
 "median_search_s": ..., "tasks": ...}}`` into ``--out``. Wall seconds on this machine, one
 process, tasks one after another. Targets (issue 6): median online <= 0.5 s and search <= 50 ms
-at ``scale=paper`` on nextage x ttube.
+at ``scale=paper`` on nextage x ttube; (issue 15) online <= 50 ms.
+
+``profile_per_pose_s`` splits IK,CD of one pose (the timed G_i and G_g built once more, mean
+per pose) into the IK solver (``IKSolver.solve``), coal's batched collision calls
+(``CollisionScene._run``) and the rest (numpy, the broad phase, Python), by wrapping those two
+functions in this process only.
 """
 
 from __future__ import annotations
@@ -20,21 +25,51 @@ import argparse
 import json
 import platform
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from hydra import compose, initialize_config_dir
-from machine import machine
+from machine import load, machine
 
 from pipeline.common import rng
 from pipeline.config import CONF_DIR, register_configs
 from pipeline.inputs.online import load_online
-from pipeline.regrasp.partial import solve
+from pipeline.regrasp.partial import partial_graph, solve
 from pipeline.runner import to_config
 from pipeline.stages.queries import sample_feasible
 
 ROOT = Path(__file__).resolve().parent.parent
+
+
+@contextmanager
+def _timing(spent: dict[str, float]) -> Iterator[None]:
+    """Add the time spent in the IK solver and in coal's batch calls to ``spent``."""
+    from pipeline.robot.collision import CollisionScene
+    from pipeline.robot.ik import IKSolver
+
+    originals = {"ik": (IKSolver, "solve"), "coal": (CollisionScene, "_run")}
+    saved = {k: getattr(cls, name) for k, (cls, name) in originals.items()}
+
+    def wrap(key: str, fn: Any) -> Any:
+        def timed(*a: Any, **kw: Any) -> Any:
+            t = time.perf_counter()
+            try:
+                return fn(*a, **kw)
+            finally:
+                spent[key] += time.perf_counter() - t
+
+        return timed
+
+    for k, (cls, name) in originals.items():
+        setattr(cls, name, wrap(k, saved[k]))
+    try:
+        yield
+    finally:
+        for k, (cls, name) in originals.items():
+            setattr(cls, name, saved[k])
 
 
 def measure(robot: str, obj: str, scale: str, processed: str, n_tasks: int) -> dict[str, Any]:
@@ -55,9 +90,15 @@ def measure(robot: str, obj: str, scale: str, processed: str, n_tasks: int) -> d
     margin, tries = cfg.poses.table_margin_m, cfg.queries.max_tries
     rows: dict[str, list[float]] = {}
     n_success, n_regrasp, n_handover = 0, [], []
+    spent = {"ik": 0.0, "coal": 0.0, "ikcd": 0.0}
     for _ in range(n_tasks):
         gi, _ = sample_feasible(gen, inputs, margin, tries)
         gg, _ = sample_feasible(gen, inputs, margin, tries)
+        t = time.perf_counter()
+        with _timing(spent):  # the timed partial graphs again, split by phase
+            for g in (gi, gg):
+                partial_graph(inputs.robot, inputs.obj, g.pose, inputs.params)
+        spent["ikcd"] += time.perf_counter() - t
         tp = solve(inputs.graphs, gi, gg, "auto", None)
         for k, v in {**tp.timings, "n_init_grips": len(gi), "n_goal_grips": len(gg)}.items():
             rows.setdefault(k, []).append(float(v))
@@ -67,7 +108,10 @@ def measure(robot: str, obj: str, scale: str, processed: str, n_tasks: int) -> d
             n_handover.append(tp.result.n_handover)
     online = np.asarray(rows["online_s"])
     auto = inputs.graphs["auto"]
+    profile = {k: v / (2 * max(n_tasks, 1)) for k, v in spent.items()}
+    profile["other"] = profile["ikcd"] - profile["ik"] - profile["coal"]
     return {
+        "profile_per_pose_s": profile,
         "median_online_s": float(np.median(online)),
         "median_search_s": float(np.median(rows["search_s"])),
         "tasks": n_tasks,
@@ -98,11 +142,12 @@ def main() -> None:
     out: dict[str, Any] = json.loads(args.out.read_text()) if args.out.is_file() else {}
     for pair in args.pair or ["nextage/ttube"]:
         robot, obj = pair.split("/")
+        start = load()
         out[pair] = measure(robot, obj, args.scale, args.processed, args.tasks)
         out[pair]["machine"] = {
             "python": platform.python_version(),
             "numpy": np.__version__,
-            **machine(),
+            **machine(start),
         }
         print(pair, json.dumps(out[pair], indent=2))
     args.out.parent.mkdir(parents=True, exist_ok=True)
