@@ -163,7 +163,7 @@ def main() -> None:
             print(planner, json.dumps(out[planner + suffix]), flush=True)
     out["machine" + suffix] = machine(start)
     keep = {k: v for k, v in entry.items() if k.endswith("_profiled") != args.profile}
-    data[key] = {**keep, **out} if args.scale != "default" else out
+    data[key] = {**keep, **out}
     OUT.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
