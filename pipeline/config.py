@@ -206,6 +206,8 @@ class ComputeConfig:
     n_jobs: int = MISSING  # -1: all cores
     chunk_size: int = MISSING
     address: str | None = MISSING  # scheduler address for dask / ray
+    # processes for the queries stage's conditions; 1: one after another (timings undisturbed)
+    query_jobs: int = 1
 
 
 @dataclass

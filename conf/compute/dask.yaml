@@ -4,3 +4,4 @@ backend: dask
 n_jobs: -1
 chunk_size: 2048
 address: null
+query_jobs: 1  # see loky.yaml

@@ -22,14 +22,16 @@ only with a validated trajectory (``queries.motion``, on by default): the plan i
 key configurations and planned with ``motion.planner``; a blocked segment removes its graph
 edge and that planner's graph is searched again (the paper's Alg. 1); the trajectory must pass
 the independent validator. ``graph_success`` keeps the graph search's own verdict beside it.
-Tasks run one after another in this process, so their timings are not disturbed by each other.
+Tasks run one after another in this process, so their timings are not disturbed by each other;
+``compute.query_jobs=N`` runs the conditions in N processes instead (the same tables but the
+timings; each process loads the graphs, ~5 GB at ``scale=paper``).
 """
 
 from __future__ import annotations
 
 import json
 import logging
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -50,6 +52,7 @@ from pipeline.inputs.online import (
 )
 from pipeline.motion.replanning import GripIndex, TaskMotion, plan_task_motion
 from pipeline.motion.validate import trajectory_frame
+from pipeline.parallel import fingerprint, map_chunks
 from pipeline.regrasp.partial import (
     PartialGraph,
     TaskPlan,
@@ -61,6 +64,7 @@ from pipeline.regrasp.partial import (
     step_poses,
 )
 from pipeline.regrasp.search import CONDITIONS, graph_key
+from pipeline.robots import load_robot
 from pipeline.vocab import ARM_NAMES, NOT_APPLICABLE
 
 log = logging.getLogger(__name__)
@@ -214,11 +218,18 @@ def compute(
     index: GripIndex | None,
     mesh: tuple[np.ndarray, np.ndarray] | None,
     parts: list[tuple[np.ndarray, np.ndarray]] | None = None,
+    conditions: list[str] | None = None,
+    bar: bool = True,
 ) -> list[TaskOutcome]:
     """``scale.n_queries`` tasks per condition of ``queries.conditions``: sampled, solved by
     every planner, and each plan's motion planned and validated (``index``: the offline grips'
     configurations, ``mesh``: the object mesh's vertices (n, 3) metres and faces (f, 3), for
     the validator; both None when ``queries.motion`` is off).
+
+    ``conditions``: only the tasks of these conditions (default all), exactly as in a run of
+    all: each condition draws its tasks from its own stream, and a task's motion seed and boxes
+    follow its place among all tasks, so conditions can run in separate processes
+    (:func:`compute_parallel`). ``bar``: a progress bar over the tasks (if ``progress``).
 
     With ``queries.scene=random`` and ``queries.n_obstacles`` = K each task also gets K seeded
     boxes on the table, clear of its initial and goal footprints (the same tasks as K = 0: the
@@ -230,10 +241,11 @@ def compute(
     radius = footprint_radius(mesh[0] if mesh is not None else None)
     planners = list(cfg.queries.planners)
     jobs = [(c, j) for c in cfg.queries.conditions for j in range(cfg.scale.n_queries)]
+    chosen = [(i, c) for i, (c, _) in enumerate(jobs) if conditions is None or c in conditions]
     gens = {c: rng(cfg, "queries", cfg.robot.name, cfg.object.name, c) for c in CONDITIONS}
     desc = f"queries {cfg.robot.name}/{cfg.object.name}"
     outcomes = []
-    for i, (cond, _) in enumerate(progress(jobs, desc, enabled=show_progress(cfg), unit="tasks")):
+    for i, cond in progress(chosen, desc, enabled=show_progress(cfg) and bar, unit="tasks"):
         start, goal_arms = CONDITIONS[cond]
         gi, ti = sample_feasible(gens[cond], inputs, margin, tries, start)
         gg, tg = sample_feasible(gens[cond], inputs, margin, tries, goal_arms)
@@ -268,6 +280,59 @@ def compute(
             TaskOutcome(cond, gi, gg, ti, tg, rows, timed_plan, n_paths, stratum, boxes)
         )
     return outcomes
+
+
+_LOADED: dict[str, tuple[Any, ...]] = {}  # a worker's inputs, for its next condition
+
+
+def _worker_inputs(cfg: Config) -> tuple[Any, ...]:
+    """A worker's (inputs, grip index, mesh, parts) for ``cfg``, loaded once per process (the
+    last pair only, so that a pool reused across pairs holds one pair's graphs)."""
+    key = fingerprint(asdict(cfg))
+    if key not in _LOADED:
+        _LOADED.clear()
+        _LOADED[key] = _load(cfg)
+    return _LOADED[key]
+
+
+def _load(cfg: Config) -> tuple[Any, ...]:
+    """(inputs, grip index, mesh (vertices, faces), convex parts) of the stage; the last three
+    None when ``queries.motion`` is off."""
+    assert cfg.object is not None
+    inputs = load_online(cfg)
+    if not cfg.queries.motion:
+        return inputs, None, None, None
+    outputs = load_mesh_outputs(cfg, cfg.object.name)
+    m = outputs.mesh
+    mesh = (np.asarray(m.vertices, dtype=np.float64), np.asarray(m.faces, dtype=np.int64))
+    return inputs, grip_index(cfg, inputs), mesh, outputs.parts
+
+
+def condition_chunk(lo: int, hi: int, seed: int, cfg: Config) -> list[TaskOutcome]:
+    """A worker of :func:`compute_parallel` (``seed`` unused): the tasks of conditions
+    ``lo:hi`` of ``queries.conditions``."""
+    inputs, index, mesh, parts = _worker_inputs(cfg)
+    conds = list(cfg.queries.conditions)[lo:hi]
+    return compute(cfg, inputs, index, mesh, parts, conditions=conds, bar=False)
+
+
+def compute_parallel(cfg: Config, n_jobs: int) -> list[TaskOutcome]:
+    """:func:`compute` with the conditions in ``n_jobs`` processes (``compute.query_jobs``),
+    each loading its own inputs: the same outcomes in the same order, only the timings differ
+    (each process has a core; two processes share the memory bandwidth)."""
+    assert cfg.robot is not None and cfg.object is not None
+    conds = list(cfg.queries.conditions)
+    parts = map_chunks(
+        condition_chunk,
+        len(conds),
+        compute=replace(cfg.compute, n_jobs=n_jobs),
+        seed=cfg.seed,
+        args=(cfg,),
+        desc=f"queries {cfg.robot.name}/{cfg.object.name} ({n_jobs} processes)",
+        progress=show_progress(cfg),
+        chunk_size=1,
+    )
+    return [o for chunk in parts for o in chunk]
 
 
 def boxes_json(boxes: tuple[Obstacle, ...]) -> str:
@@ -357,16 +422,18 @@ def trajectories_frame(outcomes: list[TaskOutcome]) -> pl.DataFrame:
     return pl.concat(frames)
 
 
-def plans_frame(outcomes: list[TaskOutcome], inputs: OnlineInputs) -> pl.DataFrame:
+def plans_frame(
+    outcomes: list[TaskOutcome], pose_T: np.ndarray, handover_T: np.ndarray
+) -> pl.DataFrame:
+    """The steps of every validated row; pose_T, handover_T: the graph's table and hand-over
+    poses (:class:`OnlineInputs`)."""
     frames = []
     for i, o in enumerate(outcomes):
         for row in o.rows:
             if not row.success:
                 continue
             r = row.final()
-            poses = step_poses(
-                r.steps, o.init.world_T_obj, o.goal.world_T_obj, inputs.pose_T, inputs.handover_T
-            )
+            poses = step_poses(r.steps, o.init.world_T_obj, o.goal.world_T_obj, pose_T, handover_T)
             frames.append(
                 steps_frame(r.steps, poses).with_columns(
                     pl.lit(i, dtype=pl.Int32).alias("task_id"),
@@ -416,23 +483,33 @@ def run(cfg: Config) -> None:
     check_scene_mode(cfg)
     robot, obj = cfg.robot.name, cfg.object.name
     assert cfg.gripper is not None
-    inputs = load_online(cfg)
-    index, mesh, parts = None, None, None
-    if cfg.queries.motion:
-        index = grip_index(cfg, inputs)
-        outputs = load_mesh_outputs(cfg, obj)
-        m, parts = outputs.mesh, outputs.parts
-        mesh = (np.asarray(m.vertices, dtype=np.float64), np.asarray(m.faces, dtype=np.int64))
-    dof = sum(inputs.robot.arm(a).dof for a in inputs.robot.arm_names)
-    with timed(cfg, "queries", robot, obj, gripper=cfg.gripper.name, dof=dof) as info:
-        outcomes = compute(cfg, inputs, index, mesh, parts)
+    n_jobs = min(max(1, cfg.compute.query_jobs), len(cfg.queries.conditions))
+    if cfg.compute.backend == "sequential":
+        n_jobs = 1
+    if n_jobs == 1:
+        inputs, index, mesh, parts = _load(cfg)
+        pose_T, handover_T, arms = inputs.pose_T, inputs.handover_T, inputs.robot
+    else:  # the workers load the graphs; this process reads the small tables only
+        arms = load_robot(cfg.robot, cfg.gripper)  # fail early on a bad robot description
+        pose_T = catalog.read(cfg, "poses")["world_T_obj"].to_numpy().reshape(-1, 4, 4)
+        handover_T = catalog.read(cfg, "handover_poses")["world_T_obj"].to_numpy()
+        handover_T = handover_T.reshape(-1, 4, 4)
+    dof = sum(arms.arm(a).dof for a in arms.arm_names)
+    with timed(
+        cfg, "queries", robot, obj, gripper=cfg.gripper.name, dof=dof, processes=n_jobs
+    ) as info:
+        if n_jobs == 1:
+            outcomes = compute(cfg, inputs, index, mesh, parts)
+        else:
+            outcomes = compute_parallel(cfg, n_jobs)
         results = results_frame(outcomes)
         timings = timings_frame(outcomes)
         meta = {"robot": robot, "object": obj, "seed": cfg.seed, "n_queries": cfg.scale.n_queries}
         with io.OutputSet() as o:
             o.table(tasks_frame(outcomes), "tasks", catalog.path(cfg, "tasks"), meta)
             o.table(results, "results", catalog.path(cfg, "results"), meta)
-            o.table(plans_frame(outcomes, inputs), "plans", catalog.path(cfg, "plans"), meta)
+            plans = plans_frame(outcomes, pose_T, handover_T)
+            o.table(plans, "plans", catalog.path(cfg, "plans"), meta)
             o.table(
                 trajectories_frame(outcomes),
                 "trajectories",

@@ -171,3 +171,37 @@ def test_a_stored_trajectory_passes_a_second_validation(queries):
         task["goal_world_T_obj"].to_numpy().reshape(4, 4),
     )
     assert check.ok, check.reasons
+
+
+def test_conditions_in_two_processes_give_the_same_tables(smoke_data, tmp_path):
+    """``compute.query_jobs=2``: the conditions run in two worker processes, each with its own
+    inputs; every table but the timings is byte for byte the one-process run's (both runs
+    in fresh processes, as the CLI and DVC run them: within this test process the validator's
+    clearances differ from a fresh process's in the 12th digit, after the fixtures' stages)."""
+    import json
+    import shutil
+
+    from pipeline.common import timing_path
+    from tests.conftest import SMOKE, ensure_graph, make_config, run_cli
+
+    tmp, _ = smoke_data
+    ensure_graph(tmp)
+    runs = {}
+    for jobs in (1, 2):
+        d = tmp_path / f"jobs{jobs}"
+        shutil.copytree(
+            tmp / "processed", d / "processed", ignore=shutil.ignore_patterns("queries")
+        )
+        over = [*SMOKE, "scale.n_queries=1", f"compute.query_jobs={jobs}"]
+        done = run_cli("stage=queries", *over, tmp_path=d)
+        assert done.returncode == 0, done.stderr[-2000:]
+        runs[jobs] = make_config(d, ["stage=queries", *over])
+    for name in ("tasks", "results", "plans", "trajectories"):
+        seq, par = (
+            io.read_table(catalog.path(runs[j], name, robot="nextage", object="ttube"), name)
+            for j in (1, 2)
+        )
+        assert seq.height > 0 and seq.equals(par, null_equal=True), name
+    for jobs in (1, 2):
+        timing = json.loads(timing_path(runs[jobs], "queries", "nextage", "ttube").read_text())
+        assert timing["processes"] == jobs
