@@ -5,9 +5,10 @@ Whether two grippers collide is a property of the grasp pair in the object frame
 per pair (:func:`pair_clearance_rows`: an AABB broad phase on the gripper boxes, then coal for
 the pairs that are near). At each hand-over pose (:func:`solve_poses`), each arm's grasps are
 checked (approach cone, IK at grasp and pre-grasp, self collision and the held object); the
-pairs of feasible grasps whose grippers clear each other are then checked for arm-arm and self
-collision at the two configurations, and last for the approach (:func:`pair_approach_status`):
-each arm at its pre-grasp against the other arm at its grasp, holding the object.
+pairs of feasible grasps whose grippers clear each other are then checked for arm-arm collision
+at the two configurations (self collision there was checked per arm), and last for the
+approach (:func:`pair_approach_status`): each arm at its pre-grasp against the other arm at its
+grasp, holding the object.
 """
 
 from __future__ import annotations
@@ -33,6 +34,10 @@ from pipeline.vocab import (
     GRIPPER_COLLISION,
     NOT_CHECKED,
 )
+
+# the codes of ``pair_status`` in :func:`solve_poses` (an index into this tuple)
+PAIR_STATUSES = (OK, GRIPPER_COLLISION, NOT_CHECKED, ARM_COLLISION, APPROACH_COLLISION)
+_CODE = {name: np.uint8(i) for i, name in enumerate(PAIR_STATUSES)}
 
 
 @dataclass
@@ -151,9 +156,12 @@ def solve_poses(
 ) -> dict[str, np.ndarray]:
     """Hand-over poses ``lo:hi``: per-arm grasp feasibility and the pairs.
 
-    Returns flat arrays: ``handover_id``, ``grasp_id`` and per arm ``<arm>_status``,
-    ``<arm>_q_grasp``, ``<arm>_q_pregrasp`` (one row per pose x grasp); ``pair_handover_id``,
-    ``pair_left``, ``pair_right``, ``pair_status`` (one row per candidate pair).
+    Returns flat arrays: ``handover_id``, ``grasp_id`` and per arm ``<arm>_q_grasp``,
+    ``<arm>_q_pregrasp`` and the status as codes, ``<arm>_status`` (uint8) into
+    ``<arm>_status_names`` (one row per pose x grasp); ``pair_handover_id``, ``pair_left``,
+    ``pair_right`` and ``pair_status``, uint8 codes into :data:`PAIR_STATUSES` (one row per
+    candidate pair). Codes, not strings: a paper-scale object has ~35 M candidate pairs, 80
+    bytes each as ``<U20``; :func:`merge_codes` joins the chunks' codes.
     """
     k = len(spec.obj_T_grasp)
     h_ids = np.repeat(np.arange(lo, hi), k)
@@ -189,15 +197,31 @@ def solve_poses(
         for c, v in q.items():
             out[f"{arm}_{c}"] = v
     out.update(_pairs(robot, obj, spec, lo, hi, out))
+    for arm in ARM_NAMES:
+        names, codes = np.unique(out[f"{arm}_status"], return_inverse=True)
+        out[f"{arm}_status"], out[f"{arm}_status_names"] = codes.astype(np.uint8), names
     return out
+
+
+def merge_codes(codes: list[np.ndarray], names: list[np.ndarray]) -> tuple[np.ndarray, list[str]]:
+    """Status codes of several chunks, each into its own names (``<arm>_status`` into
+    ``<arm>_status_names``), as one index (n,) uint32 into one sorted vocabulary."""
+    vocab = sorted({str(v) for n in names for v in n})
+    if not codes:
+        return np.zeros(0, dtype=np.uint32), vocab
+    lut = [np.searchsorted(np.array(vocab), n).astype(np.uint32) for n in names]
+    return np.concatenate([t[c] for t, c in zip(lut, codes, strict=True)]), vocab
 
 
 def _pairs(
     robot: Robot, obj: str, spec: HandoverSpec, lo: int, hi: int, rows: dict[str, np.ndarray]
 ) -> dict[str, np.ndarray]:
     """Every pair of feasible grasps at each pose: grippers clear (the pair-clearance matrix)
-    first, then arm-arm and self collision at the two configurations (``arm_collision``), then
-    the approach in both directions (:func:`pair_approach_status`, ``approach_collision``).
+    first, then arm-arm collision at the two configurations (``arm_collision``), then the
+    approach in both directions (:func:`pair_approach_status`, ``approach_collision``). Self
+    collision is not checked again: a self pair involves one arm only (with itself or the
+    body, :meth:`CollisionScene._pairs`), and each grasp row here passed every category at
+    the same configuration and jaw with the other arm at home.
 
     No pair is dropped unchecked unless ``spec.max_pairs_per_pose`` is set: then at most that
     many gripper-clear pairs per pose are arm-checked, chosen by :func:`coverage_rank` so that
@@ -210,12 +234,12 @@ def _pairs(
     h = (pose + lo).astype(np.int64)
     left, right = left.astype(np.int64), right.astype(np.int64)
     clear = spec.pair_ok[left, right]
-    status = np.where(clear, OK, GRIPPER_COLLISION).astype("<U20")
+    status = np.where(clear, _CODE[OK], _CODE[GRIPPER_COLLISION])
     todo = np.flatnonzero(clear)
     cap = spec.max_pairs_per_pose
     if cap is not None and len(todo):
         keep = capped(h[todo], left[todo], right[todo], cap)
-        status[todo[~keep]] = NOT_CHECKED
+        status[todo[~keep]] = _CODE[NOT_CHECKED]
         todo = todo[keep]
     if len(todo):
         # each arm's distinct grasp rows at these poses, and each pair's index into them
@@ -223,12 +247,13 @@ def _pairs(
         ur, ir = np.unique((h[todo] - lo) * k + right[todo], return_inverse=True)
         uniq, index = {"left": ul, "right": ur}, {"left": il, "right": ir}
         grasp_of = {"left": ul % k, "right": ur % k}
-        st = robot.scene.check_pairs(
+        st = robot.scene.check_pairs(  # self collision at these grasps was checked per arm
             {a: rows[f"{a}_q_grasp"][uniq[a]] for a in ARM_NAMES},
             {a: spec.jaw_m[grasp_of[a]] for a in ARM_NAMES},
             index,
+            categories=("arm_collision",),
         )
-        status[todo] = np.where(st == OK, OK, ARM_COLLISION)
+        status[todo] = np.where(st == OK, _CODE[OK], _CODE[ARM_COLLISION])
         todo, index = todo[st == OK], {a: v[st == OK] for a, v in index.items()}
     if len(todo):
         st = pair_approach_status(
@@ -242,7 +267,7 @@ def _pairs(
             with_object=spec.approach_object_check,
             index=index,
         )
-        status[todo] = np.where(st == OK, OK, APPROACH_COLLISION)
+        status[todo] = np.where(st == OK, _CODE[OK], _CODE[APPROACH_COLLISION])
     return {"pair_handover_id": h, "pair_left": left, "pair_right": right, "pair_status": status}
 
 

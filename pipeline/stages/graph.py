@@ -123,5 +123,3 @@ def run(cfg: Config) -> None:
     )
     if not stats.get("edges_handover"):
         log.warning("graph %s/%s: no hand-over edges: dual-arm plans are impossible", robot, obj)
-
-

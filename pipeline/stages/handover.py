@@ -10,7 +10,8 @@ Writes ``data/processed/handover/<robot>/<object>/``:
   approach cone get status ``approach_cone`` when ``handover.approach_cone_deg`` is set;
 * ``handover_pairs.parquet``: pairs both arms reach at a pose. Whether two grippers collide is
   a property of the grasp pair in the object frame, computed once per pair (coal); survivors are
-  checked for arm–arm and self collision at the two configurations (``arm_collision``), then
+  checked for arm–arm collision at the two configurations (``arm_collision``; self collision
+  there was checked per arm), then
   for the approach: each arm at its pre-grasp, gripper open, against the other arm at its grasp
   holding the object, in both directions (``approach_collision``; see
   :func:`pipeline.feasibility.handover.pair_approach_status`).
@@ -32,7 +33,9 @@ from pipeline.common import show_progress, timed
 from pipeline.config import Config, GripperConfig, RobotConfig
 from pipeline.errors import ConfigError
 from pipeline.feasibility.handover import (
+    PAIR_STATUSES,
     HandoverSpec,
+    merge_codes,
     pair_clearance_rows,
     solve_poses,
 )
@@ -91,12 +94,20 @@ def _concat(parts: list[dict[str, np.ndarray]], key: str) -> np.ndarray:
     return np.concatenate([p[key] for p in parts]) if parts else np.zeros(0)
 
 
+def _names(index: np.ndarray, vocab: list[str] | tuple[str, ...]) -> pl.Series:
+    """The status column: ``vocab[index]`` as strings."""
+    return pl.Series("status", list(vocab), dtype=pl.String).gather(index)
+
+
 def grasp_table(parts: list[dict[str, np.ndarray]], dof: dict[str, int]) -> pl.DataFrame:
     cols = schemas.HANDOVER_GRASPS.columns
     frames = []
     for arm in ARM_NAMES:
-        status = _concat(parts, f"{arm}_status").astype(str)
-        ok = status == OK
+        index, vocab = merge_codes(
+            [p[f"{arm}_status"] for p in parts], [p[f"{arm}_status_names"] for p in parts]
+        )
+        ok = index == vocab.index(OK) if OK in vocab else np.zeros(len(index), dtype=bool)
+        status = _names(index, vocab)
         frames.append(
             pl.DataFrame(
                 [
@@ -105,7 +116,7 @@ def grasp_table(parts: list[dict[str, np.ndarray]], dof: dict[str, int]) -> pl.D
                         "handover_id", _concat(parts, "handover_id"), dtype=cols["handover_id"]
                     ),
                     pl.Series("grasp_id", _concat(parts, "grasp_id"), dtype=cols["grasp_id"]),
-                    pl.Series("status", status, dtype=pl.String),
+                    status,
                     q_series("q_grasp", _concat(parts, f"{arm}_q_grasp").reshape(-1, dof[arm]), ok),
                     q_series(
                         "q_pregrasp", _concat(parts, f"{arm}_q_pregrasp").reshape(-1, dof[arm]), ok
@@ -123,7 +134,7 @@ def pair_table(parts: list[dict[str, np.ndarray]]) -> pl.DataFrame:
             pl.Series("handover_id", _concat(parts, "pair_handover_id"), dtype=cols["handover_id"]),
             pl.Series("grasp_left", _concat(parts, "pair_left"), dtype=cols["grasp_left"]),
             pl.Series("grasp_right", _concat(parts, "pair_right"), dtype=cols["grasp_right"]),
-            pl.Series("status", _concat(parts, "pair_status").astype(str), dtype=pl.String),
+            _names(_concat(parts, "pair_status").astype(np.uint32), PAIR_STATUSES),
         ]
     )
 
@@ -172,6 +183,7 @@ def run(cfg: Config) -> None:
             approach_object_check=hcfg.approach_object_check,
         )
         key = fingerprint(
+            "status codes",  # the chunks' format: statuses as codes (older chunks: strings)
             asdict(cfg.robot),
             asdict(params),
             hcfg.approach_object_check,

@@ -75,6 +75,30 @@ def test_ok_pairs_are_feasible_for_both_arms_and_clear(handover_data):
     assert clear.all()
 
 
+def test_the_pairs_need_no_second_self_check(handover_data):
+    """The pair check leaves self collision out (each grasp row passed it per arm, with the
+    other arm at home): checked again at every arm-checked pair's two configurations, it
+    finds nothing, so the statuses are those of the check with it."""
+    cfg, _, hg, pairs, grasps = handover_data
+    robot = load_robot(cfg.robot, cfg.gripper)
+    checked = pairs.filter(pl.col("status").is_in(["ok", "arm_collision", "approach_collision"]))
+    assert checked.height > 0
+    grasp_jaw = grasps["jaw_width_m"].to_numpy()
+    q, jaw = {}, {}
+    for arm in ("left", "right"):
+        joined = checked.join(
+            hg.filter(pl.col("arm") == arm).rename({"grasp_id": f"grasp_{arm}"}),
+            on=["handover_id", f"grasp_{arm}"],
+            maintain_order="left",
+        )
+        assert joined.height == checked.height
+        q[arm] = np.array(joined["q_grasp"].to_list())
+        jaw[arm] = grasp_jaw[joined[f"grasp_{arm}"].to_numpy()]
+    one_each = {a: np.arange(checked.height) for a in q}
+    st = robot.scene.check_pairs(q, jaw, one_each, categories=("self_collision",))
+    assert (st == "ok").all()
+
+
 def test_same_grasp_for_both_hands_collides():
     g = Gripper.from_config(gripper_config("robotiq85"))
     T = np.stack([np.eye(4), np.eye(4)])
@@ -134,12 +158,13 @@ def test_a_pair_whose_receiver_approach_hits_the_giver_arm_is_rejected():
     mirrored pose rejects the mirrored pairs (there the left arm gives). Grasps 0 and 2 (fingers
     closing along the world x) are clear in both directions and stay ``ok``."""
     from pipeline.feasibility.grips import pair_arm_status
+    from pipeline.feasibility.handover import PAIR_STATUSES
     from tests.motion.conftest import JAW, scene
 
     robot, _ = scene()
     _, out = _block_poses()
     got = {
-        (int(h), int(gl), int(gr)): str(s)
+        (int(h), int(gl), int(gr)): PAIR_STATUSES[s]
         for h, gl, gr, s in zip(
             out["pair_handover_id"],
             out["pair_left"],
