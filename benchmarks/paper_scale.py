@@ -57,6 +57,7 @@ def main() -> None:
             "wall_s": wall,
             "per_pair_s": per_pair(ROOT / args.reports, name),
             "load_avg_end": load(),
+            "overrides": args.extra,  # a part run with other overrides (e.g. scale.n_queries)
         }
         result["total_s"] = round(sum(s["wall_s"] for s in result["stages"].values()), 3)
         result["complete"] = all(s in result["stages"] for s in STAGES)

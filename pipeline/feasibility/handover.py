@@ -166,7 +166,10 @@ def solve_poses(
     k = len(spec.obj_T_grasp)
     h_ids = np.repeat(np.arange(lo, hi), k)
     g_ids = np.tile(np.arange(k), hi - lo)
-    out: dict[str, np.ndarray] = {"handover_id": h_ids, "grasp_id": g_ids}
+    out: dict[str, np.ndarray] = {
+        "handover_id": h_ids.astype(np.int32),
+        "grasp_id": g_ids.astype(np.int32),
+    }
     for arm in ARM_NAMES:
         dof = robot.arm(arm).dof
         status = np.full(len(h_ids), OK, dtype="<U20")
@@ -268,7 +271,8 @@ def _pairs(
             index=index,
         )
         status[todo] = np.where(st == OK, _CODE[OK], _CODE[APPROACH_COLLISION])
-    return {"pair_handover_id": h, "pair_left": left, "pair_right": right, "pair_status": status}
+    i32 = {"pair_handover_id": h, "pair_left": left, "pair_right": right}  # the tables' ID type
+    return {**{c: v.astype(np.int32) for c, v in i32.items()}, "pair_status": status}
 
 
 def pair_approach_status(
