@@ -25,6 +25,7 @@ from pipeline.feasibility.grips import (
 from pipeline.robot.broadphase import AABB_MARGIN_M, boxes_may_touch
 from pipeline.robot.collision import OK, STATUS_DTYPE
 from pipeline.robot.gripper import Gripper, GripperObjectChecker, shape_sizes, tcp_T_shapes
+from pipeline.robot.ik import IKParams
 from pipeline.robot.robot import Robot
 from pipeline.vocab import (
     APPROACH_COLLISION,
@@ -53,6 +54,9 @@ class HandoverSpec:
     cone_deg: float | None
     max_pairs_per_pose: int | None  # None: arm-check every gripper-clear pair
     approach_object_check: bool = False  # the held object vs the receiver at its pre-grasp
+    # (k, k) bool: the two grippers' boxes are more than 2 * apart_margin_m apart (None: unknown)
+    pair_apart: np.ndarray | None = None
+    apart_margin_m: float = 0.0
 
 
 def gripper_parts(
@@ -135,19 +139,62 @@ def gripper_pair_clear(
     return out
 
 
-def pair_clearance_rows(
-    lo: int, hi: int, seed: int, g: Gripper, obj_T_grasp: np.ndarray, jaw_m: np.ndarray
+def gripper_pair_apart(
+    g: Gripper,
+    obj_T_grasp: np.ndarray,
+    jaw_m: np.ndarray,
+    left: np.ndarray,
+    right: np.ndarray,
+    margin_m: float,
 ) -> np.ndarray:
-    """Rows ``lo:hi`` of the upper triangle of the pair-clearance matrix: (hi - lo, k) bool.
+    """(n,) bool: the grippers of left grasp ``left[i]`` and right grasp ``right[i]`` are more
+    than ``2 * margin_m`` apart: their boxes, each grown by ``margin_m``, have a separating
+    axis (:func:`~pipeline.robot.broadphase.boxes_may_touch`)."""
+    obj_T_boxes = obj_T_grasp[:, None] @ tcp_T_shapes(g, jaw_m)  # (k, 5, 4, 4)
+    half = shape_sizes(g) / 2.0
+    five = np.arange(len(half))
+    pairs = np.stack(np.meshgrid(five, five, indexing="ij"), axis=-1).reshape(-1, 2)
+    return ~boxes_may_touch(obj_T_boxes, half, obj_T_boxes, half, left, right, pairs, margin_m)
 
-    A chunk worker (``seed`` unused): grasps i (one hand) and j >= i (the other) clear.
+
+def ik_gripper_margin_m(g: Gripper, ik: IKParams) -> float:
+    """How far an IK solution can put a point of the gripper from where its grasp puts it, plus
+    10 µm for the kinematics' and coal's rounding: a solution is within ``tol_m`` and
+    ``tol_rad`` of its TCP target, so a box corner ``r`` from the TCP (the gripper fully open)
+    moves by at most ``tol_m + tol_rad * r``. Two grippers more than twice this apart at their
+    grasps (:func:`gripper_pair_apart`) cannot touch at the two arms' IK solutions."""
+    signs = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1], indexing="ij")).reshape(3, 8).T
+    corners = tcp_T_shapes(g, g.stroke_max_m)[:, None, :3, 3] + signs * shape_sizes(g)[:, None] / 2
+    r = float(np.linalg.norm(corners, axis=-1).max())
+    return ik.tol_m + ik.tol_rad * r + 1e-5
+
+
+CLEAR, APART = 1, 2  # pair-clearance codes (0: the grippers collide)
+
+
+def pair_clearance_rows(
+    lo: int,
+    hi: int,
+    seed: int,
+    g: Gripper,
+    obj_T_grasp: np.ndarray,
+    jaw_m: np.ndarray,
+    margin_m: float,
+) -> np.ndarray:
+    """Rows ``lo:hi`` of the upper triangle of the pair-clearance matrix: (hi - lo, k) uint8.
+
+    A chunk worker (``seed`` unused): for grasps i (one hand) and j >= i (the other), 0 where
+    the grippers collide, :data:`CLEAR` where they do not, :data:`APART` where they are also
+    more than ``2 * margin_m`` apart (:func:`gripper_pair_apart`).
     """
     k = len(jaw_m)
     left = np.repeat(np.arange(lo, hi), k)
     right = np.tile(np.arange(k), hi - lo)
     upper = right >= left
-    out = np.ones(len(left), dtype=bool)
-    out[upper] = gripper_pair_clear(g, obj_T_grasp, jaw_m, left[upper], right[upper])
+    out = np.full(len(left), APART, dtype=np.uint8)
+    clear = gripper_pair_clear(g, obj_T_grasp, jaw_m, left[upper], right[upper])
+    apart = gripper_pair_apart(g, obj_T_grasp, jaw_m, left[upper], right[upper], margin_m)
+    out[upper] = np.where(apart, APART, np.where(clear, CLEAR, 0))
     return out.reshape(hi - lo, k)
 
 
@@ -250,11 +297,17 @@ def _pairs(
         ur, ir = np.unique((h[todo] - lo) * k + right[todo], return_inverse=True)
         uniq, index = {"left": ul, "right": ur}, {"left": il, "right": ir}
         grasp_of = {"left": ul % k, "right": ur % k}
+        apart = None  # pairs whose grippers cannot touch at these IK solutions
+        ik = spec.params.ik or robot.ik_params
+        need = max(ik_gripper_margin_m(robot.grippers[a], ik) for a in ARM_NAMES)
+        if spec.pair_apart is not None and spec.apart_margin_m >= need:
+            apart = spec.pair_apart[left[todo], right[todo]]
         st = robot.scene.check_pairs(  # self collision at these grasps was checked per arm
             {a: rows[f"{a}_q_grasp"][uniq[a]] for a in ARM_NAMES},
             {a: spec.jaw_m[grasp_of[a]] for a in ARM_NAMES},
             index,
             categories=("arm_collision",),
+            grippers_apart=apart,
         )
         status[todo] = np.where(st == OK, _CODE[OK], _CODE[ARM_COLLISION])
         todo, index = todo[st == OK], {a: v[st == OK] for a, v in index.items()}

@@ -113,6 +113,7 @@ class CollisionScene:
         self.model = pin.Model(robot.model)
         self.geom = pin.GeometryModel()
         self.info: list[_Geom] = []
+        self._gripper_geoms: set[int] = set()  # the grippers' boxes (indices into info)
         self.finger_q: dict[str, int] = {}  # arm -> first of its 2 finger q indices
         self.object_q: dict[str, int] = {}  # mode -> first of its 7 q indices
         self._object_joint: dict[str, int] = {}
@@ -194,6 +195,7 @@ class CollisionScene:
                     go = pin.GeometryObject(gname, parent, _se3(T0), box)
                 else:
                     go = pin.GeometryObject(gname, joint, _se3(joint_T_tcp @ T0), box)
+                self._gripper_geoms.add(len(self.info))
                 self._add(go, _Geom(gname, arm_name, link, joint))
 
     def _add_object_joints(self) -> None:
@@ -446,6 +448,7 @@ class CollisionScene:
         rows: dict[str, np.ndarray],
         categories: tuple[str, ...] = ("self_collision", "arm_collision"),
         held: tuple[str, str, np.ndarray] | None = None,
+        grippers_apart: np.ndarray | None = None,
     ) -> np.ndarray:
         """Per-row status of combinations of two arms' configurations, the other joints at home.
 
@@ -455,7 +458,11 @@ class CollisionScene:
         the last needs ``held = (arm, object, tcp_T_obj)``: the object held by ``arm`` at
         tcp_T_obj (m_arm, 4, 4), one per configuration of that arm. Returns (n,) '<U16', the
         same as :meth:`check` of the combined configurations (with ``held_by``, the object
-        checked against the table too; see the module docstring).
+        checked against the table too; see the module docstring). grippers_apart: (n,) bool,
+        rows whose two grippers are known to be apart (the caller's proof, e.g.
+        :func:`pipeline.feasibility.handover.grippers_apart_at_ik`): the broad phase of their
+        arm-arm check leaves the gripper-gripper pairs out; a row it cannot clear still goes to
+        coal with every pair, so the statuses are those of the check without it.
         """
         if (
             set(categories) - {"self_collision", "arm_collision", "object_collision"}
@@ -499,11 +506,17 @@ class CollisionScene:
             ).reshape(-1, 2)
             pairs = pairs[np.argsort(pairs[:, 1], kind="stable")]  # by b: see any_overlap
             ia, ib = rows[arms[0]][todo], rows[arms[1]][todo]
-            near = (
-                any_overlap(box[arms[0]], box[arms[1]], ia, ib, pairs, self._half, self._half)
-                if broad
-                else np.ones(len(todo), dtype=bool)
-            )
+            near = np.ones(len(todo), dtype=bool)
+            if broad:
+                apart = np.zeros(len(todo), dtype=bool)
+                if grippers_apart is not None:
+                    apart = np.asarray(grippers_apart, dtype=bool)[todo]
+                grip = np.isin(pairs, list(self._gripper_geoms)).all(axis=1)  # gripper-gripper
+                for sel, use in ((~apart, pairs), (apart, pairs[~grip])):
+                    if sel.any():
+                        h = self._half
+                        b0, b1 = box[arms[0]], box[arms[1]]
+                        near[sel] = any_overlap(b0, b1, ia[sel], ib[sel], use, h, h)
             if near.any():
                 sub = self._run(self._combined_pool(("arm_collision",)), combined(todo[near]))
                 code[todo[near][sub]] = CATEGORIES.index("arm_collision") + 1

@@ -33,8 +33,11 @@ from pipeline.common import show_progress, timed
 from pipeline.config import Config, GripperConfig, RobotConfig
 from pipeline.errors import ConfigError
 from pipeline.feasibility.handover import (
+    APART,
+    CLEAR,
     PAIR_STATUSES,
     HandoverSpec,
+    ik_gripper_margin_m,
     merge_codes,
     pair_clearance_rows,
     solve_poses,
@@ -54,23 +57,26 @@ log = logging.getLogger(__name__)
 
 
 def pair_clearance(
-    g: Gripper, obj_T_grasp: np.ndarray, jaw_m: np.ndarray, cfg: Config
-) -> np.ndarray:
-    """(k, k) bool: grasps i (one hand) and j (the other) can be held together. Both hands carry
-    the same gripper, so the matrix is symmetric: only its upper triangle is computed."""
+    g: Gripper, obj_T_grasp: np.ndarray, jaw_m: np.ndarray, cfg: Config, margin_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(k, k) bool twice: grasps i (one hand) and j (the other) can be held together, and their
+    grippers are more than ``2 * margin_m`` apart
+    (:func:`~pipeline.feasibility.handover.gripper_pair_apart`). Both hands carry the same
+    gripper, so the matrices are symmetric: only their upper triangle is computed."""
     k = len(jaw_m)
     if k == 0:
-        return np.zeros((0, 0), dtype=bool)
+        return np.zeros((0, 0), dtype=bool), np.zeros((0, 0), dtype=bool)
     rows = map_chunks(
         pair_clearance_rows,
         k,
         compute=cfg.compute,
         seed=cfg.seed,
-        args=(g, obj_T_grasp, jaw_m),
+        args=(g, obj_T_grasp, jaw_m, margin_m),
         chunk_size=max(1, k // 8),
     )
     upper = np.triu(np.concatenate(rows))
-    return upper | upper.T
+    code = np.maximum(upper, upper.T)
+    return code >= CLEAR, code == APART
 
 
 @dataclass
@@ -170,7 +176,9 @@ def run(cfg: Config) -> None:
         )
         obj_T_grasp = grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4)
         jaw = grasps["jaw_width_m"].to_numpy()
-        pair_ok = pair_clearance(gripper, obj_T_grasp, jaw, cfg)
+        # the grippers of a pair more than twice this apart cannot touch at the arms' IK
+        margin = ik_gripper_margin_m(gripper, params.ik or robot.ik_params)
+        pair_ok, pair_apart = pair_clearance(gripper, obj_T_grasp, jaw, cfg, margin)
         spec = HandoverSpec(
             world_T_obj=hp.world_T_obj,
             obj_T_grasp=obj_T_grasp,
@@ -181,6 +189,8 @@ def run(cfg: Config) -> None:
             cone_deg=hcfg.approach_cone_deg,
             max_pairs_per_pose=hcfg.max_pairs_per_pose,
             approach_object_check=hcfg.approach_object_check,
+            pair_apart=pair_apart,
+            apart_margin_m=margin,
         )
         key = fingerprint(
             "status codes",  # the chunks' format: statuses as codes (older chunks: strings)

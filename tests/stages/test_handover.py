@@ -99,6 +99,59 @@ def test_the_pairs_need_no_second_self_check(handover_data):
     assert (st == "ok").all()
 
 
+def test_grippers_known_apart_leave_the_statuses_unchanged(handover_data, monkeypatch):
+    """Pairs whose grippers are more than twice the IK's reach apart in the object frame (an IK
+    solution puts each TCP within 0.1 mm and 1 mrad of its grasp) skip the gripper-gripper
+    pairs in the arm check's broad phase: fewer rows reach coal, and every output is the one
+    without the skip."""
+    from pipeline.feasibility.handover import HandoverSpec, ik_gripper_margin_m, solve_poses
+    from pipeline.inputs.mesh import load_mesh_outputs
+    from pipeline.inputs.robot import key_pose_params, robot_with_object
+    from pipeline.robot import collision
+    from pipeline.stages.handover import pair_clearance
+
+    cfg, poses, _, _, grasps = handover_data
+    parts = load_mesh_outputs(cfg, "ttube").parts
+    robot = robot_with_object(cfg.robot, cfg.gripper, "ttube", parts)
+    g = Gripper.from_config(cfg.gripper)
+    T = grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4)
+    jaw = grasps["jaw_width_m"].to_numpy()
+    params = key_pose_params(cfg)
+    margin = ik_gripper_margin_m(g, params.ik)
+    assert 1e-4 < margin < 5e-4  # 0.1 mm + 1 mrad x the gripper's reach from its TCP
+    ok, apart = pair_clearance(g, T, jaw, cfg, margin)
+    assert apart.any() and not (apart & ~ok).any()
+    base = dict(
+        world_T_obj=poses["world_T_obj"].to_numpy().reshape(-1, 4, 4),
+        obj_T_grasp=T,
+        jaw_m=jaw,
+        open_jaw_m=g.open_jaw(jaw),
+        pair_ok=ok,
+        params=params,
+        cone_deg=cfg.handover.approach_cone_deg,
+        max_pairs_per_pose=None,
+    )
+    coal_rows: list[int] = []
+    run = collision.CollisionScene._run
+
+    def counted(self, pool, Q):  # noqa: ANN001, ANN202
+        coal_rows.append(len(Q))
+        return run(self, pool, Q)
+
+    monkeypatch.setattr(collision.CollisionScene, "_run", counted)
+    outs, n_coal = [], []
+    for known in (None, apart):
+        coal_rows.clear()
+        spec = HandoverSpec(**base, pair_apart=known, apart_margin_m=margin)
+        outs.append(solve_poses(robot, "ttube", spec, 0, poses.height))
+        n_coal.append(sum(coal_rows))
+    assert outs[0].keys() == outs[1].keys()
+    for key in outs[0]:
+        np.testing.assert_array_equal(outs[0][key], outs[1][key], err_msg=key)
+    assert (outs[0]["pair_status"] == 0).sum() > 0  # some pairs reach the arm checks as ok
+    assert n_coal[1] < n_coal[0]
+
+
 def test_same_grasp_for_both_hands_collides():
     g = Gripper.from_config(gripper_config("robotiq85"))
     T = np.stack([np.eye(4), np.eye(4)])
