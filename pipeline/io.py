@@ -112,7 +112,7 @@ def _dumps(obj: Any) -> str:
 def _prepare(df: pl.DataFrame, table: str, path: Path, metadata: dict[str, Any] | None) -> pa.Table:
     schema = schemas.get(table)
     df = schema.validate(df, str(path))
-    if schema.key:
+    if schema.key and not schema.sorted_by_key(df):  # stages mostly build them sorted
         df = df.sort(list(schema.key), maintain_order=True)
     arrow = df.to_arrow()
     meta = {

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import polars as pl
 
 from pipeline.errors import TableError
@@ -53,9 +54,39 @@ class TableSchema:
                     f"{source}: column '{col}' of table '{self.name}' has dtype "
                     f"{df.schema[col]}, expected {dtype}"
                 )
-        if self.key and df.select(self.key).unique().height != df.height:
+        if self.key and self._duplicate_key(df):
             raise TableError(f"{source}: duplicate primary key {self.key} in table '{self.name}'")
         return df.select(list(self.columns))
+
+    def sorted_by_key(self, df: pl.DataFrame) -> bool:
+        """Whether the rows are in (non-decreasing) key order; False for two or more rows when
+        a key has nulls."""
+        return self._adjacent(df)[0]
+
+    def _duplicate_key(self, df: pl.DataFrame) -> bool:
+        """Two rows with the same key: next to each other when the rows are sorted (one pass
+        over adjacent rows: the tables are written sorted, and a hand-over pairs table has
+        ~10^8 rows), else by hashing every key."""
+        is_sorted, equal = self._adjacent(df)
+        if is_sorted:
+            return equal
+        return df.select(self.key).unique().height != df.height
+
+    def _adjacent(self, df: pl.DataFrame) -> tuple[bool, bool]:
+        """(rows in key order, some two adjacent rows with equal keys); (False, False) when a
+        key column has nulls (whose order and equality the hashing check decides)."""
+        n = df.height
+        if n < 2:
+            return True, False
+        if any(df[c].null_count() for c in self.key):
+            return False, False
+        less = np.zeros(n - 1, dtype=bool)
+        equal = np.ones(n - 1, dtype=bool)
+        for c in self.key:  # lexicographic: an earlier column decides unless it is equal
+            a, b = df[c].slice(0, n - 1), df[c].slice(1)
+            less |= equal & (a < b).to_numpy()
+            equal &= (a == b).to_numpy()
+        return bool((less | equal).all()), bool(equal.any())
 
 
 TABLES: dict[str, TableSchema] = {}

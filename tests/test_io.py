@@ -116,3 +116,37 @@ def test_atomic_path_leaves_old_file_on_error(tmp_path):
         raise ValueError
     assert target.read_text().strip().startswith("{")
     assert len(list(tmp_path.iterdir())) == 1
+
+
+def test_sorted_duplicates_rejected(tmp_path):
+    """A table already in key order is checked for duplicates in one pass over adjacent rows."""
+    dup = pl.concat([_parts(reverse=False), _parts(reverse=False)]).sort("part_id")
+    assert schemas.CONVEX_PARTS.sorted_by_key(dup)
+    with pytest.raises(TableError, match="duplicate primary key"):
+        io.write_table(dup, "convex_parts", tmp_path / "x.parquet")
+
+
+def test_key_order_and_duplicates_match_sorting_and_hashing():
+    """On random three-column keys with many ties (and some nulls), the one-pass checks agree
+    with sorting (is the frame its own sort?) and with hashing (unique keys)."""
+    import numpy as np
+
+    schema = schemas.HANDOVER_PAIRS
+    rng = np.random.default_rng(3)
+    for trial in range(300):
+        n = int(rng.integers(0, 12))
+        cols = {c: rng.integers(0, 3, n) for c in ("handover_id", "grasp_left", "grasp_right")}
+        df = pl.DataFrame(
+            {**cols, "status": rng.choice(["ok", "arm_collision"], n)},
+            schema=schema.columns,
+        )
+        if trial % 2:  # sorted frames, with and without duplicates
+            df = df.sort(list(schema.key))
+        if trial % 7 == 0 and n:
+            first = pl.when(pl.int_range(n) == 0).then(None).otherwise(pl.col("grasp_left"))
+            df = df.with_columns(first.alias("grasp_left"))
+        keys = df.select(schema.key)
+        has_null = any(keys[c].null_count() for c in schema.key)
+        in_order = n < 2 or (not has_null and df.equals(df.sort(list(schema.key))))
+        assert schema.sorted_by_key(df) == in_order
+        assert schema._duplicate_key(df) == (keys.unique().height != n)

@@ -97,7 +97,9 @@ def solve_chunk(lo: int, hi: int, seed: int, spec: ChunkSpec) -> dict[str, np.nd
 
 
 def _concat(parts: list[dict[str, np.ndarray]], key: str) -> np.ndarray:
-    return np.concatenate([p[key] for p in parts]) if parts else np.zeros(0)
+    """The chunks' arrays ``key`` as one, dropped from the chunks (so that a paper-scale
+    object's ~10^8 pair rows are not held twice)."""
+    return np.concatenate([p.pop(key) for p in parts]) if parts else np.zeros(0)
 
 
 def _names(index: np.ndarray, vocab: list[str] | tuple[str, ...]) -> pl.Series:
@@ -108,6 +110,10 @@ def _names(index: np.ndarray, vocab: list[str] | tuple[str, ...]) -> pl.Series:
 def grasp_table(parts: list[dict[str, np.ndarray]], dof: dict[str, int]) -> pl.DataFrame:
     cols = schemas.HANDOVER_GRASPS.columns
     frames = []
+    ids = [
+        pl.Series("handover_id", _concat(parts, "handover_id"), dtype=cols["handover_id"]),
+        pl.Series("grasp_id", _concat(parts, "grasp_id"), dtype=cols["grasp_id"]),
+    ]
     for arm in ARM_NAMES:
         index, vocab = merge_codes(
             [p[f"{arm}_status"] for p in parts], [p[f"{arm}_status_names"] for p in parts]
@@ -118,10 +124,7 @@ def grasp_table(parts: list[dict[str, np.ndarray]], dof: dict[str, int]) -> pl.D
             pl.DataFrame(
                 [
                     pl.Series("arm", np.full(len(status), arm), dtype=pl.String),
-                    pl.Series(
-                        "handover_id", _concat(parts, "handover_id"), dtype=cols["handover_id"]
-                    ),
-                    pl.Series("grasp_id", _concat(parts, "grasp_id"), dtype=cols["grasp_id"]),
+                    *ids,
                     status,
                     q_series("q_grasp", _concat(parts, f"{arm}_q_grasp").reshape(-1, dof[arm]), ok),
                     q_series(
