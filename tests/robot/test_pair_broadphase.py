@@ -19,8 +19,17 @@ CATS = (("self_collision", "arm_collision"), ("arm_collision",), ("self_collisio
 ALL = ("self_collision", "arm_collision", "object_collision")
 
 
-def reference_check_pairs(self, arm_q, jaw_m, rows, categories=CATS[0], held=None):  # noqa: ANN001, ANN201
-    """The unoptimised path: every combination through ``check`` (one coal query per pair)."""
+def reference_check_pairs(  # noqa: ANN201
+    self,
+    arm_q,
+    jaw_m,
+    rows,
+    categories=CATS[0],
+    held=None,
+    grippers_apart=None,
+):
+    """The unoptimised path: every combination through ``check`` (one coal query per pair),
+    every pair checked (``grippers_apart``, the caller's proof, is not used)."""
     n = len(next(iter(rows.values())))
     q = np.array(np.broadcast_to(self.robot.q_home, (n, self.robot.nq)))
     for a in arm_q:
