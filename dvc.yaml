@@ -273,6 +273,7 @@ stages:
       - pipeline/errors.py
       - pipeline/frames.py
       - pipeline/io.py
+      - pipeline/parallel.py
       - pipeline/robots.py
       - pipeline/schemas.py
       - pipeline/vocab.py
