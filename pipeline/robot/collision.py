@@ -460,7 +460,7 @@ class CollisionScene:
         same as :meth:`check` of the combined configurations (with ``held_by``, the object
         checked against the table too; see the module docstring). grippers_apart: (n,) bool,
         rows whose two grippers are known to be apart (the caller's proof, e.g.
-        :func:`pipeline.feasibility.handover.grippers_apart_at_ik`): the broad phase of their
+        :func:`pipeline.feasibility.handover.ik_gripper_margin_m`): the broad phase of their
         arm-arm check leaves the gripper-gripper pairs out; a row it cannot clear still goes to
         coal with every pair, so the statuses are those of the check without it.
         """
