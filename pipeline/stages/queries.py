@@ -481,9 +481,14 @@ def check_scene_mode(cfg: Config) -> None:
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
     check_scene_mode(cfg)
+    if cfg.compute.query_jobs < 1:
+        raise ConfigError(
+            f"compute.query_jobs={cfg.compute.query_jobs}: give the number of processes for "
+            "the conditions, 1 (one after another, clean timings) up to 4"
+        )
     robot, obj = cfg.robot.name, cfg.object.name
     assert cfg.gripper is not None
-    n_jobs = min(max(1, cfg.compute.query_jobs), len(cfg.queries.conditions))
+    n_jobs = min(cfg.compute.query_jobs, len(cfg.queries.conditions))
     if cfg.compute.backend == "sequential":
         n_jobs = 1
     if n_jobs == 1:

@@ -149,6 +149,7 @@ def _assert_one_error_line(tmp, tmp_path, overrides: list[str], message: str) ->
         (["queries.n_obstacles=3"], "queries.n_obstacles=3 needs queries.scene=random"),
         (["queries.scene=random"], "queries.scene=random needs queries.n_obstacles=K >= 1"),
         (["queries.scene=busy"], "queries.scene=busy: use fixed or random"),
+        (["compute.query_jobs=0"], "compute.query_jobs=0: give the number of processes"),
     ],
 )
 def test_random_scene_settings_are_one_line_and_exit_2(smoke_data, tmp_path, overrides, message):
