@@ -7,14 +7,16 @@ For every robot/object pair: load the graph and the online inputs as the ``plan`
 (timed once as ``load_s``), draw ``--tasks`` random tasks exactly like the ``queries`` stage
 (same seed and sampler: a feasible stable placement at a random position and yaw, initial then
 goal), and time each task's online cost with the ``auto`` planner and no arm condition:
-IK,CD(G_i) + IK,CD(G_g) + SG + search (``pipeline.regrasp.partial``). Rejected samples (no
-feasible grasp) are not timed. Merges ``{"<robot>/<object>": {"median_online_s": ...,
+IK,CD(G_i) + IK,CD(G_g) + SG + search (``pipeline.regrasp.partial``), G_i and G_g in one
+batched call (``partial_graphs``, its time shared out by rows) with the threads that
+``compute.n_jobs`` gives one process (``online_threads``). Rejected samples (no feasible grasp)
+are not timed. Merges ``{"<robot>/<object>": {"median_online_s": ...,
 "median_search_s": ..., "tasks": ...}}`` into ``--out``. Wall seconds on this machine, one
 process, tasks one after another. Targets (issue 6): median online <= 0.5 s and search <= 50 ms
 at ``scale=paper`` on nextage x ttube; (issue 15) online <= 50 ms.
 
-``profile_per_pose_s`` splits IK,CD of one pose (the timed G_i and G_g built once more, mean
-per pose) into the IK solver (``IKSolver.solve``), coal's batched collision calls
+``profile_per_pose_s`` splits IK,CD of one pose (the timed G_i and G_g built once more in one
+call, half of it) into the IK solver (``IKSolver.solve``), coal's batched collision calls
 (``CollisionScene._run``) and the rest (numpy, the broad phase, Python), by wrapping those two
 functions in this process only.
 """
@@ -37,7 +39,8 @@ from machine import load, machine
 from pipeline.common import rng
 from pipeline.config import CONF_DIR, register_configs
 from pipeline.inputs.online import load_online
-from pipeline.regrasp.partial import partial_graph, solve
+from pipeline.inputs.robot import online_threads
+from pipeline.regrasp.partial import partial_graphs, solve
 from pipeline.runner import to_config
 from pipeline.stages.queries import sample_feasible
 
@@ -92,12 +95,13 @@ def measure(robot: str, obj: str, scale: str, processed: str, n_tasks: int) -> d
     n_success, n_regrasp, n_handover = 0, [], []
     spent = {"ik": 0.0, "coal": 0.0, "ikcd": 0.0}
     for _ in range(n_tasks):
-        gi, _ = sample_feasible(gen, inputs, margin, tries)
-        gg, _ = sample_feasible(gen, inputs, margin, tries)
+        si, _ = sample_feasible(gen, inputs, margin, tries)
+        sg, _ = sample_feasible(gen, inputs, margin, tries)
+        poses = [si.pose, sg.pose]  # what the planner is given (as the queries stage does)
+        gi, gg = partial_graphs(inputs.robot, inputs.obj, poses, inputs.params)
         t = time.perf_counter()
         with _timing(spent):  # the timed partial graphs again, split by phase
-            for g in (gi, gg):
-                partial_graph(inputs.robot, inputs.obj, g.pose, inputs.params)
+            partial_graphs(inputs.robot, inputs.obj, poses, inputs.params)
         spent["ikcd"] += time.perf_counter() - t
         tp = solve(inputs.graphs, gi, gg, "auto", None)
         for k, v in {**tp.timings, "n_init_grips": len(gi), "n_goal_grips": len(gg)}.items():
@@ -122,6 +126,7 @@ def measure(robot: str, obj: str, scale: str, processed: str, n_tasks: int) -> d
         "mean_regrasp": float(np.mean(n_regrasp)) if n_regrasp else 0.0,
         "mean_handover": float(np.mean(n_handover)) if n_handover else 0.0,
         "load_s": load_s,
+        "threads": online_threads(cfg.compute),
         "scale": scale,
         "processed": processed,
         "graph": auto.graph.stats(),

@@ -18,7 +18,7 @@ from pipeline.errors import ConfigError, TableError
 from pipeline.feasibility.grips import KeyPoseParams
 from pipeline.frames import q_matrix
 from pipeline.inputs.mesh import load_mesh_outputs
-from pipeline.inputs.robot import key_pose_params, robot_with_object
+from pipeline.inputs.robot import key_pose_params, online_threads, robot_with_object
 from pipeline.inputs.scene import Scene, load_scene, robot_in_scene
 from pipeline.motion.replanning import ArmGrips, GripIndex
 from pipeline.regrasp.contract import SearchGraph
@@ -69,7 +69,7 @@ def load_online(cfg: Config) -> OnlineInputs:
         table_height_m=cfg.robot.table.height_m,
     )
     parts = load_mesh_outputs(cfg, name).parts
-    base = robot_with_object(cfg.robot, cfg.gripper, name, parts)
+    base = robot_with_object(cfg.robot, cfg.gripper, name, parts, online_threads(cfg.compute))
     assert base.table is not None
     scene = load_scene(cfg, base.table)
     robot = robot_in_scene(base, scene)
@@ -95,7 +95,7 @@ def warm_up(robot: Robot, obj: ObjectGrasps, params: KeyPoseParams, xy: list[flo
     """One tiny IK + collision call per arm, so that the robot's lazily built collision pools
     and IK tables are not billed to the first task's online time."""
     for pid in np.flatnonzero(obj.accessible.any(axis=1))[:1]:
-        g = np.flatnonzero(obj.accessible[pid])[:8]
+        g = np.flatnonzero(obj.accessible[pid])[:64]  # enough rows for the threaded kernels
         tiny = replace(obj, accessible=np.isin(np.arange(obj.accessible.shape[1]), g)[None])
         pose = TaskPose(0, float(xy[0]), float(xy[1]), 0.0)
         partial_graph(robot, replace(tiny, table_T_obj=obj.table_T_obj[[pid]]), pose, params)

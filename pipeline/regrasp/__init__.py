@@ -14,7 +14,7 @@ a path as pick / transfer / regrasp / place    :mod:`~pipeline.regrasp.steps`
 
 from pipeline.regrasp.contract import SearchGraph, contract
 from pipeline.regrasp.kinds import EdgeKind, GraphConfig, Grips, HandoverPairs, NodeKind
-from pipeline.regrasp.partial import PartialGraph, TaskPose, partial_graph, solve
+from pipeline.regrasp.partial import PartialGraph, TaskPose, partial_graph, partial_graphs, solve
 from pipeline.regrasp.search import CONDITIONS, PlanResult, Query, build_search_graphs, plan
 from pipeline.regrasp.steps import Step, format_plan, path_steps
 from pipeline.regrasp.super_graph import SuperGraph, build_super_graph
@@ -38,6 +38,7 @@ __all__ = [
     "contract",
     "format_plan",
     "partial_graph",
+    "partial_graphs",
     "path_steps",
     "plan",
     "solve",

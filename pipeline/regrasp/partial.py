@@ -16,6 +16,7 @@ expansion into steps; ``online_s`` is their sum.
 from __future__ import annotations
 
 import time
+from collections import defaultdict
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
@@ -136,43 +137,70 @@ def partial_graph(
     arms: Sequence[str] = ARM_NAMES,
 ) -> PartialGraph:
     """IK + collision of every table-accessible grasp at ``pose``: one batched call per arm."""
+    return partial_graphs(robot, obj, [pose], params, arms)[0]
+
+
+def partial_graphs(
+    robot: Robot,
+    obj: ObjectGrasps,
+    poses: Sequence[TaskPose],
+    params: KeyPoseParams,
+    arms: Sequence[str] = ARM_NAMES,
+) -> list[PartialGraph]:
+    """:func:`partial_graph` of several poses (G_i and G_g of a task) in one batched call per
+    arm, so that the IK and collision threads share one bigger batch. Every row is computed
+    alone, so each graph is the one :func:`partial_graph` gives; the call's wall time is shared
+    out as ``elapsed_s`` in proportion to each pose's number of rows."""
     t0 = time.perf_counter()
-    world_T_obj = obj.world_T_obj(pose)
-    grasps = np.flatnonzero(obj.accessible[pose.placement_id])
-    n = len(grasps)
-    arm_parts, grasp_parts, q_parts, pre_parts, lift_parts = [], [], [], [], []
-    statuses: dict[str, dict[str, int]] = {}
+    world_T = [obj.world_T_obj(p) for p in poses]
+    grasps = [np.flatnonzero(obj.accessible[p.placement_id]) for p in poses]
+    pose_of = np.repeat(np.arange(len(poses)), [len(g) for g in grasps])
+    rows = np.concatenate([np.zeros(0, np.int64), *grasps])
+    all_T = np.asarray(world_T).reshape(-1, 4, 4)[pose_of]
+    found: list[dict[str, list[np.ndarray]]] = [defaultdict(list) for _ in poses]
+    statuses: list[dict[str, dict[str, int]]] = [{} for _ in poses]
     for name in arms:
         res = table_feasibility(
             robot,
             name,
             obj.name,
-            np.broadcast_to(world_T_obj, (n, 4, 4)).copy(),
-            obj.obj_T_grasp[grasps],
-            obj.jaw_m[grasps],
-            obj.open_jaw_m[grasps],
+            all_T,
+            obj.obj_T_grasp[rows],
+            obj.jaw_m[rows],
+            obj.open_jaw_m[rows],
             params,
         )
-        ok = res.status == OK
-        arm_parts.append(np.full(int(ok.sum()), arm_codes([name])[0]))
-        grasp_parts.append(grasps[ok])
-        q_parts.append(res.q_grasp[ok])
-        pre_parts.append(res.q_pregrasp[ok])
-        lift_parts.append(res.q_lift[ok])
-        values, counts = np.unique(res.status, return_counts=True)
-        statuses[name] = {str(v): int(c) for v, c in zip(values, counts, strict=True)}
-    dof = max((q.shape[1] for q in q_parts), default=0)
-    return PartialGraph(
-        pose=pose,
-        world_T_obj=world_T_obj,
-        arm=_cat_int(arm_parts),
-        grasp=_cat_int(grasp_parts),
-        q=np.concatenate(q_parts) if q_parts else np.zeros((0, dof)),
-        statuses=statuses,
-        elapsed_s=time.perf_counter() - t0,
-        q_pregrasp=np.concatenate(pre_parts) if pre_parts else np.zeros((0, dof)),
-        q_lift=np.concatenate(lift_parts) if lift_parts else np.zeros((0, dof)),
-    )
+        for i, got in enumerate(found):
+            mine = pose_of == i
+            status = res.status[mine]
+            ok = status == OK
+            got["arm"].append(np.full(int(ok.sum()), arm_codes([name])[0]))
+            got["grasp"].append(grasps[i][ok])
+            got["q"].append(res.q_grasp[mine][ok])
+            got["pre"].append(res.q_pregrasp[mine][ok])
+            got["lift"].append(res.q_lift[mine][ok])
+            values, counts = np.unique(status, return_counts=True)
+            statuses[i][name] = {str(v): int(c) for v, c in zip(values, counts, strict=True)}
+    share = (time.perf_counter() - t0) / max(1, len(rows))
+    dof = robot.arm(arms[0]).dof if arms else 0
+    return [
+        PartialGraph(
+            pose=pose,
+            world_T_obj=world_T[i],
+            arm=_cat_int(got["arm"]),
+            grasp=_cat_int(got["grasp"]),
+            q=_cat_q(got["q"], dof),
+            statuses=statuses[i],
+            elapsed_s=share * len(grasps[i]),
+            q_pregrasp=_cat_q(got["pre"], dof),
+            q_lift=_cat_q(got["lift"], dof),
+        )
+        for i, (pose, got) in enumerate(zip(poses, found, strict=True))
+    ]
+
+
+def _cat_q(parts: list[np.ndarray], dof: int) -> FloatArray:
+    return np.concatenate(parts) if parts else np.zeros((0, dof))
 
 
 def _cat_int(parts: list[np.ndarray]) -> IntArray:

@@ -56,6 +56,7 @@ STATUS_DTYPE = "<U16"
 OBJECT_MODES = ("world", "right", "left")
 ENVIRONMENT = ("table", "obstacle")  # fixed world geometry: the table_collision category
 _FINGER_SIDE = {"finger_left": 0, "pad_left": 0, "finger_right": 1, "pad_right": 1}
+MIN_ROWS_PER_THREAD = 16  # a batch gets a thread per this many rows (at most n_threads)
 PROBE_ROWS = 256  # object rows: the broad phase is skipped for the rest of a batch whose
 MAX_NEAR_FRACTION = 0.5  # first PROBE_ROWS rows are near more often than this
 
@@ -640,7 +641,9 @@ class CollisionScene:
         """(n,) bool: any active pair in collision, for extended configurations Q (n, nq_ext)."""
         if len(pool.getGeometryModels()[0].collisionPairs) == 0:
             return np.zeros(len(Q), dtype=bool)
-        out = pin.computeCollisionsInParallel(self.n_threads, pool, np.asfortranarray(Q.T), True)
+        # a few rows run in one thread: a parallel region costs more than it shares
+        threads = max(1, min(self.n_threads, len(Q) // MIN_ROWS_PER_THREAD))
+        out = pin.computeCollisionsInParallel(threads, pool, np.asfortranarray(Q.T), True)
         return np.asarray(out, dtype=bool).reshape(len(Q))
 
     def shapes_at(

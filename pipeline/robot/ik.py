@@ -164,20 +164,44 @@ def _solve_one(P, A, K, tip, lo, hi, target, seed, home, prm, max_iter, n_null, 
 
 
 @nb.njit(cache=True, nogil=True)
+def _solve_row(P, A, K, tip, lo, hi, targets, seeds, home, prm, max_iter, n_null, q_out, ok, t, q):
+    """Row ``t`` of a batch: ``seeds[t, s]`` in turn until one converges; ``q`` is scratch."""
+    if ok[t]:
+        return
+    for s in range(seeds.shape[1]):
+        if _solve_one(
+            P, A, K, tip, lo, hi, targets[t], seeds[t, s], home, prm, max_iter, n_null, q
+        ):
+            ok[t] = True
+            q_out[t] = q
+            return
+
+
+@nb.njit(cache=True, nogil=True)
 def _solve_batch(P, A, K, tip, lo, hi, targets, seeds, home, prm, max_iter, n_null, q_out, ok):
     """For rows with ``ok == False`` try ``seeds[t, s]`` in turn; (n, S, dof) seeds."""
-    dof = A.shape[0]
-    q = np.empty(dof)
+    q = np.empty(A.shape[0])
     for t in range(targets.shape[0]):
-        if ok[t]:
-            continue
-        for s in range(seeds.shape[1]):
-            if _solve_one(
-                P, A, K, tip, lo, hi, targets[t], seeds[t, s], home, prm, max_iter, n_null, q
-            ):
-                ok[t] = True
-                q_out[t] = q
-                break
+        _solve_row(
+            P, A, K, tip, lo, hi, targets, seeds, home, prm, max_iter, n_null, q_out, ok, t, q
+        )
+
+
+@nb.njit(cache=True, nogil=True, parallel=True)
+def _solve_batch_threads(
+    P, A, K, tip, lo, hi, targets, seeds, home, prm, max_iter, n_null, q_out, ok
+):
+    """:func:`_solve_batch` with the rows split over numba's threads (each row alone, so the
+    same q and ok as one thread)."""
+    for t in nb.prange(targets.shape[0]):
+        q = np.empty(A.shape[0])
+        _solve_row(
+            P, A, K, tip, lo, hi, targets, seeds, home, prm, max_iter, n_null, q_out, ok, t, q
+        )
+
+
+# below this many rows a batch runs in the calling thread (a parallel region costs ~10 µs)
+MIN_ROWS_PER_THREAD = 16
 
 
 class WristBound:
@@ -229,8 +253,15 @@ def _features(world_T_tcp: np.ndarray, rot_scale: float) -> np.ndarray:
 class IKSolver:
     """Batched IK for one serial chain (build once per process; holds a seed table)."""
 
-    def __init__(self, chain: SerialChain, home: np.ndarray, params: IKParams | None = None):
+    def __init__(
+        self,
+        chain: SerialChain,
+        home: np.ndarray,
+        params: IKParams | None = None,
+        n_threads: int = 1,
+    ):
         self.chain = chain
+        self.n_threads = max(1, int(n_threads))  # numba threads per batch (rows independent)
         self.home = np.asarray(home, dtype=np.float64).copy()
         self.params = params or IKParams()
         p = self.params
@@ -254,6 +285,15 @@ class IKSolver:
             self._tree = cKDTree(np.concatenate([feats, feats_neg]))
             self._table_q = np.concatenate([q, q])
         return self._tree, self._table_q
+
+    def _batch(self, n_rows: int):  # type: ignore[no-untyped-def]
+        """The batch kernel for ``n_rows`` rows: threaded when there are threads to share."""
+        most = int(nb.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+        threads = min(self.n_threads, most, n_rows // MIN_ROWS_PER_THREAD)
+        if threads <= 1:
+            return _solve_batch
+        nb.set_num_threads(threads)
+        return _solve_batch_threads
 
     def table_configs(self) -> np.ndarray:
         """The seed table's configurations: (table_size, dof) rad (built on first use)."""
@@ -279,7 +319,8 @@ class IKSolver:
         cut = ~self.bound.may_reach(targets)
         ok = cut.copy()
         args = (c.parent_T_joint, c.axis, c.kind, c.last_T_tcp, c.lower, c.upper, targets)
-        _solve_batch(*args, first, self.home, self._prm, p.iters_first, p.iters_null, q_out, ok)
+        batch = self._batch(int(n - cut.sum()))
+        batch(*args, first, self.home, self._prm, p.iters_first, p.iters_null, q_out, ok)
         todo = np.flatnonzero(~ok)
         if len(todo) and p.n_table_seeds > 0:
             tree, table_q = self._table()
@@ -288,7 +329,7 @@ class IKSolver:
             _, idx = tree.query(feats, k=k, eps=p.table_eps)
             seeds = np.ascontiguousarray(table_q[np.asarray(idx).reshape(len(todo), k)])
             sub_q, sub_ok = q_out[todo].copy(), np.zeros(len(todo), dtype=np.bool_)
-            _solve_batch(
+            self._batch(len(todo))(
                 *args[:-1],
                 targets[todo],
                 seeds,

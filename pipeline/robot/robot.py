@@ -113,7 +113,7 @@ class Robot:
         key = (arm, params or self.ik_params)
         if key not in self._ik:
             a = self.arm(arm)
-            self._ik[key] = IKSolver(a.chain, a.home, key[1])
+            self._ik[key] = IKSolver(a.chain, a.home, key[1], self.n_threads)
         return self._ik[key]
 
     def ik(

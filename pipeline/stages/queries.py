@@ -22,6 +22,10 @@ only with a validated trajectory (``queries.motion``, on by default): the plan i
 key configurations and planned with ``motion.planner``; a blocked segment removes its graph
 edge and that planner's graph is searched again (the paper's Alg. 1); the trajectory must pass
 the independent validator. ``graph_success`` keeps the graph search's own verdict beside it.
+The task's G_i and G_g that the planners use are computed again once both poses are drawn, as a
+planner given the task would: in one batched call, with this process's share of the cores as
+IK and collision threads (:func:`~pipeline.inputs.robot.online_threads`); that call is Table I's
+IK,CD time, shared out by rows. Rows are computed alone, so these are the sampler's graphs.
 Tasks run one after another in this process, so their timings are not disturbed by each other;
 ``compute.query_jobs=N`` runs the conditions in N processes instead (the same tables but the
 timings; each process loads the graphs, ~5 GB at ``scale=paper``).
@@ -60,6 +64,7 @@ from pipeline.regrasp.partial import (
     count_paths,
     make_query,
     partial_graph,
+    partial_graphs,
     solve,
     step_poses,
 )
@@ -253,8 +258,8 @@ def compute(
         if cfg.queries.n_obstacles > 0:
             boxes = task_boxes(cfg, inputs, cond, i, gi, gg, radius)
             task_inputs = in_cell(inputs, boxes, parts or [])
-            gi = partial_graph(task_inputs.robot, inputs.obj, gi.pose, inputs.params)
-            gg = partial_graph(task_inputs.robot, inputs.obj, gg.pose, inputs.params)
+        # the planner is given the two poses: G_i and G_g again, in one batched call (timed)
+        gi, gg = partial_graphs(task_inputs.robot, inputs.obj, [gi.pose, gg.pose], inputs.params)
         plans, timed_plan, n_paths = solve_task(task_inputs, gi, gg, planners, cond)
         rows = []
         for k, tp in enumerate(plans):

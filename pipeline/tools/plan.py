@@ -33,7 +33,7 @@ from pipeline.motion.replanning import search_in_scene
 from pipeline.regrasp.partial import (
     TaskPlan,
     TaskPose,
-    partial_graph,
+    partial_graphs,
     solve,
     step_poses,
 )
@@ -110,8 +110,7 @@ def run(cfg: Config) -> None:
                 print(f"no plan: {name} pose blocked by {hit}")
                 out.unlink(missing_ok=True)
                 return
-    gi = partial_graph(inputs.robot, inputs.obj, init, inputs.params)
-    gg = partial_graph(inputs.robot, inputs.obj, goal, inputs.params)
+    gi, gg = partial_graphs(inputs.robot, inputs.obj, [init, goal], inputs.params)
     tp = solve(inputs.graphs, gi, gg, task.planner, task.condition)
     if tp.success and inputs.scene is not None and inputs.scene.obstacles:
         key = graph_key(task.planner, task.condition) if task.condition else task.planner

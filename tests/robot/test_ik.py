@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import pytest
 
@@ -158,3 +159,26 @@ def test_the_wrist_bound_holds_for_chains_with_offsets_and_prismatic_joints() ->
         far = T.copy()
         far[:, :3, 3] += 3.0
         assert not bound.may_reach(far).any()
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_threads_give_the_same_solutions(robots: dict[str, Robot], name: str) -> None:
+    """The threaded batch kernel (online planning, ``n_threads`` > 1) solves every row alone:
+    the same q and ok, bit for bit, as one thread, on solvable and on failing rows."""
+    from pipeline.robot.ik import IKSolver
+
+    robot = robots[name]
+    a = robot.arm("left")
+    gen = np.random.default_rng(23)
+    reachable = robot.fk("left", gen.uniform(a.lower, a.upper, (150, a.dof)))
+    T = np.concatenate([reachable, _random_poses(gen, 150, a.chain.parent_T_joint[0][:3, 3], 0.5)])
+    one = IKSolver(a.chain, a.home, robot.ik_params)
+    two = IKSolver(a.chain, a.home, robot.ik_params, n_threads=2)
+    if numba.config.NUMBA_NUM_THREADS >= 2:
+        assert two._batch(len(T)).__name__ == "_solve_batch_threads"  # the threaded kernel
+    assert two._batch(20).__name__ == "_solve_batch"  # a few rows stay in this thread
+    q1, ok1 = one.solve(T)
+    q2, ok2 = two.solve(T)
+    np.testing.assert_array_equal(q2, q1)
+    np.testing.assert_array_equal(ok2, ok1)
+    assert ok1.any() and not ok1.all()

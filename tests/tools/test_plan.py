@@ -206,3 +206,46 @@ def test_impossible_tasks_report_the_reason(online, partials):
     assert tp.result.failure == DISCONNECTED and tp.reason.startswith("disconnected: ")
     assert isinstance(tp.result.path_cost, float) and math.isinf(tp.result.path_cost)
     assert list(tp.timings) == ["ikcd_init_s", "ikcd_goal_s", "sg_s", "search_s", "online_s"]
+
+
+def test_the_two_poses_in_one_batch_give_the_same_partial_graphs(online, partials):
+    """``partial_graphs`` (G_i and G_g in one batched call per arm, the threaded online path)
+    gives each pose the graph ``partial_graph`` gives it alone, and shares its time by rows."""
+    from pipeline.regrasp.partial import partial_graphs
+
+    _, _, inp = online
+    assert inp.robot.n_threads >= 1
+    poses = [p.pose for p in partials[:6]]
+    batched = partial_graphs(inp.robot, inp.obj, poses, inp.params)
+    for alone, got in zip(partials[:6], batched, strict=True):
+        assert got.pose == alone.pose
+        assert got.statuses == alone.statuses
+        for key in ("arm", "grasp", "q", "q_pregrasp", "q_lift", "world_T_obj"):
+            np.testing.assert_array_equal(getattr(got, key), getattr(alone, key))
+    rows = np.array([inp.obj.accessible[p.placement_id].sum() for p in poses], dtype=float)
+    shares = np.array([g.elapsed_s for g in batched])
+    assert shares.sum() > 0
+    np.testing.assert_allclose(shares / shares.sum(), rows / rows.sum())
+    assert partial_graphs(inp.robot, inp.obj, [], inp.params) == []
+
+
+@pytest.mark.parametrize(
+    ("overrides", "expected"),
+    [
+        ({"backend": "loky", "n_jobs": -1}, "cores"),
+        ({"backend": "sequential", "n_jobs": -1}, 1),
+        ({"backend": "loky", "n_jobs": 3}, 3),
+        ({"backend": "loky", "n_jobs": 4, "query_jobs": 2}, 2),
+        ({"backend": "loky", "n_jobs": 2, "query_jobs": 4}, 1),
+    ],
+)
+def test_online_threads_share_the_cores_among_the_query_processes(online, overrides, expected):
+    from dataclasses import replace
+
+    from joblib import cpu_count
+
+    from pipeline.inputs.robot import online_threads
+
+    _, cfg, _ = online
+    got = online_threads(replace(cfg.compute, **overrides))
+    assert got == (cpu_count() if expected == "cores" else expected)
