@@ -208,6 +208,8 @@ class ComputeConfig:
     address: str | None = MISSING  # scheduler address for dask / ray
     # processes for the queries stage's conditions; 1: one after another (timings undisturbed)
     query_jobs: int = 1
+    # stop a stage early, with one line, when its results will not fit in memory (handover, graph)
+    memory_check: bool = True
 
 
 @dataclass

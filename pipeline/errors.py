@@ -31,3 +31,9 @@ class TableError(PipelineError):
 
 class RobotModelError(InputError):
     """A robot description that cannot be used (bad URDF, missing joint, broken chain, ...)."""
+
+
+class ResourceError(PipelineError):
+    """The job needs more memory than this machine has (found before the kernel would kill it)."""
+
+    exit_code = 3

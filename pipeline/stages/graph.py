@@ -19,7 +19,7 @@ import numpy as np
 import polars as pl
 
 from pipeline import catalog, io, schemas
-from pipeline.common import timed
+from pipeline.common import check_memory, timed
 from pipeline.config import Config
 from pipeline.frames import q_matrix, q_series
 from pipeline.regrasp.kinds import prepare_inputs
@@ -33,6 +33,9 @@ from pipeline.regrasp.super_graph import (
 )
 
 log = logging.getLogger(__name__)
+
+# the build's peak per hand-over edge: 9.6 GB for 37.5 M pairs (hrp2kai x planerear, paper scale)
+BYTES_PER_HANDOVER_EDGE = 256
 
 
 def ok_grips(df: pl.DataFrame, pose_col: str) -> Grips:
@@ -96,6 +99,16 @@ def run(cfg: Config) -> None:
         ikcd = catalog.read(cfg, "ikcd")
         hg = catalog.read(cfg, "handover_grasps")
         hp = catalog.read(cfg, "handover_pairs")
+        n_pairs = int((hp["status"] == "ok").sum())
+        if cfg.compute.memory_check:
+            check_memory(
+                f"graph {robot}/{obj}",
+                n_pairs * BYTES_PER_HANDOVER_EDGE,
+                f"{n_pairs / 1e6:.1f} M hand-over pairs at ~{BYTES_PER_HANDOVER_EDGE} B each",
+                "use a machine with more memory, or fewer hand-over poses or grasps upstream "
+                "(scale.handover_lattice, scale.icosphere_level, scale.n_rolls, the grasp scale);"
+                " compute.memory_check=false skips this check",
+            )
         cross = cfg.graph.allow_cross_arm_table_regrasp
         graph, nodes, edges = compute(
             ok_grips(ikcd, "pose_id"), ok_grips(hg, "handover_id"), ok_pairs(hp), n_grasps, cross

@@ -29,7 +29,7 @@ import numpy as np
 import polars as pl
 
 from pipeline import catalog, io, schemas
-from pipeline.common import show_progress, timed
+from pipeline.common import MemoryBudget, held_bytes, show_progress, timed
 from pipeline.config import Config, GripperConfig, RobotConfig
 from pipeline.errors import ConfigError
 from pipeline.feasibility.handover import (
@@ -46,7 +46,7 @@ from pipeline.frames import q_series
 from pipeline.geometry import poses as gp
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.robot import key_pose_params, robot_with_object
-from pipeline.parallel import ResumableChunks, fingerprint, map_chunks
+from pipeline.parallel import ResumableChunks, chunk_bounds, fingerprint, map_chunks
 from pipeline.robot.collision import OK
 from pipeline.robot.diagnose import why_empty
 from pipeline.robot.gripper import Gripper
@@ -54,6 +54,11 @@ from pipeline.robots import load_robot
 from pipeline.vocab import APPROACH_CONE, ARM_NAMES
 
 log = logging.getLogger(__name__)
+
+# the stage's peak memory per byte of chunk results it holds (the tables and their writing):
+# 2.36 GB peak for 0.50 GB of results on nextage x ttube at a third of the paper lattice
+# (13 M candidate pairs, 2.8 M grasp rows), rounded up
+PEAK_PER_HELD_BYTE = 5.0
 
 
 def pair_clearance(
@@ -207,6 +212,26 @@ def run(cfg: Config) -> None:
             jaw,
         )
         chunks = ResumableChunks(out_dir / ".partial" / key)
+        budget = MemoryBudget(
+            f"handover {robot_name}/{obj}",
+            len(chunk_bounds(len(hp.position_id), hcfg.poses_per_chunk)),
+            PEAK_PER_HELD_BYTE if cfg.compute.memory_check else 0.0,
+            f"{len(obj_T_grasp)} grasps at {len(hp.position_id)} hand-over poses; use a machine "
+            "with more memory (the finished chunks are kept and resumed), or fewer poses or "
+            "grasps (scale.handover_lattice, scale.icosphere_level, scale.n_rolls, the grasp "
+            "scale); compute.memory_check=false skips this check",
+        )
+
+        def resume(i: int) -> dict[str, np.ndarray] | None:
+            got = chunks.load(i)
+            if got is not None:
+                budget.add(held_bytes(got))
+            return got
+
+        def keep(i: int, got: dict[str, np.ndarray]) -> None:
+            chunks.save(i, got)
+            budget.add(held_bytes(got))
+
         parts = map_chunks(
             solve_chunk,
             len(hp.position_id),
@@ -216,8 +241,8 @@ def run(cfg: Config) -> None:
             desc=f"handover {robot_name}/{obj}",
             progress=show_progress(cfg),
             chunk_size=hcfg.poses_per_chunk,
-            skip=chunks.load,
-            on_result=chunks.save,
+            skip=resume,
+            on_result=keep,
         )
         dof = {arm: robot.arm(arm).dof for arm in ARM_NAMES}
         grasps_df = (

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import polars as pl
@@ -61,6 +62,7 @@ def test_counts_match_super_graph_stats(graph_data):
     timing = json.loads(timing_path(cfg, "graph", "nextage", "ttube").read_text())
     assert timing["nodes"] == stats["nodes"] and timing["edges"] == stats["edges"]
     assert timing["wall_s"] >= 0
+    assert 0 < timing["peak_rss_gb"] < 64  # the process's peak resident memory, GB
 
 
 def test_grip_nodes_carry_their_configuration(graph_data):
@@ -96,3 +98,32 @@ def test_cross_arm_switch_must_match_the_built_graph(graph_data):
             load_search_graphs(cfg)
     finally:
         cfg.graph.allow_cross_arm_table_regrasp = False
+
+
+def test_a_graph_that_will_not_fit_in_memory_stops_before_building(graph_data, monkeypatch):
+    """Hand-over pairs times the build's bytes per edge above what is available: one line
+    naming the pair, the count and the fix, raised before anything is built or written."""
+    import pipeline.common as common
+    from pipeline.errors import ResourceError
+    from pipeline.registry import COMMANDS
+    from tests.conftest import SMOKE, make_config
+
+    cfg, _, _ = graph_data
+    edges = catalog.path(cfg, "edges", robot="nextage", object="ttube")
+    before = edges.stat().st_mtime_ns
+    n_pairs = (
+        io.read_table(catalog.path(cfg, "handover_pairs"), "handover_pairs")["status"] == "ok"
+    ).sum()
+    assert n_pairs > 0
+    monkeypatch.setattr(common, "available_bytes", lambda: 1000)
+    run = COMMANDS["graph"].load().run
+    with pytest.raises(ResourceError) as err:
+        run(make_config(Path(cfg.paths.processed).parent, ["stage=graph", *SMOKE]))
+    msg = str(err.value)
+    assert msg.startswith("graph nextage/ttube: needs about ") and "\n" not in msg
+    assert f"{n_pairs / 1e6:.1f} M hand-over pairs" in msg and "memory_check=false" in msg
+    assert edges.stat().st_mtime_ns == before  # nothing rewritten
+    off = make_config(
+        Path(cfg.paths.processed).parent, ["stage=graph", *SMOKE, "compute.memory_check=false"]
+    )
+    run(off)  # the check turned off: the stage runs

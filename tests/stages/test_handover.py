@@ -10,7 +10,7 @@ from pipeline import catalog, io
 from pipeline.feasibility.handover import gripper_pair_clear
 from pipeline.robot.gripper import Gripper
 from pipeline.robots import load_robot
-from tests.conftest import run_stage
+from tests.conftest import make_config, run_stage
 from tests.robot.helpers import gripper_config
 
 
@@ -325,3 +325,56 @@ def test_a_cap_keeps_the_fewest_regrasps_on_99_percent_of_tasks(smoke_data):
     agree = np.mean([f == p for f, p in zip(full, part, strict=True)])
     print(f"cap {cap}: {kept.height}/{n_ok} ok pairs kept; fewest counts agree on {agree:.1%}")
     assert agree >= 0.99, f"capped at {cap} pairs per pose: fewest counts agree on {agree:.0%}"
+
+
+def test_a_run_that_will_not_fit_in_memory_stops_early_with_one_line(smoke_data, monkeypatch):
+    """With (pretend) 1 MB available the stage stops after its first chunks, names the job,
+    the projection and the fix, writes no table, and keeps the finished chunks to resume."""
+    import pipeline.common as common
+    from pipeline.errors import ResourceError
+
+    tmp, _ = smoke_data
+    args = ["robot=nextage", "object=ttube", "scale=smoke", "compute.n_jobs=1"]
+    own = tmp / "memory" / "processed"  # the session's upstream, a handover folder of its own
+    own.mkdir(parents=True)
+    for stage in ("mesh", "grasps"):
+        (own / stage).symlink_to(tmp / "processed" / stage)
+    cfg = make_config(tmp / "memory", ["stage=handover", *args])
+    monkeypatch.setattr(common, "available_bytes", lambda: 1_000_000)
+    with pytest.raises(ResourceError) as err:
+        run_stage(tmp / "memory", "handover", [*args, "handover.poses_per_chunk=8"])
+    msg = str(err.value)
+    assert "\n" not in msg and msg.startswith("handover nextage/ttube: needs about ")
+    assert "GB is available" in msg and "compute.memory_check=false" in msg
+    d = catalog.output_dir(cfg, "handover", robot="nextage", object="ttube")
+    assert not list(d.glob("*.parquet"))  # nothing half-written
+    assert list((d / ".partial").rglob("*")), "the finished chunks are kept for resuming"
+    # the check can be turned off: the same run then completes from the kept chunks
+    run_stage(
+        tmp / "memory",
+        "handover",
+        [*args, "handover.poses_per_chunk=8", "compute.memory_check=false"],
+    )
+    assert (d / "handover_pairs.parquet").is_file() and not (d / ".partial").exists()
+
+
+def test_the_memory_budget_projects_from_the_chunks_done() -> None:
+    from pipeline.common import MemoryBudget
+    from pipeline.errors import ResourceError
+
+    have = {"bytes": 10_000}
+    b = MemoryBudget("job", 20, 2.0, "fix it", min_fraction=0.2, available=lambda: have["bytes"])
+    for _ in range(3):
+        b.add(1_000)  # fewer than 4 chunks in: no projection yet
+    b2 = MemoryBudget("job", 20, 2.0, "fix it", min_fraction=0.2, available=lambda: 1e12)
+    for _ in range(20):
+        b2.add(1_000)  # plenty available: never raises
+    with pytest.raises(
+        ResourceError,
+        match=r"job: needs about 0\.0 GB more memory \(projected "
+        r"from 4 of 20 chunks\), and 0\.0 GB is available; fix it",
+    ):
+        b.add(1_000)  # 4 of 20 chunks: 20 kB projected, 2 x 20 kB - 4 kB > 10 kB
+    off = MemoryBudget("job", 20, 0.0, "fix it", available=lambda: 0)
+    for _ in range(20):
+        off.add(10**9)  # peak_per_held 0 (compute.memory_check=false): never raises
