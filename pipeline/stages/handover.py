@@ -55,9 +55,10 @@ from pipeline.vocab import APPROACH_CONE, ARM_NAMES
 
 log = logging.getLogger(__name__)
 
-# the stage's peak memory per byte of chunk results it holds (the tables and their writing):
-# 2.36 GB peak for 0.50 GB of results on nextage x ttube at a third of the paper lattice
-# (13 M candidate pairs, 2.8 M grasp rows), rounded up
+# the stage's peak memory per byte of chunk results it holds (the tables and their writing),
+# at scale=paper: 5.84 GB for 1.30 GB on nextage x ttube (35 M candidate pairs), 13.6 GB for
+# 3.32 GB on nextage x drill (124 M); rounded up, as the projection from the first 5 % of the
+# chunks came out 9 % and 14 % low
 PEAK_PER_HELD_BYTE = 5.0
 
 
