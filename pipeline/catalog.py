@@ -90,9 +90,12 @@ def output_dir(cfg: Config, stage: str, **keys: str) -> Path:
     return stage_dir(cfg, stage, axes, **keys)
 
 
-def read(cfg: Config, table: str, **keys: str) -> pl.DataFrame:
-    """Read and validate ``table`` (:func:`pipeline.io.read_table`)."""
-    return io.read_table(path(cfg, table, **keys), table)
+def read(
+    cfg: Config, table: str, where: tuple[str, str] | None = None, **keys: str
+) -> pl.DataFrame:
+    """Read and validate ``table`` (:func:`pipeline.io.read_table`; ``where``: only the rows
+    whose column equals a value)."""
+    return io.read_table(path(cfg, table, **keys), table, where)
 
 
 def read_metadata(cfg: Config, table: str, **keys: str) -> dict[str, Any]:

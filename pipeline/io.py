@@ -19,6 +19,7 @@ from typing import Any
 
 import polars as pl
 import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 import trimesh
 
@@ -167,13 +168,28 @@ def _check_header(pf: pq.ParquetFile, path: Path, table: str) -> dict[bytes, byt
     return meta
 
 
-def read_table(path: str | os.PathLike[str], table: str) -> pl.DataFrame:
-    """Read and validate a table; errors name the file and the column."""
+def read_table(
+    path: str | os.PathLike[str], table: str, where: tuple[str, str] | None = None
+) -> pl.DataFrame:
+    """Read and validate a table; errors name the file and the column.
+
+    ``where = (column, value)``: only the rows whose string ``column`` equals ``value``, filtered
+    while the row groups are read (a stage that needs the feasible rows of a 10^8-row table
+    never holds the others), in the file's order.
+    """
     path = Path(path)
     pf = _open(path, table)
     _check_header(pf, path, table)
     try:
-        df = pl.from_arrow(pf.read())
+        if where is None:
+            df = pl.from_arrow(pf.read())
+        elif where[0] not in pf.schema_arrow.names:
+            raise TableError(f"{path}: table '{table}' has no column '{where[0]}' to select on")
+        else:
+            batches = (b.filter(pc.equal(b.column(where[0]), where[1])) for b in pf.iter_batches())
+            df = pl.from_arrow(pa.Table.from_batches(batches, schema=pf.schema_arrow))
+    except TableError:
+        raise
     except Exception as exc:
         raise TableError(f"{path}: corrupted table '{table}' ({exc})") from None
     assert isinstance(df, pl.DataFrame)

@@ -150,3 +150,31 @@ def test_key_order_and_duplicates_match_sorting_and_hashing():
         in_order = n < 2 or (not has_null and df.equals(df.sort(list(schema.key))))
         assert schema.sorted_by_key(df) == in_order
         assert schema._duplicate_key(df) == (keys.unique().height != n)
+
+
+def test_reading_only_the_rows_of_a_value_equals_filtering_after_reading(tmp_path):
+    """``where`` filters while the batches are read (more than one batch here): the same rows in
+    the same order as reading all and filtering; an unknown column is one error naming it."""
+    import numpy as np
+
+    n = 150_000
+    gen = np.random.default_rng(2)
+    df = pl.DataFrame(
+        {
+            "handover_id": np.repeat(np.arange(n // 50), 50).astype(np.int32),
+            "grasp_left": np.tile(np.arange(50), n // 50).astype(np.int32),
+            "grasp_right": np.zeros(n, dtype=np.int32),
+            "status": gen.choice(["ok", "arm_collision", "gripper_collision"], n),
+        },
+        schema=schemas.HANDOVER_PAIRS.columns,
+    )
+    path = tmp_path / "pairs.parquet"
+    io.write_table(df, "handover_pairs", path)
+    assert pq.ParquetFile(path).metadata.num_rows == n
+    full = io.read_table(path, "handover_pairs")
+    got = io.read_table(path, "handover_pairs", where=("status", "ok"))
+    want = full.filter(pl.col("status") == "ok")
+    assert 0 < got.height < n and got.equals(want)
+    assert io.read_table(path, "handover_pairs", where=("status", "none")).height == 0
+    with pytest.raises(TableError, match="has no column 'stat' to select on"):
+        io.read_table(path, "handover_pairs", where=("stat", "ok"))

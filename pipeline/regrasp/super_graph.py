@@ -376,8 +376,8 @@ def build_super_graph(
         n_hold=nd,
         n_table_edges=nte,
         **_node_arrays(table, handover, rest_keys, hold_keys, shared, g),
-        edge_src=src.astype(np.int64),
-        edge_dst=dst.astype(np.int64),
+        edge_src=src.astype(np.int64, copy=False),  # no second copy of ~10^8 edges
+        edge_dst=dst.astype(np.int64, copy=False),
         edge_kind=kind,
         edge_base=BASE_COST[kind],
         edge_tie=weight * np.clip(np.nan_to_num(dist / scale, nan=0.0), config.min_tie, 1.0),

@@ -31,17 +31,24 @@ from pipeline.regrasp.super_graph import (
     arm_codes,
     build_super_graph,
 )
+from pipeline.vocab import OK
 
 log = logging.getLogger(__name__)
 
-# the build's peak per hand-over edge: 9.6 GB for 37.5 M pairs (hrp2kai x planerear, paper scale)
-BYTES_PER_HANDOVER_EDGE = 256
+# the stage's peak per hand-over pair: 2.64 GB for 15.2 M on nextage x ttube at paper scale
+# (reading only the feasible rows; 5.22 GB when it read all 34.8 M candidates), rounded up
+BYTES_PER_HANDOVER_EDGE = 175
+
+
+def _ok(df: pl.DataFrame) -> pl.DataFrame:
+    """The rows with status ok (the frame itself when it holds no others: no copy)."""
+    return df if (df["status"] == OK).all() else df.filter(pl.col("status") == OK)
 
 
 def ok_grips(df: pl.DataFrame, pose_col: str) -> Grips:
     """Feasible rows (status ok) of ``ikcd`` (pose_col pose_id) or ``handover_grasps``
     (handover_id) as :class:`Grips` with ``q`` = q_grasp, (n, dof) rad."""
-    ok = df.filter(pl.col("status") == "ok")
+    ok = _ok(df)
     return Grips(
         arm_codes(ok["arm"].to_numpy()),
         ok[pose_col].to_numpy(),
@@ -51,7 +58,7 @@ def ok_grips(df: pl.DataFrame, pose_col: str) -> Grips:
 
 
 def ok_pairs(df: pl.DataFrame) -> HandoverPairs:
-    ok = df.filter(pl.col("status") == "ok")
+    ok = _ok(df)
     return HandoverPairs(
         ok["handover_id"].to_numpy(), ok["grasp_left"].to_numpy(), ok["grasp_right"].to_numpy()
     )
@@ -97,9 +104,13 @@ def run(cfg: Config) -> None:
     with timed(cfg, "graph", robot, obj) as info:
         n_grasps = catalog.read(cfg, "grasps").height
         ikcd = catalog.read(cfg, "ikcd")
-        hg = catalog.read(cfg, "handover_grasps")
-        hp = catalog.read(cfg, "handover_pairs")
-        n_pairs = int((hp["status"] == "ok").sum())
+        # the feasible rows only, filtered while reading (drill: 98 M of 124 M pairs), and
+        # each frame dropped once it is arrays
+        hg = catalog.read(cfg, "handover_grasps", where=("status", OK))
+        handover = ok_grips(hg, "handover_id")
+        del hg
+        pairs = ok_pairs(catalog.read(cfg, "handover_pairs", where=("status", OK)))
+        n_pairs = len(pairs)
         if cfg.compute.memory_check:
             check_memory(
                 f"graph {robot}/{obj}",
@@ -110,9 +121,9 @@ def run(cfg: Config) -> None:
                 " compute.memory_check=false skips this check",
             )
         cross = cfg.graph.allow_cross_arm_table_regrasp
-        graph, nodes, edges = compute(
-            ok_grips(ikcd, "pose_id"), ok_grips(hg, "handover_id"), ok_pairs(hp), n_grasps, cross
-        )
+        table = ok_grips(ikcd, "pose_id")
+        del ikcd
+        graph, nodes, edges = compute(table, handover, pairs, n_grasps, cross)
         stats = graph.stats()
         meta = {
             "robot": robot,
