@@ -169,6 +169,13 @@ def peak_rss_bytes() -> int:
     return int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024
 
 
+def current_rss_bytes() -> int:
+    """This process's resident memory now, bytes (psutil)."""
+    import psutil
+
+    return int(psutil.Process().memory_info().rss)
+
+
 def available_bytes() -> int:
     """Memory the system can still give processes without swapping (psutil), bytes."""
     import psutil
@@ -213,6 +220,13 @@ class MemoryBudget:
         need = self.peak_per_held * projected - self.held
         basis = f"projected from {self.chunks} of {self.n_chunks} chunks"
         check_memory(self.what, need, basis, self.fix, self.available)
+
+
+MEMORY_FIX = (
+    "use a machine with more memory, or fewer hand-over poses or grasps upstream "
+    "(scale.handover_lattice, scale.icosphere_level, scale.n_rolls, the grasp scale); "
+    "compute.memory_check=false skips this check"
+)
 
 
 def check_memory(what: str, need: float, basis: str, fix: str, available: Any = None) -> None:

@@ -13,6 +13,7 @@ import numpy as np
 import polars as pl
 
 from pipeline import catalog
+from pipeline.common import MEMORY_FIX, check_memory
 from pipeline.config import Config, TableConfig
 from pipeline.errors import ConfigError, TableError
 from pipeline.feasibility.grips import KeyPoseParams
@@ -27,6 +28,10 @@ from pipeline.regrasp.partial import ObjectGrasps, TaskPose, partial_graph
 from pipeline.regrasp.search import build_search_graphs
 from pipeline.robot.gripper import Gripper
 from pipeline.robot.robot import Robot
+
+# peak memory of loading the search graphs per hand-over edge of the graph: 24.1 GB for
+# nextage x drill's 98 M at scale=paper, 4.5 GB for nextage x ttube's 15 M (measured)
+ONLINE_BYTES_PER_HANDOVER_EDGE = 250
 
 
 @dataclass
@@ -115,9 +120,18 @@ def load_search_graphs(cfg: Config) -> dict[str, SearchGraph]:
     and needs none of the big upstream tables. A stale table is a :class:`TableError`.
     """
     d = catalog.output_dir(cfg, "graph")
+    meta = catalog.read_metadata(cfg, "nodes")
+    n_hand = int(meta.get("stats", {}).get("edges_handover", 0))
+    if cfg.compute.memory_check:
+        assert cfg.robot is not None and cfg.object is not None
+        check_memory(
+            f"loading the search graphs of {cfg.robot.name}/{cfg.object.name}",
+            n_hand * ONLINE_BYTES_PER_HANDOVER_EDGE,
+            f"{n_hand / 1e6:.1f} M hand-over edges at ~{ONLINE_BYTES_PER_HANDOVER_EDGE} B each",
+            MEMORY_FIX,
+        )
     nodes = catalog.read(cfg, "nodes")
     edges = catalog.read(cfg, "edges")
-    meta = catalog.read_metadata(cfg, "nodes")
     cross = bool(meta.get("allow_cross_arm_table_regrasp", False))
     if cross != cfg.graph.allow_cross_arm_table_regrasp:
         raise ConfigError(

@@ -19,7 +19,7 @@ import numpy as np
 import polars as pl
 
 from pipeline import catalog, io, schemas
-from pipeline.common import check_memory, timed
+from pipeline.common import MEMORY_FIX, check_memory, current_rss_bytes, timed
 from pipeline.config import Config
 from pipeline.frames import q_matrix, q_series
 from pipeline.regrasp.kinds import prepare_inputs
@@ -36,7 +36,8 @@ from pipeline.vocab import OK
 log = logging.getLogger(__name__)
 
 # the stage's peak per hand-over pair: 2.64 GB for 15.2 M on nextage x ttube at paper scale
-# (reading only the feasible rows; 5.22 GB when it read all 34.8 M candidates), rounded up
+# (reading only the feasible rows; 5.22 GB when it read all 34.8 M candidates), rounded up;
+# checked once the pairs are read, less the memory the stage has taken by then
 BYTES_PER_HANDOVER_EDGE = 175
 
 
@@ -101,6 +102,7 @@ def edge_frame(graph: SuperGraph) -> pl.DataFrame:
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
     robot, obj = cfg.robot.name, cfg.object.name
+    start_rss = current_rss_bytes()
     with timed(cfg, "graph", robot, obj) as info:
         n_grasps = catalog.read(cfg, "grasps").height
         ikcd = catalog.read(cfg, "ikcd")
@@ -111,14 +113,14 @@ def run(cfg: Config) -> None:
         del hg
         pairs = ok_pairs(catalog.read(cfg, "handover_pairs", where=("status", OK)))
         n_pairs = len(pairs)
-        if cfg.compute.memory_check:
+        if cfg.compute.memory_check:  # the stage's peak, less what it has taken so far
+            held = max(0, current_rss_bytes() - start_rss)
             check_memory(
                 f"graph {robot}/{obj}",
-                n_pairs * BYTES_PER_HANDOVER_EDGE,
-                f"{n_pairs / 1e6:.1f} M hand-over pairs at ~{BYTES_PER_HANDOVER_EDGE} B each",
-                "use a machine with more memory, or fewer hand-over poses or grasps upstream "
-                "(scale.handover_lattice, scale.icosphere_level, scale.n_rolls, the grasp scale);"
-                " compute.memory_check=false skips this check",
+                n_pairs * BYTES_PER_HANDOVER_EDGE - held,
+                f"{n_pairs / 1e6:.1f} M hand-over pairs at ~{BYTES_PER_HANDOVER_EDGE} B each, "
+                f"{held / 1e9:.1f} GB of it taken",
+                MEMORY_FIX,
             )
         cross = cfg.graph.allow_cross_arm_table_regrasp
         table = ok_grips(ikcd, "pose_id")

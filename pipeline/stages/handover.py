@@ -29,7 +29,7 @@ import numpy as np
 import polars as pl
 
 from pipeline import catalog, io, schemas
-from pipeline.common import MemoryBudget, held_bytes, show_progress, timed
+from pipeline.common import MEMORY_FIX, MemoryBudget, held_bytes, show_progress, timed
 from pipeline.config import Config, GripperConfig, RobotConfig
 from pipeline.errors import ConfigError
 from pipeline.feasibility.handover import (
@@ -217,10 +217,8 @@ def run(cfg: Config) -> None:
             f"handover {robot_name}/{obj}",
             len(chunk_bounds(len(hp.position_id), hcfg.poses_per_chunk)),
             PEAK_PER_HELD_BYTE if cfg.compute.memory_check else 0.0,
-            f"{len(obj_T_grasp)} grasps at {len(hp.position_id)} hand-over poses; use a machine "
-            "with more memory (the finished chunks are kept and resumed), or fewer poses or "
-            "grasps (scale.handover_lattice, scale.icosphere_level, scale.n_rolls, the grasp "
-            "scale); compute.memory_check=false skips this check",
+            f"{len(obj_T_grasp)} grasps at {len(hp.position_id)} hand-over poses (the finished "
+            f"chunks are kept and resumed); {MEMORY_FIX}",
         )
 
         def resume(i: int) -> dict[str, np.ndarray] | None:

@@ -116,7 +116,9 @@ def test_a_graph_that_will_not_fit_in_memory_stops_before_building(graph_data, m
     ).sum()
     assert n_pairs > 0
     monkeypatch.setattr(common, "available_bytes", lambda: 1000)
-    run = COMMANDS["graph"].load().run
+    stage = COMMANDS["graph"].load()
+    monkeypatch.setattr(stage, "current_rss_bytes", lambda: 0)  # nothing taken yet
+    run = stage.run
     with pytest.raises(ResourceError) as err:
         run(make_config(Path(cfg.paths.processed).parent, ["stage=graph", *SMOKE]))
     msg = str(err.value)

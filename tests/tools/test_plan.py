@@ -249,3 +249,21 @@ def test_online_threads_share_the_cores_among_the_query_processes(online, overri
     _, cfg, _ = online
     got = online_threads(replace(cfg.compute, **overrides))
     assert got == (cpu_count() if expected == "cores" else expected)
+
+
+def test_search_graphs_that_will_not_fit_are_one_line_before_reading(online, monkeypatch):
+    """The graph's hand-over edge count (its metadata) times the load's bytes per edge above
+    what is available: one line naming the pair and the fix, before the tables are read."""
+    import pipeline.common as common
+    from pipeline.errors import ResourceError
+
+    _, cfg, _ = online
+    n_hand = catalog.read_metadata(cfg, "nodes")["stats"]["edges_handover"]
+    assert n_hand > 0
+    monkeypatch.setattr(common, "available_bytes", lambda: 1000)
+    monkeypatch.setattr(catalog, "read", lambda *a, **k: pytest.fail("read before the check"))
+    with pytest.raises(ResourceError) as err:
+        load_online(cfg)
+    msg = str(err.value)
+    assert msg.startswith("loading the search graphs of nextage/ttube: needs about ")
+    assert f"{n_hand / 1e6:.1f} M hand-over edges" in msg and "memory_check=false" in msg
