@@ -32,6 +32,7 @@ from pipeline.motion.params import MotionParams
 from pipeline.motion.segments import KeyStep, Segment, build_trajectory, expand
 from pipeline.motion.validate import Trajectory
 from pipeline.regrasp.blacklist import Transition
+from pipeline.robot.ik import IKParams
 from pipeline.robot.robot import Robot
 from pipeline.vocab import MOTION_PLANNERS
 
@@ -324,7 +325,9 @@ def cartesian_path(
     linear, orientation slerp) for the segment's one moving arm; (None, cause) on failure.
 
     IK of all points at once, seeded on the joint-space line; where that fails or jumps, again
-    point by point seeded from the previous one. Then the whole path is collision-checked.
+    point by point seeded from the previous one; both with :func:`tracking_ik`, so a redundant
+    arm's solutions follow the seeds between the two ends' configurations. Then the whole path
+    is collision-checked.
     """
     (arm,) = seg.arms
     idx = check.idx
@@ -339,17 +342,27 @@ def cartesian_path(
     T[:, :3, 3] = Ta[:3, 3] + t[:, None] * (Tb[:3, 3] - Ta[:3, 3])
     q = np.empty((n + 1, len(idx)))
     q[0], q[-1] = qa, qb
+    ik = tracking_ik(robot.ik_params)
     if n > 1:
-        q[1:-1], st = robot.ik(arm, T[1:-1], seed=qa + t[1:-1, None] * (qb - qa))
+        q[1:-1], st = robot.ik(arm, T[1:-1], seed=qa + t[1:-1, None] * (qb - qa), params=ik)
         if np.any(st != "ok") or _jump(q) > params.max_joint_step_rad:
             for i in range(1, n):
-                q[i : i + 1], st1 = robot.ik(arm, T[i : i + 1], seed=q[i - 1])
+                q[i : i + 1], st1 = robot.ik(arm, T[i : i + 1], seed=q[i - 1], params=ik)
                 if st1[0] != "ok":
                     return None, "cartesian_ik_fail"
     if _jump(q) > params.max_joint_step_rad:
         return None, "cartesian_discontinuity"
     st_path = check.path_status(q)
     return (q, None) if st_path == "ok" else (None, f"cartesian_collision:{st_path}")
+
+
+def tracking_ik(params: IKParams) -> IKParams:
+    """Solver settings that follow a path of seeds: no null-space pull towards home (it moves a
+    redundant arm's solution away from its seed: on hrp2kai's 5 cm approaches, the grasp and
+    pre-grasp configurations of one grip differ by 0.4-0.97 rad in the null space, and
+    solutions pulled home jumped > ``max_joint_step_rad`` on the way) and no restarts from the
+    seed table (they land on other branches: a jump anyway)."""
+    return replace(params, iters_null=0, n_table_seeds=0)
 
 
 def _jump(q: np.ndarray) -> float:
