@@ -17,6 +17,7 @@ A key not given is taken from the composed config (``cfg.robot.name``, ``cfg.obj
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -91,11 +92,20 @@ def output_dir(cfg: Config, stage: str, **keys: str) -> Path:
 
 
 def read(
-    cfg: Config, table: str, where: tuple[str, str] | None = None, **keys: str
+    cfg: Config,
+    table: str,
+    where: tuple[str, Any] | None = None,
+    columns: Sequence[str] | None = None,
+    **keys: str,
 ) -> pl.DataFrame:
     """Read and validate ``table`` (:func:`pipeline.io.read_table`; ``where``: only the rows
-    whose column equals a value)."""
-    return io.read_table(path(cfg, table, **keys), table, where)
+    whose column equals a value; ``columns``: only these columns)."""
+    return io.read_table(path(cfg, table, **keys), table, where, columns)
+
+
+def count_rows(cfg: Config, table: str, **keys: str) -> int:
+    """The number of rows of ``table`` (from the file's footer)."""
+    return io.count_rows(path(cfg, table, **keys), table)
 
 
 def read_metadata(cfg: Config, table: str, **keys: str) -> dict[str, Any]:

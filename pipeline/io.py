@@ -13,7 +13,7 @@ import contextlib
 import json
 import os
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -169,31 +169,58 @@ def _check_header(pf: pq.ParquetFile, path: Path, table: str) -> dict[bytes, byt
 
 
 def read_table(
-    path: str | os.PathLike[str], table: str, where: tuple[str, str] | None = None
+    path: str | os.PathLike[str],
+    table: str,
+    where: tuple[str, Any] | None = None,
+    columns: Sequence[str] | None = None,
 ) -> pl.DataFrame:
     """Read and validate a table; errors name the file and the column.
 
-    ``where = (column, value)``: only the rows whose string ``column`` equals ``value``, filtered
+    ``where = (column, value)``: only the rows whose ``column`` equals ``value``, filtered
     while the row groups are read (a stage that needs the feasible rows of a 10^8-row table
-    never holds the others), in the file's order.
+    never holds the others), in the file's order. ``columns``: only these columns (validated
+    alone: their dtypes, not the whole table's key), so a reader of two columns of a wide
+    10^8-row table holds those two.
     """
     path = Path(path)
     pf = _open(path, table)
     _check_header(pf, path, table)
+    names = pf.schema_arrow.names
+    if where is not None and where[0] not in names:
+        raise TableError(f"{path}: table '{table}' has no column '{where[0]}' to select on")
+    missing = [c for c in columns or () if c not in names]
+    if missing:
+        raise TableError(f"{path}: table '{table}' lacks column(s) {', '.join(missing)}")
+    schema = schemas.get(table) if columns is None else schemas.get(table).subset(columns)
+    on = [] if where is None else [where[0]]
+    wanted = None if columns is None else list(dict.fromkeys([*columns, *on]))
     try:
         if where is None:
-            df = pl.from_arrow(pf.read())
-        elif where[0] not in pf.schema_arrow.names:
-            raise TableError(f"{path}: table '{table}' has no column '{where[0]}' to select on")
+            df = pl.from_arrow(pf.read(columns=wanted))
         else:
-            batches = (b.filter(pc.equal(b.column(where[0]), where[1])) for b in pf.iter_batches())
-            df = pl.from_arrow(pa.Table.from_batches(batches, schema=pf.schema_arrow))
+            arrow = pf.schema_arrow
+            fields = arrow if wanted is None else pa.schema([arrow.field(c) for c in wanted])
+            batches = (
+                b.filter(pc.equal(b.column(where[0]), where[1]))
+                for b in pf.iter_batches(columns=wanted)
+            )
+            df = pl.from_arrow(pa.Table.from_batches(batches, schema=fields))
     except TableError:
         raise
     except Exception as exc:
         raise TableError(f"{path}: corrupted table '{table}' ({exc})") from None
     assert isinstance(df, pl.DataFrame)
-    return schemas.get(table).validate(df, str(path))
+    if columns is not None:
+        df = df.select(columns)
+    return schema.validate(df, str(path))
+
+
+def count_rows(path: str | os.PathLike[str], table: str) -> int:
+    """How many rows a table has (from its Parquet footer: nothing is read)."""
+    path = Path(path)
+    pf = _open(path, table)
+    _check_header(pf, path, table)
+    return int(pf.metadata.num_rows)
 
 
 def read_metadata(path: str | os.PathLike[str], table: str) -> dict[str, Any]:

@@ -10,6 +10,7 @@ IDs are dense ``Int32`` per table and are the only join keys.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,6 +34,16 @@ class TableSchema:
     key: tuple[str, ...]
     version: int
     doc: str
+
+    def subset(self, columns: Sequence[str]) -> TableSchema:
+        """The schema of some of the columns, in the order given, with no key (a selection of
+        columns is not the table: its key may be left out)."""
+        unknown = [c for c in columns if c not in self.columns]
+        if unknown:
+            raise KeyError(f"table '{self.name}' has no column(s) {', '.join(unknown)}")
+        return TableSchema(
+            self.name, {c: self.columns[c] for c in columns}, (), self.version, self.doc
+        )
 
     def validate(self, df: pl.DataFrame, source: str) -> pl.DataFrame:
         """Check columns and dtypes; return the frame with columns in declared order.

@@ -178,3 +178,33 @@ def test_reading_only_the_rows_of_a_value_equals_filtering_after_reading(tmp_pat
     assert io.read_table(path, "handover_pairs", where=("status", "none")).height == 0
     with pytest.raises(TableError, match="has no column 'stat' to select on"):
         io.read_table(path, "handover_pairs", where=("stat", "ok"))
+
+
+def test_reading_some_columns_of_the_rows_of_a_value(tmp_path):
+    """``columns`` (with or without ``where``): those columns, in the order asked, of the same
+    rows as reading all; the row count comes from the footer; a column the table lacks is one
+    error naming it."""
+    import numpy as np
+
+    n = 150_000
+    gen = np.random.default_rng(3)
+    df = pl.DataFrame(
+        {
+            "handover_id": np.repeat(np.arange(n // 50), 50).astype(np.int32),
+            "grasp_left": np.tile(np.arange(50), n // 50).astype(np.int32),
+            "grasp_right": gen.integers(0, 50, n).astype(np.int32),
+            "status": gen.choice(["ok", "arm_collision"], n),
+        },
+        schema=schemas.HANDOVER_PAIRS.columns,
+    )
+    path = tmp_path / "pairs.parquet"
+    io.write_table(df, "handover_pairs", path)
+    full = io.read_table(path, "handover_pairs")
+    cols = ("grasp_right", "handover_id")
+    got = io.read_table(path, "handover_pairs", where=("status", "ok"), columns=cols)
+    assert got.columns == list(cols)
+    assert got.equals(full.filter(pl.col("status") == "ok").select(cols))
+    assert io.read_table(path, "handover_pairs", columns=cols).equals(full.select(cols))
+    assert io.count_rows(path, "handover_pairs") == n
+    with pytest.raises(TableError, match="lacks column"):
+        io.read_table(path, "handover_pairs", columns=("grasp_id",))

@@ -32,6 +32,7 @@ from pipeline.robot.robot import Robot
 # peak memory of loading the search graphs per hand-over edge of the graph: 24.1 GB for
 # nextage x drill's 98 M at scale=paper, 4.5 GB for nextage x ttube's 15 M (measured)
 ONLINE_BYTES_PER_HANDOVER_EDGE = 250
+HAND_COLS = ("src", "dst")  # what the rebuild reads of the edges table
 
 
 @dataclass
@@ -131,16 +132,18 @@ def load_search_graphs(cfg: Config) -> dict[str, SearchGraph]:
             MEMORY_FIX,
         )
     nodes = catalog.read(cfg, "nodes")
-    edges = catalog.read(cfg, "edges")
+    # the build needs only the hand-over edges' ends (the other edges follow from the nodes)
+    hand = catalog.read(cfg, "edges", where=("kind", int(EdgeKind.HANDOVER)), columns=HAND_COLS)
+    n_edges = catalog.count_rows(cfg, "edges")
     cross = bool(meta.get("allow_cross_arm_table_regrasp", False))
     if cross != cfg.graph.allow_cross_arm_table_regrasp:
         raise ConfigError(
             f"{d}: the graph was built with graph.allow_cross_arm_table_regrasp={cross}; "
             "rerun stage=graph with the new value"
         )
-    graphs = search_graphs_from_tables(nodes, edges, int(meta["n_grasps"]), cross)
+    graphs = search_graphs_from_tables(nodes, hand, int(meta["n_grasps"]), cross)
     auto = graphs["auto"].graph
-    if (auto.n_nodes, auto.n_edges) != (nodes.height, edges.height):
+    if (auto.n_nodes, auto.n_edges) != (nodes.height, n_edges):
         raise TableError(f"{d}: nodes/edges do not rebuild to the same graph; rerun stage=graph")
     return graphs
 
@@ -148,7 +151,8 @@ def load_search_graphs(cfg: Config) -> dict[str, SearchGraph]:
 def search_graphs_from_tables(
     nodes: pl.DataFrame, edges: pl.DataFrame, n_grasps: int, cross_arm: bool
 ) -> dict[str, SearchGraph]:
-    """Rebuild every planner's search graph from a ``nodes`` and an ``edges`` table."""
+    """Rebuild every planner's search graph from a ``nodes`` and an ``edges`` table (its
+    hand-over rows suffice: ``src`` and ``dst`` of kind HANDOVER)."""
     kind = nodes["kind"].to_numpy()
     arm = nodes["arm"].to_numpy().astype(np.int64)
     pose, hid = nodes["pose_id"].to_numpy(), nodes["handover_id"].to_numpy()
@@ -160,8 +164,9 @@ def search_graphs_from_tables(
         q = q_matrix(q_col) if len(rows) and q_col.null_count() == 0 else None
         return Grips(arm[rows], where[rows], grasp[rows], q)
 
-    hand = edges.filter(pl.col("kind") == int(EdgeKind.HANDOVER))
-    left, right = hand["src"].to_numpy(), hand["dst"].to_numpy()
+    if "kind" in edges.columns:
+        edges = edges.filter(pl.col("kind") == int(EdgeKind.HANDOVER))
+    left, right = edges["src"].to_numpy(), edges["dst"].to_numpy()
     pairs = HandoverPairs(hid[left], grasp[left], grasp[right])
     return build_search_graphs(
         grips(int(NodeKind.GRIP), pose),
