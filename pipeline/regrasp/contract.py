@@ -26,6 +26,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from pipeline.regrasp.kinds import pair_chunks
 from pipeline.regrasp.super_graph import (
     FloatArray,
     IntArray,
@@ -160,24 +161,57 @@ def _grip_cedges(graph: SuperGraph) -> tuple[IntArray, IntArray]:
     return graph.edge_dst[e_tr] - graph.hub0, graph.edge_dst[e_table] - graph.hub0
 
 
-def _pair_legs(graph: SuperGraph) -> tuple[IntArray, IntArray, IntArray]:
-    """For every hand-over edge: its id and the TRANSFER edge ids of its left and right hgrip."""
+def _n_pairs(graph: SuperGraph) -> int:
+    return graph.n_edges - graph.e_handover0
+
+
+def _pair_legs(
+    graph: SuperGraph, rows: slice | IntArray | None = None
+) -> tuple[IntArray, IntArray, IntArray]:
+    """For the hand-over edges ``rows`` (a slice or indices, default all; row i is the i-th
+    hand-over edge): their ids and the TRANSFER edge ids of their left and right hgrip."""
     tr_h, hand0 = graph.e_transfer_hgrip0, graph.e_handover0
-    e_hand = hand0 + np.arange(graph.n_edges - hand0)
+    if rows is None:
+        rows = slice(0, _n_pairs(graph))
+    if isinstance(rows, slice):
+        e_hand = hand0 + np.arange(rows.start, rows.stop, dtype=np.int64)
+    else:
+        e_hand = hand0 + np.asarray(rows, dtype=np.int64)
     first_hgrip = graph.n_grip  # hgrip node i's TRANSFER edge is tr_h + (i - first_hgrip)
     e_l = tr_h + graph.edge_src[e_hand] - first_hgrip
     return e_hand, e_l, tr_h + graph.edge_dst[e_hand] - first_hgrip
 
 
+def _pair_holds(graph: SuperGraph, rows: slice) -> tuple[IntArray, IntArray]:
+    """Contracted hold hubs (left, right) of the hand-over edges ``rows``."""
+    _, e_l, e_r = _pair_legs(graph, rows)
+    return graph.edge_dst[e_l] - graph.hub0, graph.edge_dst[e_r] - graph.hub0
+
+
 def _handover_groups(graph: SuperGraph) -> tuple[IntArray, IntArray, IntArray]:
-    """Group hand-over pairs by (hold_left, hold_right): group of each pair, groups' u and v."""
-    e_hand, e_l, e_r = _pair_legs(graph)
-    hold_l = graph.edge_dst[e_l] - graph.hub0
-    hold_r = graph.edge_dst[e_r] - graph.hub0
-    key = hold_l * (graph.n_rest + graph.n_hold) + hold_r
-    keys, group = np.unique(key, return_inverse=True)
-    width = graph.n_rest + graph.n_hold
-    return group.astype(np.int64), keys // max(width, 1), keys % max(width, 1)
+    """Group hand-over pairs by (hold_left, hold_right): group of each pair, groups' u and v.
+
+    Groups are numbered in (hold_left, hold_right) order. Every hgrip's hub is a hold hub
+    (contracted ids ``n_rest ..``), so with H holds a group is one of H^2 cells: a presence
+    table over the cells ranks them without sorting the pairs (np.unique's order, its
+    temporaries per chunk); a table larger than the pairs falls back to np.unique."""
+    n, lo, h = _n_pairs(graph), graph.n_rest, graph.n_hold
+    width = max(graph.n_rest + graph.n_hold, 1)
+    if h * h > max(4 * n, 1 << 22):
+        hold_l, hold_r = _pair_holds(graph, slice(0, n))
+        keys, group = np.unique(hold_l * width + hold_r, return_inverse=True)
+        return group.astype(np.int64), keys // width, keys % width
+    seen = np.zeros(h * h, dtype=bool)
+    for rows in pair_chunks(n):
+        hold_l, hold_r = _pair_holds(graph, rows)
+        seen[(hold_l - lo) * h + (hold_r - lo)] = True
+    rank = np.cumsum(seen, dtype=np.int64) - 1
+    group = np.empty(n, dtype=np.int64)
+    for rows in pair_chunks(n):
+        hold_l, hold_r = _pair_holds(graph, rows)
+        group[rows] = rank[(hold_l - lo) * h + (hold_r - lo)]
+    cells = np.flatnonzero(seen)
+    return group, cells // h + lo, cells % h + lo
 
 
 def _slot_cedges(graph: SuperGraph) -> tuple[IntArray, IntArray, IntArray]:
@@ -211,12 +245,16 @@ def _offline_costs(
     grip_cost[blocked[e_tr] | blocked[e_table]] = BIG
     grip_w = np.stack([e_tr, e_table, -np.ones(len(e_tr), np.int64)], axis=1)
 
-    e_hand, e_l, e_r = _pair_legs(graph)
-    pair_cost = cost[e_hand] + tie[e_l] + tie[e_r]
-    pair_cost[blocked[e_hand] | blocked[e_l] | blocked[e_r]] = BIG
+    n = _n_pairs(graph)
+    pair_cost = np.empty(n)
+    for rows in pair_chunks(n):
+        e_hand, e_l, e_r = _pair_legs(graph, rows)
+        c = cost[e_hand] + tie[e_l] + tie[e_r]
+        c[blocked[e_hand] | blocked[e_l] | blocked[e_r]] = BIG
+        pair_cost[rows] = c
     best = _first_min(pair_group, pair_cost)
     hand_cost = pair_cost[best]
-    hand_w = np.stack([e_l[best], e_hand[best], e_r[best]], axis=1)
+    hand_w = np.stack(_pair_legs(graph, best), axis=1)[:, [1, 0, 2]]
     return np.concatenate([grip_cost, hand_cost]), np.concatenate([grip_w, hand_w]).astype(np.int64)
 
 
@@ -226,9 +264,11 @@ def _first_min(group: IntArray, cost: FloatArray) -> IntArray:
     k = int(group.max()) + 1 if len(group) else 0
     least = np.full(k, np.inf)
     np.minimum.at(least, group, cost)
-    rows = np.flatnonzero(cost == least[group])
     first = np.full(k, len(group), dtype=np.int64)
-    np.minimum.at(first, group[rows], rows)
+    for rows in pair_chunks(len(group)):
+        g = group[rows]
+        hit = np.flatnonzero(cost[rows] == least[g])
+        np.minimum.at(first, g[hit], rows.start + hit)
     return first
 
 

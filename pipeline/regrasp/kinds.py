@@ -106,7 +106,9 @@ class Grips:
 @dataclass(frozen=True)
 class HandoverPairs:
     """Collision-free hand-over pairs: (n,) int arrays ``handover_id``, ``grasp_left``,
-    ``grasp_right`` (the left hand's and right hand's grasp at that hand-over pose)."""
+    ``grasp_right`` (the left hand's and right hand's grasp at that hand-over pose). int32
+    columns stay int32 (the tables' ids: half the memory of 10^8 pairs); others become int64.
+    Readers widen them to int64 per chunk (:func:`_paired_hgrips`)."""
 
     handover_id: IntArray
     grasp_left: IntArray
@@ -114,7 +116,8 @@ class HandoverPairs:
 
     def __post_init__(self) -> None:
         for name in ("handover_id", "grasp_left", "grasp_right"):
-            object.__setattr__(self, name, np.asarray(getattr(self, name), dtype=np.int64))
+            a = np.asarray(getattr(self, name))
+            object.__setattr__(self, name, a if a.dtype == np.int32 else a.astype(np.int64))
         n = len(self.handover_id)
         if self.grasp_left.shape != (n,) or self.grasp_right.shape != (n,):
             raise ValueError("HandoverPairs: the three columns must be (n,) arrays of one length")
@@ -217,26 +220,48 @@ def _unique_grips(grips: Grips, g: int) -> Grips:
     return grips.take(first)
 
 
+# hand-over pairs are processed in chunks of this many rows: a pair's temporaries (keys, legs,
+# holds, costs: each an int64 or float64) are per chunk, not per graph (10^8 pairs at the
+# paper's scale); the results do not depend on it
+PAIR_CHUNK = 1 << 22
+
+
+def pair_chunks(n: int) -> list[slice]:
+    """Slices of ``0 .. n`` of at most :data:`PAIR_CHUNK` rows."""
+    return [slice(i, min(i + PAIR_CHUNK, n)) for i in range(0, n, PAIR_CHUNK)]
+
+
 def _paired_hgrips(
     handover: Grips, pairs: HandoverPairs, g: int
 ) -> tuple[Grips, IntArray, IntArray]:
     """Keep hand-over grips in at least one valid pair; return them and each pair's (left, right)
     row index into the kept grips, pairs unique and sorted by (handover_id, left, right)."""
     keys = _grip_key(handover.arm, handover.pose_id, handover.grasp_id, g)  # sorted (unique)
-    kl = _grip_key(np.full(len(pairs), LEFT), pairs.handover_id, pairs.grasp_left, g)
-    kr = _grip_key(np.full(len(pairs), RIGHT), pairs.handover_id, pairs.grasp_right, g)
-    il, ir = _lookup(keys, kl), _lookup(keys, kr)
-    ok = (il >= 0) & (ir >= 0)
-    pair_key = il[ok] * max(len(keys), 1) + ir[ok]
+    m = max(len(keys), 1)
+    pair_key, k = np.empty(len(pairs), dtype=np.int64), 0
+    for rows in pair_chunks(len(pairs)):
+        n = rows.stop - rows.start
+        h = pairs.handover_id[rows].astype(np.int64)
+        kl = _grip_key(np.full(n, LEFT), h, pairs.grasp_left[rows].astype(np.int64), g)
+        kr = _grip_key(np.full(n, RIGHT), h, pairs.grasp_right[rows].astype(np.int64), g)
+        il, ir = _lookup(keys, kl), _lookup(keys, kr)
+        ok = (il >= 0) & (ir >= 0)
+        got = il[ok] * m + ir[ok]
+        pair_key[k : k + len(got)] = got
+        k += len(got)
+    pair_key = pair_key[:k]
     if not _increasing(pair_key):  # the handover stage writes them sorted and unique
         pair_key = np.unique(pair_key)
-    il, ir = pair_key // max(len(keys), 1), pair_key % max(len(keys), 1)
+    il, ir = np.divmod(pair_key, m)
+    del pair_key
     used = np.zeros(len(keys), dtype=bool)
     used[il] = used[ir] = True
     new_index = np.cumsum(used) - 1
+    for rows in pair_chunks(len(il)):
+        il[rows], ir[rows] = new_index[il[rows]], new_index[ir[rows]]
     # sorted by il (so by its pose: keys are sorted by (arm, pose, grasp)), then ir: the order
     # of (pose, left, right) already, which lexsort (stable) would leave as it is
-    return handover.take(used), new_index[il], new_index[ir]
+    return handover.take(used), il, ir
 
 
 def _increasing(a: IntArray) -> bool:

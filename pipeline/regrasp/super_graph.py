@@ -355,16 +355,27 @@ def build_super_graph(
     nr, nd = len(rest_keys), len(hold_keys)
     hub0 = nt + nh
     grip_ids, hgrip_ids = np.arange(nt), nt + np.arange(nh)
-    src = np.concatenate([grip_ids[:nte], grip_ids, hgrip_ids, hgrip_ids[pair_l]])
-    dst = np.concatenate([hub0 + rest_inv, hub0 + nr + hold_inv, hgrip_ids[pair_r]])
+    # the hand-over edges' rows are filled in place (no temporaries of 10^8 pairs)
+    n_edges = nte + nt + nh + npair
+    src, dst = np.empty(n_edges, dtype=np.int64), np.empty(n_edges, dtype=np.int64)
+    src[: -npair or None] = np.concatenate([grip_ids[:nte], grip_ids, hgrip_ids])
+    dst[: -npair or None] = np.concatenate([hub0 + rest_inv, hub0 + nr + hold_inv])
+    for part, pair in ((src, pair_l), (dst, pair_r)):
+        if npair:
+            hand = part[-npair:]
+            hand[:] = pair
+            hand += nt  # hgrip_ids[pair]
     kind = np.repeat(
         np.array([EdgeKind.TABLE, EdgeKind.TRANSFER, EdgeKind.HANDOVER], dtype=np.int8),
         [nte, nt + nh, npair],
     )
     dist, hold_q = _travel(table, handover, hold_inv, nd)
-    dist = np.concatenate([dist[nt - nte :], np.full(npair, np.nan)])  # a hand-over moves no arm
+    dist = dist[nt - nte :]  # grip edges; a hand-over moves no arm (its travel is NaN: 0)
     scale = config.travel_scale or float(np.nanmax(dist, initial=0.0)) or 1.0
     weight = tie_weight(hub0 + nr + nd, 4 * g + 4)
+    tie = np.empty(n_edges)
+    tie[: len(dist)] = _tie(dist, scale, weight, config.min_tie)
+    tie[len(dist) :] = _tie(np.full(1, np.nan), scale, weight, config.min_tie)
     hold_of = -np.ones((2, g), dtype=np.int64)
     hold_of[hold_keys // g, hold_keys % g] = hub0 + nr + np.arange(nd)
     return SuperGraph(
@@ -376,16 +387,21 @@ def build_super_graph(
         n_hold=nd,
         n_table_edges=nte,
         **_node_arrays(table, handover, rest_keys, hold_keys, shared, g),
-        edge_src=src.astype(np.int64, copy=False),  # no second copy of ~10^8 edges
-        edge_dst=dst.astype(np.int64, copy=False),
+        edge_src=src,
+        edge_dst=dst,
         edge_kind=kind,
         edge_base=BASE_COST[kind],
-        edge_tie=weight * np.clip(np.nan_to_num(dist / scale, nan=0.0), config.min_tie, 1.0),
+        edge_tie=tie,
         hold_of=hold_of,
         hold_q=hold_q,
         weight=weight,
         travel_scale=scale,
     )
+
+
+def _tie(dist: FloatArray, scale: float, weight: float, min_tie: float) -> FloatArray:
+    """Tie-break of edges with joint travel ``dist`` (NaN: none; see the module docstring)."""
+    return weight * np.clip(np.nan_to_num(dist / scale, nan=0.0), min_tie, 1.0)
 
 
 def _node_arrays(
