@@ -35,6 +35,10 @@ from pipeline.regrasp.super_graph import (
     query_edge_id,
 )
 
+# hand-over groups are ranked over a presence table of hold x hold cells up to this many cells
+# (or this many per pair), else sorted (np.unique); both give the same groups
+DENSE_CELLS = 1 << 22
+DENSE_PER_PAIR = 4
 BIG = 1e9  # cost of a disabled arc; search stops at LIMIT, so such arcs are never taken
 LIMIT = BIG / 2
 
@@ -197,7 +201,7 @@ def _handover_groups(graph: SuperGraph) -> tuple[IntArray, IntArray, IntArray]:
     temporaries per chunk); a table larger than the pairs falls back to np.unique."""
     n, lo, h = _n_pairs(graph), graph.n_rest, graph.n_hold
     width = max(graph.n_rest + graph.n_hold, 1)
-    if h * h > max(4 * n, 1 << 22):
+    if h * h > max(DENSE_PER_PAIR * n, DENSE_CELLS):
         hold_l, hold_r = _pair_holds(graph, slice(0, n))
         keys, group = np.unique(hold_l * width + hold_r, return_inverse=True)
         return group.astype(np.int64), keys // width, keys % width

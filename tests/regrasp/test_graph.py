@@ -378,3 +378,51 @@ def test_first_least_cost_row_per_group_is_the_stable_sorts() -> None:
     order = np.lexsort((cost, group))
     first = order[np.flatnonzero(np.r_[True, np.diff(group[order]) != 0])]
     np.testing.assert_array_equal(_first_min(group, cost), first)
+
+
+def test_chunked_build_equals_one_chunk_and_sorted_groups(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The build's chunks of pairs and its presence-table ranking of hand-over groups change no
+    array: pairs in chunks of 7 and of all, int32 and int64 pair columns, groups ranked and
+    sorted (np.unique) give the same super and search graphs for every planner."""
+    import importlib
+
+    import pipeline.regrasp.kinds as kinds
+
+    contract_mod = importlib.import_module("pipeline.regrasp.contract")
+    table, hand, pairs, _ = random_instance(
+        np.random.default_rng(8), n_handover=5, p_hand=0.6, p_pair=0.6
+    )
+    assert len(pairs) > 50
+    cols = (pairs.handover_id, pairs.grasp_left, pairs.grasp_right)
+    narrow = HandoverPairs(*(a.astype(np.int32) for a in cols))
+    assert narrow.grasp_left.dtype == np.int32 and pairs.grasp_left.dtype == np.int64
+
+    def arrays(pairs: HandoverPairs) -> dict[str, np.ndarray]:
+        out = {}
+        for name, (planner, arm) in GRAPHS.items():
+            s = contract(build_super_graph(table, hand, pairs, GraphConfig(planner, arm), 8))
+            for obj, prefix in ((s, ""), (s.graph, "graph.")):
+                for k, v in vars(obj).items():
+                    if isinstance(v, np.ndarray):
+                        out[f"{name} {prefix}{k}"] = v
+        return out
+
+    def same(got: dict[str, np.ndarray], want: dict[str, np.ndarray]) -> None:
+        assert got.keys() == want.keys()
+        for k, v in want.items():
+            np.testing.assert_array_equal(got[k], v, err_msg=k)
+            assert got[k].dtype == v.dtype, k
+
+    reference = arrays(pairs)  # one chunk, groups ranked by the presence table
+    monkeypatch.setattr(kinds, "PAIR_CHUNK", 7)
+    same(arrays(pairs), reference)
+    same(arrays(narrow), reference)
+    calls: list[int] = []
+    unique = np.unique
+    monkeypatch.setattr(np, "unique", lambda *a, **k: calls.append(1) or unique(*a, **k))
+    arrays(pairs)
+    ranked = len(calls)
+    monkeypatch.setattr(contract_mod, "DENSE_CELLS", 0)
+    monkeypatch.setattr(contract_mod, "DENSE_PER_PAIR", 0)
+    same(arrays(pairs), reference)  # groups sorted instead
+    assert len(calls) - ranked > ranked  # one more np.unique per graph with hand-overs
