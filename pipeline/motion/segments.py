@@ -100,12 +100,15 @@ class KeyStep:
     (next arm and grasp, same pose); ``place`` the goal grip (as the last transfer's).
     block: the step's transition (:class:`~pipeline.regrasp.blacklist.Transition`), what Alg. 1
     blacklists when one of the step's segments fails: the pick's start grip, the literal edge
-    from the previous grip to this one, the place's goal grip.
+    from the previous grip to this one, the place's goal grip. arrival: a transfer's every way
+    into its grip, what a failed descend onto it blacklists (the descend does not depend on
+    where the object comes from).
     """
 
     kind: str
     grip: Grip
     block: Transition = field(default_factory=Transition)
+    arrival: Transition = field(default_factory=Transition)  # Step.arrival (transfers)
 
 
 @dataclass(frozen=True)
@@ -219,6 +222,14 @@ class _Builder:
         held = [a for a, g in zip(self.arms, self.s.grasp, strict=True) if g >= 0]
         return held[0] if len(held) == 1 else None
 
+    def others_rest(self, arm: str) -> bool:
+        """Every arm but ``arm`` is at its start posture, empty."""
+        return all(
+            np.array_equal(self.arm_q(a), self.q0[self._idx(a)]) and self.s.grasp[self._i(a)] < 0
+            for a in self.arms
+            if a != arm
+        )
+
     def arm_q(self, arm: str) -> np.ndarray:
         return self.s.q[self._idx(arm)]
 
@@ -293,7 +304,9 @@ def _transfer(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None
     if g.on_table:
         assert g.q_lift is not None
         b.move("transfer", {g.arm: g.q_lift}, e)
-        b.move("descend", {g.arm: g.q_grasp}, e, vs_table=False)
+        # lift -> grasp of this grip, the other arms at rest: the same from any predecessor
+        into = (ks.arrival or e) if b.others_rest(g.arm) else e
+        b.move("descend", {g.arm: g.q_grasp}, into, vs_table=False)
         b.s.low = True
     elif dual and nxt is not None and nxt.kind == "hand-over" and nxt.grip.arm != g.arm:
         r = nxt.grip
@@ -374,7 +387,7 @@ def key_steps(steps: Sequence[Step], grip_of: GripLookup) -> list[KeyStep]:
             grip = grip_of(ARM_NAMES[s.next_arm], s.next_grasp_id, s.at, s.pose_id, s.handover_id)
         else:
             grip = grip_of(ARM_NAMES[s.arm], s.grasp_id, s.at, s.pose_id, s.handover_id)
-        out.append(KeyStep(s.kind, grip, s.block))
+        out.append(KeyStep(s.kind, grip, s.block, s.arrival))
     return out
 
 

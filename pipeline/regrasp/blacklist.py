@@ -40,6 +40,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from pipeline.regrasp.contract import BIG, SearchGraph
+from pipeline.regrasp.kinds import N_QUERY_EDGE_TYPES
 from pipeline.regrasp.super_graph import (
     EdgeKind,
     IntArray,
@@ -147,6 +148,33 @@ def step_transitions(
         out.append(_with_other_realisation(graph, t, info, i, j))
     out.append(Transition(targets=(int(nodes[-1]),)))
     return out
+
+
+def arrivals(search_graph: SearchGraph, t: Transition) -> Transition:
+    """Every transfer into the grip that a transfer step's transition ``t`` ends at, from any
+    predecessor: each turn ``(hold, e_in, e_out)`` becomes the exit ``(hold, e_out)``; into a
+    goal slot also its DIRECT edge from the start slot of the same arm and grasp (and a
+    DIRECT exit also its way through the hold hub). For a failed motion that the step's end
+    grip alone decides (the descend onto it: its own lift and grasp configurations, the other
+    arm at rest), so that Alg. 1 does not try the same grip again from each predecessor. In
+    the literal graph: every directed transfer edge into that grip."""
+    g = search_graph.graph
+    exits = set(t.exits)
+    for hub, _, e_out in t.turns:
+        exits.add((hub, e_out))
+    for _, e in list(exits):
+        if e < g.n_edges:
+            continue
+        q = e - g.n_edges
+        kind, ag = q % N_QUERY_EDGE_TYPES, q // N_QUERY_EDGE_TYPES
+        a, gr = np.array([ag // g.n_grasps]), np.array([ag % g.n_grasps])
+        if kind == QueryEdge.GOAL_HOLD:  # into goal(a, g) from hold(a, g): and from start(a, g)
+            direct = int(query_edge_id(g, a, gr, QueryEdge.DIRECT)[0])
+            exits.add((int(g.start_node(a, gr)[0]), direct))
+        elif kind == QueryEdge.DIRECT and int(g.hold_of[a[0], gr[0]]) >= 0:  # and via hold
+            into_goal = int(query_edge_id(g, a, gr, QueryEdge.GOAL_HOLD)[0])
+            exits.add((int(g.hold_of[a[0], gr[0]]), into_goal))
+    return Transition(exits=tuple(sorted(exits)))
 
 
 def handover_carry(transfer: Transition, handover: Transition) -> Transition:

@@ -30,6 +30,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from pipeline.regrasp.blacklist import (
     Blacklist,
+    arrivals,
     expand_restricted,
     restricted_csr,
     step_transitions,
@@ -432,13 +433,24 @@ def _result(search_graph: SearchGraph, nodes: IntArray, edges: IntArray, cost: f
     info = graph.node_info(nodes)
     _, _, kind = edge_endpoints(graph, edges)
     config = np.isin(info["kind"], [NodeKind.GRIP, NodeKind.HGRIP, NodeKind.START, NodeKind.GOAL])
+    blocks = step_transitions(search_graph, nodes, edges)
     return PlanResult(
         success=True,
         path_cost=cost,
         n_regrasp=int(np.isin(info["kind"], REST_KINDS).sum()),
         n_handover=int(np.sum(kind == EdgeKind.HANDOVER)),
         arms_used=tuple(int(a) for a in np.unique(info["arm"][config])),
-        steps=tuple(path_steps(info, edges, kind, step_transitions(search_graph, nodes, edges))),
+        steps=_with_arrivals(search_graph, path_steps(info, edges, kind, blocks)),
         nodes=nodes,
         edges=edges,
+    )
+
+
+def _with_arrivals(search_graph: SearchGraph, steps: list[Step]) -> tuple[Step, ...]:
+    """The steps, each transfer onto a table or goal grip with its ``arrival`` transition."""
+    return tuple(
+        replace(s, arrival=arrivals(search_graph, s.block))
+        if s.kind == "transfer" and s.at in ("table", "goal")
+        else s
+        for s in steps
     )

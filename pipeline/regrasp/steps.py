@@ -38,6 +38,9 @@ class Step:
     next_grasp_id: int = -1
     edges: tuple[int, ...] = ()
     block: Transition = field(default_factory=Transition)
+    # a transfer onto a table or goal grip: every transfer into that grip
+    # (:func:`~pipeline.regrasp.blacklist.arrivals`), what a failed descend onto it blocks
+    arrival: Transition = field(default_factory=Transition)
 
     def describe(self) -> str:
         """One line, e.g. ``hand-over right g12 -> left g40 at handover 311``."""

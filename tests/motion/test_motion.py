@@ -382,3 +382,28 @@ def test_levers_bound_every_moving_points_displacement(robot_name):
                 robot.fk(arm, q1[a.q_idx])[:3, 3] - robot.fk(arm, q0[a.q_idx])[:3, 3]
             )
             assert moved <= bound + 1e-9 and tcp <= bound + 1e-9
+
+
+def test_a_failed_descend_blocks_every_way_into_its_grip(monkeypatch):
+    """The descend onto a transfer's grip carries the step's ``arrival`` (its lift and grasp
+    configurations decide it, not the predecessor) and Alg. 1 gets that when it fails; the
+    transfer to the lift keeps the step's own edge."""
+    import pipeline.motion.planner as planner
+
+    robot, _ = scene()
+    pick, carry, place = pick_place_plan()[0]
+    steps = [pick, replace(carry, arrival=mark(21)), place]
+    by_kind = {s.kind: s for s in expand(robot, steps) if s.step == 1}
+    assert by_kind["descend"].block == mark(21) and by_kind["transfer"].block == mark(11)
+
+    cartesian = planner.cartesian_path
+
+    def fail_descend(robot, seg, check, params):  # noqa: ANN001, ANN202
+        if seg.kind == "descend":
+            return None, "cartesian_ik_fail"
+        return cartesian(robot, seg, check, params)
+
+    monkeypatch.setattr(planner, "cartesian_path", fail_descend)
+    res = plan_motion(robot, "block", steps, FAST)
+    assert not res.success and res.segments[res.blocked].kind == "descend"
+    assert res.blocked_by == mark(21) and res.cause == "cartesian_ik_fail"

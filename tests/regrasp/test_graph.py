@@ -351,6 +351,55 @@ def test_alg1_blacklists_exactly_the_failed_transition(planner: str) -> None:
     ), seen
 
 
+@pytest.mark.parametrize("planner", ["single", "dual", "auto"])
+def test_a_failed_descend_blacklists_every_transfer_into_its_grip(planner: str) -> None:
+    """A transfer step's ``arrival`` (what a failed descend onto its table or goal grip
+    blacklists) equals the literal graph without every directed transfer edge into that grip
+    (from any grip of the same arm and grasp), over a sequence of replans mixed with ordinary
+    one-edge blocks."""
+    replans, arrivals_used = 0, 0
+    for seed in range(40):
+        rng = np.random.default_rng(100 + seed)
+        table, hand, pairs, query = random_instance(rng, p_table=0.5, p_hand=0.5, p_pair=0.5)
+        cond = CONDITIONS[seed % 5] if planner != "single" else None
+        graph = build_super_graph(table, hand, pairs, GraphConfig(planner), n_grasps=8)
+        sg = contract(graph)
+        lit = literal_graph(table, hand, pairs, query, planner)
+        no_src: set[tuple] = set()
+        no_tgt: set[tuple] = set()
+        removed: set[tuple[tuple, tuple]] = set()
+        bl = Blacklist()
+        result = plan(sg, query, cond)
+        for _ in range(8):
+            if not result.success:
+                break
+            steps, nodes = result.steps, step_nodes(result.steps)
+            onto = [
+                k
+                for k in range(1, len(steps) - 1)
+                if steps[k].kind == "transfer" and steps[k].at in ("table", "goal")
+                and nodes[k] != nodes[k - 1]
+            ]  # fmt: skip
+            for st_ in steps:
+                assert bool(st_.arrival) == (st_.kind == "transfer" and st_.at in ("table", "goal"))
+            if onto and rng.random() < 0.7:
+                k = int(rng.choice(onto))
+                bl = bl.add(steps[k].arrival)
+                v = nodes[k]
+                removed |= {(u, v) for u in lit.neighbors(v) if u[1] == v[1] and u[-1] == v[-1]}
+                arrivals_used += 1
+            else:
+                k = int(rng.choice([0, len(steps) - 1]))
+                bl = bl.add(steps[k].block)
+                (no_src if k == 0 else no_tgt).add(nodes[k])
+            result = replan(sg, query, bl, cond)
+            got = result.n_regrasp + result.n_handover if result.success else math.inf
+            want = literal_cost_restricted(lit, query, cond, removed, set(), no_src, no_tgt)
+            assert got == want, f"seed {seed}"
+            replans += 1
+    assert replans > 60 and arrivals_used > 30
+
+
 def test_pairs_in_any_order_build_the_same_graph() -> None:
     """The build takes sorted, unique pairs as they come (the handover stage writes them so)
     and sorts the others: shuffled pairs with duplicates give the same arrays."""
