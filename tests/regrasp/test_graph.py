@@ -295,6 +295,16 @@ def test_arm_codes() -> None:
         arm_codes(["up"])
 
 
+def replan_instance(seed: int, planner: str):  # noqa: ANN201 - (rng, query, cond, sg, lit)
+    """A random instance for replanning tests: its generator (for the choices to come), query,
+    condition, search graph and literal graph."""
+    rng = np.random.default_rng(seed)
+    table, hand, pairs, query = random_instance(rng, p_table=0.5, p_hand=0.5, p_pair=0.5)
+    cond = CONDITIONS[seed % 5] if planner != "single" else None
+    graph = build_super_graph(table, hand, pairs, GraphConfig(planner), n_grasps=8)
+    return rng, query, cond, contract(graph), literal_graph(table, hand, pairs, query, planner)
+
+
 @pytest.mark.parametrize("planner", ["single", "dual", "auto"])
 def test_alg1_blacklists_exactly_the_failed_transition(planner: str) -> None:
     """Alg. 1 as the paper states it: a failed step removes exactly its literal (directed)
@@ -304,12 +314,7 @@ def test_alg1_blacklists_exactly_the_failed_transition(planner: str) -> None:
     replans = 0
     seen: set[str] = set()
     for seed in range(40):
-        rng = np.random.default_rng(seed)
-        table, hand, pairs, query = random_instance(rng, p_table=0.5, p_hand=0.5, p_pair=0.5)
-        cond = CONDITIONS[seed % 5] if planner != "single" else None
-        graph = build_super_graph(table, hand, pairs, GraphConfig(planner), n_grasps=8)
-        sg = contract(graph)
-        lit = literal_graph(table, hand, pairs, query, planner)
+        rng, query, cond, sg, lit = replan_instance(seed, planner)
         no_src: set[tuple] = set()
         no_tgt: set[tuple] = set()
         removed: set[tuple[tuple, tuple]] = set()
@@ -359,12 +364,7 @@ def test_a_failed_descend_blacklists_every_transfer_into_its_grip(planner: str) 
     one-edge blocks."""
     replans, arrivals_used = 0, 0
     for seed in range(40):
-        rng = np.random.default_rng(100 + seed)
-        table, hand, pairs, query = random_instance(rng, p_table=0.5, p_hand=0.5, p_pair=0.5)
-        cond = CONDITIONS[seed % 5] if planner != "single" else None
-        graph = build_super_graph(table, hand, pairs, GraphConfig(planner), n_grasps=8)
-        sg = contract(graph)
-        lit = literal_graph(table, hand, pairs, query, planner)
+        rng, query, cond, sg, lit = replan_instance(100 + seed, planner)
         no_src: set[tuple] = set()
         no_tgt: set[tuple] = set()
         removed: set[tuple[tuple, tuple]] = set()
