@@ -12,7 +12,8 @@ sources     start slots that may not begin a plan (the pick at the initial pose 
 targets     goal slots that may not end a plan (the place, or the return home, failed)
 exits       ``(node, e)``: a path may not leave contracted-graph node ``node`` over compact
             edge ``e`` -- a hand-over pair from the giver's hold hub, or a start—goal DIRECT
-            edge from the start slot (each is itself one literal edge, in that direction)
+            edge from the start slot (each is itself one literal edge, in that direction); a
+            grip's leg from its hold hub: every transfer into that grip (:func:`arrivals`)
 turns       ``(hub, e_in, e_out)``: a path that reaches ``hub`` over compact edge ``e_in``
             may not leave it over ``e_out`` -- the literal edge from ``e_in``'s grip to
             ``e_out``'s grip, in that direction. ``e_out`` may be a HANDOVER edge beyond the
