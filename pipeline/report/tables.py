@@ -297,11 +297,13 @@ def success_markdown(
     pooled = table.filter(pl.col("scope") == "pooled")
     lines += _success_block(pooled, with_paper=True)
     if "min_clearance_m" in pooled.columns and pooled["min_clearance_m"].drop_nulls().len():
+        least = float(pooled["min_clearance_m"].min())  # type: ignore[arg-type]
+        touch = " (negative: an overlap within the validator's penetration tolerance)"
         lines += [
             "",
             "Every counted trajectory passed the independent validator (its own collision model, "
             "4 x denser interpolation than the planner); the smallest clearance among them is "
-            f"{float(pooled['min_clearance_m'].min()) * 1e3:.1f} mm.",  # type: ignore[arg-type]
+            f"{least * 1e3:.4f} mm{touch if least < 0 else ''}.",
         ]
     lines += [
         "",
