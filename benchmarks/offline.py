@@ -4,7 +4,8 @@
 paper's Table I: IK,CD(G_x) + IK,CD(G_o) took 3,200 s on nextage). ``--scale default --all``
 measures the default scale for every robot x object pair. Each stage runs as a user runs it
 (``python -m pipeline ...``, all cores) into a scratch folder; mesh, grasps and placements are
-computed there first and not counted.
+computed there first and not counted. ``--keep DIR`` builds into ``DIR`` instead and keeps it, so
+that ``online.py --processed DIR/processed`` (after the ``graph`` stage) measures the same data.
 """
 
 from __future__ import annotations
@@ -88,11 +89,16 @@ def main() -> None:
     ap.add_argument("--scale", default="paper")
     ap.add_argument("--all", action="store_true", help="every robot x object, not just ttube")
     ap.add_argument("--robots", nargs="*", default=["nextage", "hrp2kai", "hrp5p"])
+    ap.add_argument(
+        "--keep",
+        type=Path,
+        help="build into this folder and keep it (<keep>/processed feeds online.py --processed)",
+    )
     args = ap.parse_args()
     objects = ["ttube", "drill", "workpiece", "connector", "planerear"] if args.all else ["ttube"]
     results = json.loads(OUT.read_text()) if OUT.exists() else {}
     with tempfile.TemporaryDirectory() as d:
-        tmp = Path(d)
+        tmp = args.keep or Path(d)
         for obj in objects:
             for robot in args.robots:
                 key = f"{robot}/{obj}" if args.scale == "paper" else f"{robot}/{obj}@{args.scale}"

@@ -1,0 +1,97 @@
+"""Pool the validated Table II of several paper-scale reports -> reports/paper/pooled.{md,json}.
+
+    python benchmarks/paper_pool.py reports/paper/objects reports/paper/rerun
+
+A paper-scale run is too long for one session, so its pairs are reported in parts, each by the
+``report`` stage into its own folder (``paths.reports``). This script adds up their validated
+successes per planner x condition from each folder's ``metrics.json`` (``success_rate_by_condition``
+and ``tasks``; every condition has the same number of tasks, ``tasks / 4``, which is checked)
+and writes one pooled table. A pair in two folders is an error: pool disjoint runs only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+CONDITIONS = ("ir-gr", "il-gl", "ir-gl", "il-gr")
+PLANNERS = ("single", "dual", "auto")
+PAPER = {  # the paper's Table II: successes of 10 tasks
+    "single": {"ir-gr": 7, "il-gl": 5},
+    "dual": {"ir-gr": 8, "il-gl": 8, "ir-gl": 10, "il-gr": 10},
+    "auto": {"ir-gr": 10, "il-gl": 9, "ir-gl": 10, "il-gr": 10},
+}
+
+
+def counts(folder: Path) -> tuple[list[str], int, dict[str, dict[str, int]]]:
+    """(pairs, tasks per condition, {planner: {condition: validated successes}}) of a report."""
+    m = json.loads((folder / "metrics.json").read_text())
+    if m["tasks"] % len(CONDITIONS):
+        sys.exit(f"{folder}/metrics.json: {m['tasks']} tasks is not a multiple of 4 conditions")
+    n = m["tasks"] // len(CONDITIONS)
+    got: dict[str, dict[str, int]] = {p: {} for p in PLANNERS}
+    for key, rate in m["success_rate_by_condition"].items():
+        planner, cond = key.split("/")
+        k = rate * n
+        if abs(k - round(k)) > 0.01:  # rates are rounded to 4 digits: n <= 2,500 is exact
+            sys.exit(f"{folder}/metrics.json: {key} = {rate} is not a count of {n} tasks")
+        got[planner][cond] = round(k)
+    return list(m["available"]), n, got
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("folders", nargs="+", type=Path)
+    ap.add_argument("--out", type=Path, default=ROOT / "reports/paper/pooled")
+    args = ap.parse_args()
+    pairs: list[str] = []
+    n_total = 0
+    pooled = {p: dict.fromkeys(CONDITIONS, 0) for p in PLANNERS}
+    parts = []
+    for folder in args.folders:
+        have, n, got = counts(folder)
+        twice = sorted(set(have) & set(pairs))
+        if twice:
+            sys.exit(f"{folder}: pairs {twice} are in an earlier folder too; pool disjoint runs")
+        pairs += have
+        n_total += n
+        parts.append({"folder": str(folder), "pairs": have, "tasks_per_condition": n})
+        for p in PLANNERS:
+            for c, k in got[p].items():
+                pooled[p][c] += k
+    rows = []
+    for c in CONDITIONS:
+        cells = []
+        for p in PLANNERS:
+            applicable = c in PAPER[p]
+            cells.append(f"{pooled[p][c]}/{n_total}" if applicable else "×")
+        cells += [f"{PAPER[p][c]}/10" if c in PAPER[p] else "×" for p in PLANNERS]
+        rows.append(f"| {c} | " + " | ".join(cells) + " |")
+    md = [
+        "# Validated Table II, pooled over paper-scale runs",
+        "",
+        "Written by `benchmarks/paper_pool.py` from the `metrics.json` of "
+        + ", ".join(f"`{f}`" for f in args.folders)
+        + f": {len(pairs)} robot × object pairs ({', '.join(sorted(pairs))}), "
+        f"{n_total} tasks per condition. A success is a trajectory that passed the independent "
+        "validator; each folder's `success.md` has the strata, failure causes and graph-level "
+        "counts of its pairs.",
+        "",
+        "|  | Sgl-arm planner | Dual-arm planner | Auto planner "
+        "| Sgl-arm planner (paper) | Dual-arm planner (paper) | Auto planner (paper) |",
+        "|---|---|---|---|---|---|---|",
+        *rows,
+        "",
+    ]
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.with_suffix(".md").write_text("\n".join(md))
+    result = {"parts": parts, "tasks_per_condition": n_total, "validated": pooled}
+    args.out.with_suffix(".json").write_text(json.dumps(result, indent=2) + "\n")
+    print("\n".join(md))
+
+
+if __name__ == "__main__":
+    main()
