@@ -266,6 +266,7 @@ class GraspsStageConfig:
     com_weight: float = MISSING  # quality = (1 - w) cone margin + w closeness to the COM
     pad_tol_m: float = MISSING  # surface may rise this much above the contact under the pad
     max_hits: int = MISSING  # ray hits followed through the object per sample
+    closing_step_m: float | None = MISSING  # closing sweep jaw step (None: the open width only)
 
 
 @dataclass

@@ -17,7 +17,9 @@ Pipeline, for one object (object frame, metres):
 5. ``n_rotations`` approaches about the contact axis; rotation 0 approaches towards the centre
    of mass (a choice that moves with the object, so the grasp set is equivariant); each one is
    checked for gripper–object collision with coal against the convex parts, fingers open to
-   the jaw width plus the clearance;
+   the jaw width plus the clearance and, with ``closing_step_m`` set, at every opening between
+   that and the grasp's jaw width (the closing sweep, :func:`closing_clear`: a thin part of the
+   object between the open and the closed fingers is hit only on the way);
 6. quality ``(1 - w) · margin / atan μ + w · (1 - |centre - com| / r_obj)`` in [0, 1]
    (``w = com_weight``, ``r_obj`` the largest vertex distance from the COM);
 7. greedy near-duplicate suppression in quality order (TCP positions closer than ``pos_tol_m``,
@@ -54,12 +56,15 @@ class GraspParams:
     pad_tol_m: float = 0.001
     max_hits: int = 8  # ray hits followed through the object
     pad_point_spacing_m: float = 0.002  # density of the surface points of the pad check
+    closing_step_m: float | None = None  # the closing sweep's jaw step (None: open width only)
 
     def __post_init__(self) -> None:
         if not self.mu > 0.0:
             raise ValueError(f"friction coefficient mu must be > 0, got {self.mu}")
         if self.n_samples < 1 or self.n_rotations < 1:
             raise ValueError("n_samples and n_rotations must be >= 1")
+        if self.closing_step_m is not None and not self.closing_step_m > 0.0:
+            raise ValueError(f"closing_step_m must be > 0 or None, got {self.closing_step_m}")
 
 
 @dataclass
@@ -282,6 +287,28 @@ def suppress_duplicates(
     return np.asarray(kept, dtype=np.int64)
 
 
+def closing_clear(
+    checker: GripperObjectChecker,
+    obj_T_tcp: np.ndarray,
+    open_m: np.ndarray,
+    jaw_m: np.ndarray,
+    step_m: float,
+) -> np.ndarray:
+    """(n,) bool: the fingers clear the object at every opening from ``open_m`` down to
+    ``jaw_m`` (n,) metres, at most ``step_m`` apart and the closed width included, as the grasp
+    event of a motion closes them (the open width itself is not checked here)."""
+    n = len(obj_T_tcp)
+    k = np.maximum(1, np.ceil(np.round((open_m - jaw_m) / step_m, 9))).astype(np.int64)
+    clear = np.ones(n, dtype=bool)
+    for i in range(1, int(k.max(initial=0)) + 1):
+        rows = np.flatnonzero(clear & (i <= k))
+        if len(rows) == 0:
+            break
+        w = open_m[rows] + (i / k[rows]) * (jaw_m[rows] - open_m[rows])
+        clear[rows] = ~checker.collides(obj_T_tcp[rows], w)
+    return clear
+
+
 def plan_grasps(
     mesh: trimesh.Trimesh,
     parts: list[tuple[np.ndarray, np.ndarray]],
@@ -337,7 +364,13 @@ def plan_grasps(
     stats["n_candidates"] = len(frames)
 
     checker = GripperObjectChecker(gripper, parts)
-    free = ~checker.collides(frames, np.minimum(jaw + c, gripper.stroke_max_m))
+    open_m = np.minimum(jaw + c, gripper.stroke_max_m)
+    free = ~checker.collides(frames, open_m)
+    if params.closing_step_m is not None:
+        rows = np.flatnonzero(free)
+        sweep = closing_clear(checker, frames[rows], open_m[rows], jaw[rows], params.closing_step_m)
+        stats["n_closing_collision"] = int((~sweep).sum())
+        free[rows[~sweep]] = False
     stats["n_collision_free"] = int(free.sum())
     frames, jaw, rep = frames[free], jaw[free], rep[free]
 

@@ -52,6 +52,11 @@ def grasp_params(
         )
     if params.pos_tol_m < 0 or params.rot_tol_deg < 0 or not 0 <= params.com_weight <= 1:
         raise ConfigError("grasps: pos_tol_m, rot_tol_deg must be >= 0 and com_weight in [0, 1]")
+    step = params.closing_step_m
+    if step is not None and not step > 0.0:
+        raise ConfigError(
+            f"grasps.closing_step_m must be > 0 (metres) or null (no closing sweep), got {step}"
+        )
     return GraspParams(
         mu=float(mu),
         n_samples=int(n_samples),
@@ -61,6 +66,7 @@ def grasp_params(
         com_weight=params.com_weight,
         pad_tol_m=params.pad_tol_m,
         max_hits=params.max_hits,
+        closing_step_m=None if step is None else float(step),
     )
 
 

@@ -18,8 +18,14 @@ from scipy.spatial.transform import Rotation
 from pipeline import io
 from pipeline.config import CONF_DIR, GripperConfig
 from pipeline.errors import ConfigError
-from pipeline.geometry.grasps import GraspParams, force_closure, plan_grasps
-from pipeline.robot.gripper import Gripper, convex_shape, gripper_geometry, to_transform
+from pipeline.geometry.grasps import GraspParams, closing_clear, force_closure, plan_grasps
+from pipeline.robot.gripper import (
+    Gripper,
+    GripperObjectChecker,
+    convex_shape,
+    gripper_geometry,
+    to_transform,
+)
 from pipeline.stages import grasps as stage
 from tests.conftest import run_cli, section
 
@@ -187,6 +193,48 @@ def test_near_duplicates_are_suppressed() -> None:
     same = (z @ z.T > np.cos(np.radians(15))) & (np.abs(y @ y.T) > np.cos(np.radians(15)))
     np.fill_diagonal(close, False)
     assert not np.any(close & same)
+
+
+def test_closing_sweep_hits_a_part_between_the_open_and_the_closed_fingers() -> None:
+    """Fingers 1 mm thick close from 24 to 20 mm (2 mm per side): a 0.5 mm plate 11.25-11.75 mm
+    off the closing axis clears both end widths but not the way between, which the sweep finds
+    with a fine step; one step (the closed width only) misses it, as the open-width check does."""
+    data = yaml.safe_load((CONF_DIR / "gripper" / "robotiq85.yaml").read_text())
+    g = Gripper.from_config(
+        GripperConfig(**{**data, "pad_thickness_m": 0.0005, "finger_thickness_m": 0.0005})
+    )
+    xs, ys = (-0.004, 0.004), (0.01125, 0.01175)  # level with the pads (centred on the TCP)
+    corners = np.array([[x, y, z] for x in xs for y in ys for z in xs])
+    checker = GripperObjectChecker(g, [hull_part(corners)])
+    tcp = np.eye(4)[None]
+    open_m, jaw_m = np.array([0.024]), np.array([0.020])
+    assert not checker.collides(tcp, open_m)[0] and not checker.collides(tcp, jaw_m)[0]
+    assert checker.collides(tcp, np.array([0.0225]))[0]  # the pad's back face sits at 11.75 mm
+    assert not closing_clear(checker, tcp, open_m, jaw_m, 0.0005)[0]
+    assert closing_clear(checker, tcp, open_m, jaw_m, 0.004)[0]
+    away = tcp.copy()
+    away[0, 0, 3] = 0.05  # the same sweep beside the plate
+    assert closing_clear(checker, away, open_m, jaw_m, 0.0005)[0]
+
+
+def test_closing_step_reaches_the_planner() -> None:
+    params = stage.grasp_params(section("grasps", closing_step_m=0.0005), section("scale"), 0.5)
+    assert params.closing_step_m == 0.0005
+    assert stage.grasp_params(section("grasps"), section("scale"), 0.5).closing_step_m is None
+    with pytest.raises(ConfigError, match="closing_step_m"):
+        stage.grasp_params(section("grasps", closing_step_m=0.0), section("scale"), 0.5)
+    mesh, parts = tube()
+    kw = {"mu": 0.5, "n_samples": 150, "n_rotations": 4}
+    swept = plan_grasps(
+        mesh,
+        parts,
+        mesh.center_mass,
+        GRIPPER,
+        GraspParams(**kw, closing_step_m=0.0005),
+        np.random.default_rng(7),
+    )
+    assert swept.stats["n_closing_collision"] >= 0
+    assert "n_closing_collision" not in plan(mesh, parts, n=150, rotations=4).stats
 
 
 # --- bad input, determinism, stage compute ------------------------------------------------------
