@@ -198,7 +198,9 @@ def test_near_duplicates_are_suppressed() -> None:
 def test_closing_sweep_hits_a_part_between_the_open_and_the_closed_fingers() -> None:
     """Fingers 1 mm thick close from 24 to 20 mm (2 mm per side): a 0.5 mm plate 11.25-11.75 mm
     off the closing axis clears both end widths but not the way between, which the sweep finds
-    with a fine step; one step (the closed width only) misses it, as the open-width check does."""
+    with a fine step; one step (the closed width only) misses it, as the open-width check does.
+    A part that the closed fingers touch (what the grasps of the paper's objects hit) is found at
+    any step."""
     data = yaml.safe_load((CONF_DIR / "gripper" / "robotiq85.yaml").read_text())
     g = Gripper.from_config(
         GripperConfig(**{**data, "pad_thickness_m": 0.0005, "finger_thickness_m": 0.0005})
@@ -215,6 +217,11 @@ def test_closing_sweep_hits_a_part_between_the_open_and_the_closed_fingers() -> 
     away = tcp.copy()
     away[0, 0, 3] = 0.05  # the same sweep beside the plate
     assert closing_clear(checker, away, open_m, jaw_m, 0.0005)[0]
+    # the common case: a part the closed fingers touch (10.25-10.75 mm), found at any step
+    corners[:, 1] -= 0.001
+    checker = GripperObjectChecker(g, [hull_part(corners)])
+    assert not checker.collides(tcp, open_m)[0] and checker.collides(tcp, jaw_m)[0]
+    assert not closing_clear(checker, tcp, open_m, jaw_m, 0.004)[0]
 
 
 def test_closing_step_reaches_the_planner() -> None:
