@@ -29,9 +29,10 @@ from pipeline.regrasp.search import build_search_graphs
 from pipeline.robot.gripper import Gripper
 from pipeline.robot.robot import Robot
 
-# peak memory of loading the search graphs per hand-over edge of the graph: 24.1 GB for
-# nextage x drill's 98 M at scale=paper, 4.5 GB for nextage x ttube's 15 M (measured)
-ONLINE_BYTES_PER_HANDOVER_EDGE = 250
+# peak memory of loading the search graphs per hand-over edge of the graph, with the chunked
+# build and the two-column read (measured at scale=paper, in a bare process: 14.2 GB for nextage
+# x drill's 98.1 M, 145 B each; 3.0 GB for nextage x ttube's 15.2 M, 197 B each)
+ONLINE_BYTES_PER_HANDOVER_EDGE = 200
 HAND_COLS = ("src", "dst")  # what the rebuild reads of the edges table
 
 
