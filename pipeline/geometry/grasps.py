@@ -18,8 +18,10 @@ Pipeline, for one object (object frame, metres):
    of mass (a choice that moves with the object, so the grasp set is equivariant); each one is
    checked for gripper–object collision with coal against the convex parts, fingers open to
    the jaw width plus the clearance and, with ``closing_step_m`` set, at every opening between
-   that and the grasp's jaw width (the closing sweep, :func:`closing_clear`: a thin part of the
-   object between the open and the closed fingers is hit only on the way);
+   that and the grasp's jaw width (the closing sweep, :func:`closing_clear`). Without it a grasp
+   whose closed fingers touch the object is kept: ``ikcd`` rejects it at every table pose, but a
+   hand-over grasp is checked holding the object (3-19 % of the paper objects' grasps,
+   ``benchmarks/closing_sweep.py``);
 6. quality ``(1 - w) · margin / atan μ + w · (1 - |centre - com| / r_obj)`` in [0, 1]
    (``w = com_weight``, ``r_obj`` the largest vertex distance from the COM);
 7. greedy near-duplicate suppression in quality order (TCP positions closer than ``pos_tol_m``,
