@@ -16,14 +16,10 @@ import json
 import sys
 from pathlib import Path
 
+from pipeline.report.paper import TABLE_II
+from pipeline.vocab import CONDITIONS, PLANNERS
+
 ROOT = Path(__file__).resolve().parent.parent
-CONDITIONS = ("ir-gr", "il-gl", "ir-gl", "il-gr")
-PLANNERS = ("single", "dual", "auto")
-PAPER = {  # the paper's Table II: successes of 10 tasks
-    "single": {"ir-gr": 7, "il-gl": 5},
-    "dual": {"ir-gr": 8, "il-gl": 8, "ir-gl": 10, "il-gr": 10},
-    "auto": {"ir-gr": 10, "il-gl": 9, "ir-gl": 10, "il-gr": 10},
-}
 
 
 def counts(folder: Path) -> tuple[list[str], int, dict[str, dict[str, int]]]:
@@ -49,7 +45,8 @@ def main() -> None:
     args = ap.parse_args()
     pairs: list[str] = []
     n_total = 0
-    pooled = {p: dict.fromkeys(CONDITIONS, 0) for p in PLANNERS}
+    # None where the paper's Table II has x (the single-arm planner across arms)
+    pooled = {p: {c: 0 if TABLE_II[c][p] else None for c in CONDITIONS} for p in PLANNERS}
     parts = []
     for folder in args.folders:
         have, n, got = counts(folder)
@@ -61,14 +58,17 @@ def main() -> None:
         parts.append({"folder": str(folder), "pairs": have, "tasks_per_condition": n})
         for p in PLANNERS:
             for c, k in got[p].items():
-                pooled[p][c] += k
+                if pooled[p][c] is not None:
+                    pooled[p][c] += k
     rows = []
     for c in CONDITIONS:
         cells = []
         for p in PLANNERS:
-            applicable = c in PAPER[p]
-            cells.append(f"{pooled[p][c]}/{n_total}" if applicable else "×")
-        cells += [f"{PAPER[p][c]}/10" if c in PAPER[p] else "×" for p in PLANNERS]
+            k = pooled[p][c]
+            cells.append("×" if k is None else f"{k}/{n_total}")
+        for p in PLANNERS:
+            paper = TABLE_II[c][p]
+            cells.append("×" if paper is None else f"{paper[0]}/{paper[1]}")
         rows.append(f"| {c} | " + " | ".join(cells) + " |")
     md = [
         "# Validated Table II, pooled over paper-scale runs",
