@@ -39,3 +39,6 @@ NOT_APPLICABLE = "not_applicable"  # e.g. the single planner under ir-gl
 NO_START_GRASP = "no_start_grasp"  # no feasible grasp of the start arm(s) at the initial pose
 NO_GOAL_GRASP = "no_goal_grasp"  # no feasible grasp of the goal arm(s) at the goal pose
 DISCONNECTED = "disconnected"  # G_i and G_g are not connected in this planner's graph
+# why a plan's motion fails before any planning (``motion: <failure>`` in results)
+START_IN_COLLISION = "start_in_collision"  # the object at the initial pose touches the robot
+GOAL_IN_COLLISION = "goal_in_collision"  # ... at the goal pose; both: the robot at rest (home)

@@ -52,22 +52,32 @@ class OnlineInputs:
 
 def load_online(cfg: Config) -> OnlineInputs:
     """Read the graph and the small upstream tables; build the robot with the object."""
-    assert cfg.robot is not None and cfg.object is not None
-    assert cfg.gripper is not None
-    name = cfg.object.name
-    gripper = Gripper.from_config(cfg.gripper)
     graphs = load_search_graphs(cfg)
     poses = catalog.read(cfg, "poses")
+    hposes = catalog.read(cfg, "handover_poses")
+    task = load_task_inputs(cfg)
+    return replace(
+        task,
+        graphs=graphs,
+        pose_T=poses["world_T_obj"].to_numpy().reshape(-1, 4, 4),
+        handover_T=hposes["world_T_obj"].to_numpy().reshape(-1, 4, 4),
+    )
+
+
+def load_object_grasps(cfg: Config) -> ObjectGrasps:
+    """The object's placements and grasps as online IK needs them (``placements`` and
+    ``grasps`` stages)."""
+    assert cfg.object is not None and cfg.gripper is not None and cfg.robot is not None
+    gripper = Gripper.from_config(cfg.gripper)
     pg = catalog.read(cfg, "placement_grasps")
     placements = catalog.read(cfg, "placements")
     grasps = catalog.read(cfg, "grasps")
-    hposes = catalog.read(cfg, "handover_poses")
     accessible = np.zeros((placements.height, grasps.height), dtype=bool)
     ok = pg.filter(pl.col("status") == "ok")
     accessible[ok["placement_id"].to_numpy(), ok["grasp_id"].to_numpy()] = True
     jaw = grasps["jaw_width_m"].to_numpy()
-    obj = ObjectGrasps(
-        name=name,
+    return ObjectGrasps(
+        name=cfg.object.name,
         table_T_obj=placements["table_T_obj"].to_numpy().reshape(-1, 4, 4),
         obj_T_grasp=grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4),
         jaw_m=jaw,
@@ -75,6 +85,16 @@ def load_online(cfg: Config) -> OnlineInputs:
         accessible=accessible,
         table_height_m=cfg.robot.table.height_m,
     )
+
+
+def load_task_inputs(cfg: Config) -> OnlineInputs:
+    """What drawing and checking a task pose needs: the robot with the object in the scene,
+    the object's grasps, the IK schedule and the table; no graphs (empty) or grid poses
+    (none), so only the ``mesh``, ``placements`` and ``grasps`` stages must have run."""
+    assert cfg.robot is not None and cfg.object is not None
+    assert cfg.gripper is not None
+    name = cfg.object.name
+    obj = load_object_grasps(cfg)
     parts = load_mesh_outputs(cfg, name).parts
     base = robot_with_object(cfg.robot, cfg.gripper, name, parts, online_threads(cfg.compute))
     assert base.table is not None
@@ -88,12 +108,12 @@ def load_online(cfg: Config) -> OnlineInputs:
     warm_up(robot, obj, params, table.center_xy_m)
     return OnlineInputs(
         robot=robot,
-        graphs=graphs,
+        graphs={},
         obj=obj,
         params=params,
         table=table if scene.table != base.table else cfg.robot.table,
-        pose_T=poses["world_T_obj"].to_numpy().reshape(-1, 4, 4),
-        handover_T=hposes["world_T_obj"].to_numpy().reshape(-1, 4, 4),
+        pose_T=np.zeros((0, 4, 4)),
+        handover_T=np.zeros((0, 4, 4)),
         scene=scene,
     )
 

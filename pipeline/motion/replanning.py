@@ -22,9 +22,10 @@ from pipeline.motion.validate import Validation, validate
 from pipeline.regrasp import search
 from pipeline.regrasp.blacklist import Blacklist, Transition, grip_edges
 from pipeline.regrasp.kinds import ARM_NAMES, NodeKind
-from pipeline.regrasp.partial import ObjectGrasps, PartialGraph, make_query
+from pipeline.regrasp.partial import ObjectGrasps, PartialGraph, make_query, rest_status
 from pipeline.regrasp.search import PlanResult, SearchGraph
 from pipeline.robot.robot import Robot
+from pipeline.vocab import GOAL_IN_COLLISION, OK, START_IN_COLLISION
 
 log = logging.getLogger(__name__)
 
@@ -150,7 +151,15 @@ def plan_task_motion(
     """Alg. 1 on a plan searched in ``graph`` under ``condition`` (None: any arms), then the
     independent validator (object_vertices (k, 3) m and object_faces (f, 3): the object's mesh).
     Replans search the same graph under the same condition, with every
-    transition blacklisted so far in this task."""
+    transition blacklisted so far in this task.
+
+    A task whose object touches the robot at rest (:func:`rest_status`) fails at once, as
+    ``start_in_collision`` (at the initial pose) or ``goal_in_collision`` (at the goal pose):
+    every plan starts and ends at rest, so no replan could help."""
+    failure = rest_failure(robot, obj.name, init, goal)
+    if failure is not None:
+        log.warning("task motion: %s (the object touches the robot at rest)", failure)
+        return TaskMotion(ReplanOutcome(False, first, None, 0, [], {}, failure, 0.0), None)
     query = make_query(init, goal)
     grip_of = grip_lookup(index, obj, init, goal)
     blacklist = [Blacklist()]
@@ -191,6 +200,16 @@ def plan_task_motion(
             object_faces=object_faces,
         )
     return TaskMotion(outcome, validation)
+
+
+def rest_failure(robot: Robot, obj: str, init: PartialGraph, goal: PartialGraph) -> str | None:
+    """``start_in_collision`` / ``goal_in_collision`` when the object at the initial / goal
+    pose touches the robot at rest (:func:`~pipeline.regrasp.partial.rest_status`), else None."""
+    at_rest = rest_status(robot, obj, np.stack([init.world_T_obj, goal.world_T_obj]))
+    for status, failure in zip(at_rest, (START_IN_COLLISION, GOAL_IN_COLLISION), strict=True):
+        if status != OK:
+            return failure
+    return None
 
 
 def scene_blocked(
@@ -291,7 +310,8 @@ def search_in_scene(
 class ReplanOutcome:
     """Alg. 1's result: the plan whose motion was found (or why none), replans and blacklisted
     transitions by cause. failure: 'no_path' (the search found no other path), 'unblockable'
-    (a blocked segment had no transition to blacklist), 'max_replans'."""
+    (a blocked segment had no transition to blacklist), 'max_replans', 'start_in_collision' /
+    'goal_in_collision' (the object touches the robot at rest; nothing was planned)."""
 
     success: bool
     plan: Any

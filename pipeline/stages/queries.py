@@ -13,7 +13,8 @@ right arm has a feasible grasp at the initial pose and the left arm one at the g
 pose is a uniformly random placement, a uniform (x, y) on the table inset by
 ``poses.table_margin_m`` and a uniform yaw in [0, 2 pi), drawn from ``rng(cfg, "queries",
 robot, object, condition)``; it is drawn again (at most ``queries.max_tries`` times) until the
-condition's arm has a feasible grasp there (the initial pose first, then the goal). Each task
+condition's arm has a feasible grasp there and the object clears the robot at rest, which every
+plan starts and ends at (the initial pose first, then the goal). Each task
 records its *stratum*: the fewest regrasps + hand-overs of the auto planner under the condition
 (null when G_i and G_g are not connected).
 
@@ -65,12 +66,13 @@ from pipeline.regrasp.partial import (
     make_query,
     partial_graph,
     partial_graphs,
+    rest_status,
     solve,
     step_poses,
 )
 from pipeline.regrasp.search import CONDITIONS, graph_key
 from pipeline.robots import load_robot
-from pipeline.vocab import ARM_NAMES, NOT_APPLICABLE
+from pipeline.vocab import ARM_NAMES, NOT_APPLICABLE, OK
 
 log = logging.getLogger(__name__)
 
@@ -91,15 +93,22 @@ def sample_feasible(
     max_tries: int,
     arms: tuple[int, ...] = (0, 1),
 ) -> tuple[PartialGraph, int]:
-    """Draw poses until one of ``arms`` (codes) has a feasible grasp; (its partial graph,
-    tries). After ``max_tries`` the last (infeasible) draw is returned."""
+    """Draw poses until one of ``arms`` (codes) has a feasible grasp and the object there
+    clears the robot at rest (:func:`~pipeline.regrasp.partial.rest_status`); (its partial
+    graph, tries). After ``max_tries`` the last (infeasible) draw is returned. The checks do
+    not draw, so the stream of poses is the same whichever rejects a draw."""
     lo, hi = table_bounds(inputs.table, margin_m)
     for tries in range(1, max_tries + 1):
         pose = sample_pose(gen, inputs.obj.n_placements, lo, hi)
         g = partial_graph(inputs.robot, inputs.obj, pose, inputs.params)
-        if any(g.count(a) for a in arms):
+        if any(g.count(a) for a in arms) and rest_clear(inputs, g):
             return g, tries
     return g, max_tries
+
+
+def rest_clear(inputs: OnlineInputs, g: PartialGraph) -> bool:
+    """The object at ``g``'s pose clears the robot at rest."""
+    return bool(rest_status(inputs.robot, inputs.obj.name, g.world_T_obj)[0] == OK)
 
 
 @dataclass

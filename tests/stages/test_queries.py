@@ -8,6 +8,8 @@ import pytest
 
 from pipeline import catalog, io
 from pipeline.geometry.poses import world_T_table_obj
+from pipeline.regrasp.partial import TaskPose
+from pipeline.vocab import RIGHT
 from tests.conftest import ensure_queries
 
 CONDITIONS = ["ir-gr", "il-gl", "ir-gl", "il-gr"]
@@ -205,3 +207,73 @@ def test_conditions_in_two_processes_give_the_same_tables(smoke_data, tmp_path):
     for jobs in (1, 2):
         timing = json.loads(timing_path(runs[jobs], "queries", "nextage", "ttube").read_text())
         assert timing["processes"] == jobs
+
+
+@pytest.fixture(scope="module")
+def drill_inputs(tmp_path_factory):
+    """nextage with the drill at scale=smoke: the task inputs of mesh, grasps, placements and
+    poses (no graph). Lying on its side near the table's right front corner, the drill touches
+    the right hand at rest; the old sampler drew such tasks (nextage x drill at paper scale,
+    tasks 3, 18 and 29), and every replan of them failed."""
+    from pipeline.inputs.online import load_task_inputs
+    from tests.conftest import make_config, run_stage
+
+    tmp = tmp_path_factory.mktemp("drill")
+    common = ["object=drill", "scale=smoke", "compute.n_jobs=1"]
+    for stage, extra in (
+        ("mesh", []),
+        ("grasps", ["gripper=robotiq85"]),
+        ("placements", []),
+        ("poses", ["robot=nextage"]),
+    ):
+        run_stage(tmp, stage, [*common, *extra])
+    cfg = make_config(tmp, ["stage=queries", "robot=nextage", *common])
+    return cfg, load_task_inputs(cfg)
+
+
+TOUCHING = TaskPose(4, 0.21, -0.325, 0.0)  # the drill against nextage's right hand at rest
+CLEAR = TaskPose(4, 0.35, -0.1, 0.0)
+
+
+def test_the_sampler_redraws_an_object_that_touches_the_robot_at_rest(drill_inputs, monkeypatch):
+    from pipeline.regrasp.partial import partial_graph, rest_status
+    from pipeline.stages import queries as stage
+
+    _, inputs = drill_inputs
+    graphs = {
+        p: partial_graph(inputs.robot, inputs.obj, p, inputs.params) for p in (TOUCHING, CLEAR)
+    }
+    at_rest = rest_status(inputs.robot, "drill", np.stack([g.world_T_obj for g in graphs.values()]))
+    assert at_rest.tolist() == ["object_collision", "ok"]
+    # the right arm can grasp it there: a sampler that checks only grasps accepts it
+    assert graphs[TOUCHING].count(RIGHT) > 0 and graphs[CLEAR].count(RIGHT) > 0
+    draws = iter([TOUCHING, CLEAR])
+    monkeypatch.setattr(stage, "sample_pose", lambda *_: next(draws))
+    g, tries = stage.sample_feasible(np.random.default_rng(0), inputs, 0.0, 5, (RIGHT,))
+    assert (g.pose, tries) == (CLEAR, 2)
+
+
+def test_motion_fails_at_once_when_the_object_touches_the_robot_at_rest(drill_inputs):
+    from pipeline.motion.replanning import plan_task_motion, rest_failure
+    from pipeline.regrasp.partial import partial_graph
+    from pipeline.regrasp.search import PlanResult
+
+    cfg, inputs = drill_inputs
+    touching, clear = (
+        partial_graph(inputs.robot, inputs.obj, p, inputs.params) for p in (TOUCHING, CLEAR)
+    )
+    robot = inputs.robot
+    assert rest_failure(robot, "drill", touching, clear) == "start_in_collision"
+    assert rest_failure(robot, "drill", clear, touching) == "goal_in_collision"
+    assert rest_failure(robot, "drill", clear, clear) is None
+    # before any search or motion planning: no graph, grip index or mesh is touched
+    plan = PlanResult(True)
+    out = plan_task_motion(
+        robot, inputs.obj, None, None, touching, clear, plan, cfg.motion, None, seed=0
+    )
+    assert not out.success and out.validation is None
+    assert (out.outcome.failure, out.outcome.n_replans, out.outcome.plan) == (
+        "start_in_collision",
+        0,
+        plan,
+    )
