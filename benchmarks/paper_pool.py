@@ -6,7 +6,12 @@ A paper-scale run is too long for one session, so its pairs are reported in part
 ``report`` stage into its own folder (``paths.reports``). This script adds up their validated
 successes per planner x condition from each folder's ``metrics.json`` (``success_rate_by_condition``
 and ``tasks``; every condition has the same number of tasks, ``tasks / 4``, which is checked)
-and writes one pooled table. A pair in two folders is an error: pool disjoint runs only.
+and writes one pooled table. A pair in two folders is an error unless ``--supersede``: then the
+later folder's run of the pair replaces the earlier's, whose counts for the pair are read from
+the earlier folder's ``success.md`` (its per-pair table) and taken out of that folder's totals::
+
+    python benchmarks/paper_pool.py --supersede reports/paper/objects reports/paper/rerun \
+        reports/paper/rest
 """
 
 from __future__ import annotations
@@ -38,28 +43,67 @@ def counts(folder: Path) -> tuple[list[str], int, dict[str, dict[str, int]]]:
     return list(m["available"]), n, got
 
 
+def pair_counts(folder: Path, pair: str) -> tuple[int, dict[str, dict[str, int]]]:
+    """(tasks per condition, {planner: {condition: validated}}) of one pair of a report, from
+    the ``## <pair>`` table of its ``success.md`` (rows: condition, then single, dual, auto as
+    k/n or ×)."""
+    lines = (folder / "success.md").read_text().splitlines()
+    if f"## {pair}" not in lines:
+        sys.exit(f"{folder}/success.md: no table of {pair}")
+    got: dict[str, dict[str, int]] = {p: {} for p in PLANNERS}
+    ns = set()
+    for line in lines[lines.index(f"## {pair}") + 1 :]:
+        if line.startswith("## "):
+            break
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if cells[0] not in CONDITIONS:
+            continue
+        for planner, cell in zip(PLANNERS, cells[1:4], strict=True):
+            if cell != "×":
+                k, n = cell.split("/")
+                got[planner][cells[0]] = int(k)
+                ns.add(int(n))
+    if len(ns) != 1:
+        sys.exit(f"{folder}/success.md: {pair}'s table has no single task count ({sorted(ns)})")
+    return ns.pop(), got
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folders", nargs="+", type=Path)
     ap.add_argument("--out", type=Path, default=ROOT / "reports/paper/pooled")
+    ap.add_argument(
+        "--supersede", action="store_true", help="a later folder's pair replaces an earlier's"
+    )
     args = ap.parse_args()
-    pairs: list[str] = []
+    pairs: dict[str, Path] = {}  # pair -> the folder whose run of it counts
     n_total = 0
     # None where the paper's Table II has x (the single-arm planner across arms)
     pooled = {p: {c: 0 if TABLE_II[c][p] else None for c in CONDITIONS} for p in PLANNERS}
     parts = []
-    for folder in args.folders:
-        have, n, got = counts(folder)
-        twice = sorted(set(have) & set(pairs))
-        if twice:
-            sys.exit(f"{folder}: pairs {twice} are in an earlier folder too; pool disjoint runs")
-        pairs += have
-        n_total += n
-        parts.append({"folder": str(folder), "pairs": have, "tasks_per_condition": n})
+
+    def add(got: dict[str, dict[str, int]], sign: int) -> None:
         for p in PLANNERS:
             for c, k in got[p].items():
                 if pooled[p][c] is not None:
-                    pooled[p][c] += k
+                    pooled[p][c] += sign * k
+
+    for folder in args.folders:
+        have, n, got = counts(folder)
+        twice = sorted(set(have) & set(pairs))
+        if twice and not args.supersede:
+            sys.exit(f"{folder}: pairs {twice} are in an earlier folder too; pool disjoint runs")
+        for pair in twice:  # the earlier run of the pair no longer counts
+            earlier = pairs[pair]
+            n_pair, got_pair = pair_counts(earlier, pair)
+            add(got_pair, -1)
+            n_total -= n_pair
+            part = next(q for q in parts if q["folder"] == str(earlier))
+            part["superseded"] = [*part.get("superseded", []), pair]
+        pairs.update({pair: folder for pair in have})
+        n_total += n
+        parts.append({"folder": str(folder), "pairs": have, "tasks_per_condition": n})
+        add(got, 1)
     rows = []
     for c in CONDITIONS:
         cells = []
@@ -76,7 +120,12 @@ def main() -> None:
         "Written by `benchmarks/paper_pool.py` from the `metrics.json` of "
         + ", ".join(f"`{f}`" for f in args.folders)
         + f": {len(pairs)} robot × object pairs ({', '.join(sorted(pairs))}), "
-        f"{n_total} tasks per condition. A success is a trajectory that passed the independent "
+        + "".join(
+            f"{', '.join(q['superseded'])} of `{q['folder']}` superseded by a later run, "
+            for q in parts
+            if q.get("superseded")
+        )
+        + f"{n_total} tasks per condition. A success is a trajectory that passed the independent "
         "validator; each folder's `success.md` has the strata, failure causes and graph-level "
         "counts of its pairs.",
         "",
