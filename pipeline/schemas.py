@@ -365,10 +365,10 @@ TASKS = declare(
     "the initial pose, the arm that places at the goal): a stable placement at (x, y) m and yaw "
     "rad on the table for the initial and the goal pose, resampled (tries) until the "
     "condition's start arm has a feasible grasp at the initial pose and its goal arm at the "
-    "goal, and the object there clears the robot at rest; stratum: the fewest regrasps + hand-overs of the auto planner under the condition "
-    "(null: not connected); n_obstacles, obstacles: the task's random boxes (queries."
-    "n_obstacles; JSON: name, size_m, xyz, yaw); *_grips_*: feasible grasps per arm (the "
-    "partial graphs G_i, G_g, in the task's cell)",
+    "goal, and the object there clears the robot at rest; stratum: the fewest regrasps + "
+    "hand-overs of the auto planner under the condition (null: not connected); n_obstacles, "
+    "obstacles: the task's random boxes (queries.n_obstacles; JSON: name, size_m, xyz, yaw); "
+    "*_grips_*: feasible grasps per arm (the partial graphs G_i, G_g, in the task's cell)",
 )
 
 RESULTS = declare(

@@ -38,6 +38,7 @@ import pinocchio as pin
 from scipy.spatial.transform import Rotation
 
 from pipeline.geometry.obstacles import Obstacle
+from pipeline.robot import MIN_ROWS_PER_THREAD
 from pipeline.robot.broadphase import (
     AABB_MARGIN_M,
     any_overlap,
@@ -56,7 +57,6 @@ STATUS_DTYPE = "<U16"
 OBJECT_MODES = ("world", "right", "left")
 ENVIRONMENT = ("table", "obstacle")  # fixed world geometry: the table_collision category
 _FINGER_SIDE = {"finger_left": 0, "pad_left": 0, "finger_right": 1, "pad_right": 1}
-MIN_ROWS_PER_THREAD = 16  # a batch gets a thread per this many rows (at most n_threads)
 PROBE_ROWS = 256  # object rows: the broad phase is skipped for the rest of a batch whose
 MAX_NEAR_FRACTION = 0.5  # first PROBE_ROWS rows are near more often than this
 

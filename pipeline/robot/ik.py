@@ -25,6 +25,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
+from pipeline.robot import MIN_ROWS_PER_THREAD
 from pipeline.robot.chain import REVOLUTE, SerialChain, fk, fk_jacobian, pose_error
 
 
@@ -198,10 +199,6 @@ def _solve_batch_threads(
         _solve_row(
             P, A, K, tip, lo, hi, targets, seeds, home, prm, max_iter, n_null, q_out, ok, t, q
         )
-
-
-# below this many rows a batch runs in the calling thread (a parallel region costs ~10 µs)
-MIN_ROWS_PER_THREAD = 16
 
 
 class WristBound:
