@@ -9,8 +9,8 @@ or goal pose, touches the robot there cannot be planned: Alg. 1 blacklisted segm
 until the replan cap (nextage x drill at paper scale, tasks 3, 18 and 29). The ``queries``
 stage's sampler now rejects such a draw (:func:`pipeline.stages.queries.sample_feasible`).
 
-For every robot x object of the dataset whose ``mesh``, ``placements`` and ``grasps`` stages
-have run (``--processed``), this draws every condition's ``scale.n_queries`` tasks twice from
+For every robot x object of the dataset whose ``mesh``, ``placements``, ``grasps`` and ``poses``
+stages have run (``--processed``), this draws every condition's ``scale.n_queries`` tasks twice from
 the stage's own random streams: with the sampler before the change (accept a pose as soon as the
 condition's arm has a feasible grasp there; written out below, as it was) and with the stage's
 sampler. It records how many of the old sampler's tasks touch the robot at rest and whether the
@@ -104,6 +104,7 @@ def main() -> None:
                 need = [
                     Path(args.processed) / "grasps" / cfg.gripper.name / obj,
                     Path(args.processed) / "placements" / obj,
+                    Path(args.processed) / "poses" / robot / obj,
                 ]
                 if not all(p.exists() for p in need):
                     continue

@@ -65,8 +65,8 @@ def load_online(cfg: Config) -> OnlineInputs:
 
 
 def load_object_grasps(cfg: Config) -> ObjectGrasps:
-    """The object's placements and grasps as online IK needs them (``placements`` and
-    ``grasps`` stages)."""
+    """The object's placements and grasps as online IK needs them (``placements``, ``grasps``
+    and the ``poses`` stage's table clearance, ``placement_grasps``)."""
     assert cfg.object is not None and cfg.gripper is not None and cfg.robot is not None
     gripper = Gripper.from_config(cfg.gripper)
     pg = catalog.read(cfg, "placement_grasps")
@@ -90,7 +90,8 @@ def load_object_grasps(cfg: Config) -> ObjectGrasps:
 def load_task_inputs(cfg: Config) -> OnlineInputs:
     """What drawing and checking a task pose needs: the robot with the object in the scene,
     the object's grasps, the IK schedule and the table; no graphs (empty) or grid poses
-    (none), so only the ``mesh``, ``placements`` and ``grasps`` stages must have run."""
+    (none), so only the ``mesh``, ``placements``, ``grasps`` and ``poses`` (its
+    ``placement_grasps``) stages must have run."""
     assert cfg.robot is not None and cfg.object is not None
     assert cfg.gripper is not None
     name = cfg.object.name
