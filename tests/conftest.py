@@ -94,6 +94,29 @@ def smoke_data(tmp_path_factory):
     return tmp, cfg
 
 
+# the drill lying on its side near the table's right front corner touches nextage's right hand
+# at rest (home, fingers open), and the right arm can grasp it there; the second pose is clear
+DRILL_TOUCHING = (4, 0.21, -0.325, 0.0)  # (placement, x m, y m, yaw rad)
+DRILL_CLEAR = (4, 0.35, -0.1, 0.0)
+DRILL = ["robot=nextage", "object=drill", "scale=smoke", "compute.n_jobs=1"]
+
+
+@pytest.fixture(scope="session")
+def drill_smoke(tmp_path_factory):
+    """mesh -> grasps -> placements -> poses for nextage x drill at scale=smoke (~10 s): the
+    inputs of drawing a task (``load_task_inputs``). The old task sampler drew tasks with the
+    drill against the robot at rest (nextage x drill at paper scale, tasks 3, 18 and 29)."""
+    tmp = tmp_path_factory.mktemp("drill")
+    for stage, extra in (
+        ("mesh", []),
+        ("grasps", ["gripper=robotiq85"]),
+        ("placements", []),
+        ("poses", []),
+    ):
+        run_stage(tmp, stage, [*DRILL, *extra])
+    return tmp
+
+
 # the upstream data of the plan / queries / report / notebook tests, built on top of the
 # session's ``smoke_data`` (each stage runs once per session)
 SMOKE = ["robot=nextage", "object=ttube", "scale=smoke", "compute.n_jobs=1"]

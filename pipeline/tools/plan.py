@@ -10,10 +10,10 @@ and their table clearance (``poses``), the table and hand-over poses; computes G
 and searches. Prints the plan (pick / transfer / regrasp / hand-over / place, arm, grasp, pose)
 and writes ``data/processed/plan/<robot>/<object>/plan.parquet``.
 
-Outcomes: a plan (exit 0); no plan (``no plan: <reason>`` on stdout, exit 0: an unreachable task
-is data, not an error; an older ``plan.parquet`` is removed so none is mistaken for this task's);
-a bad task (placement id out of range, pose off the table, unknown planner/condition): one line
-``error: ...`` and exit 2.
+Outcomes: a plan (exit 0); no plan (``no plan: <reason>`` on stdout, exit 0: an unreachable task,
+or one whose object touches the robot at rest at either pose, is data, not an error; an older
+``plan.parquet`` is removed so none is mistaken for this task's); a bad task (placement id out
+of range, pose off the table, unknown planner/condition): one line ``error: ...`` and exit 2.
 """
 
 from __future__ import annotations
@@ -21,6 +21,8 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import replace
+
+import numpy as np
 
 from pipeline import catalog, io
 from pipeline.config import Config, TableConfig
@@ -34,12 +36,13 @@ from pipeline.regrasp.partial import (
     TaskPlan,
     TaskPose,
     partial_graphs,
+    rest_status,
     solve,
     step_poses,
 )
 from pipeline.regrasp.search import graph_key
 from pipeline.regrasp.steps import format_plan
-from pipeline.vocab import ARM_NAMES, CONDITIONS, PLANNERS
+from pipeline.vocab import ARM_NAMES, CONDITIONS, OK, PLANNERS
 
 log = logging.getLogger(__name__)
 
@@ -110,6 +113,14 @@ def run(cfg: Config) -> None:
                 print(f"no plan: {name} pose blocked by {hit}")
                 out.unlink(missing_ok=True)
                 return
+    at_rest = rest_status(
+        inputs.robot, inputs.obj.name, np.stack([inputs.obj.world_T_obj(p) for p in (init, goal)])
+    )
+    for name, status in zip(("initial", "goal"), at_rest, strict=True):
+        if status != OK:  # every plan starts and ends at rest: no motion could
+            print(f"no plan: the object at the {name} pose touches the robot at rest")
+            out.unlink(missing_ok=True)
+            return
     gi, gg = partial_graphs(inputs.robot, inputs.obj, [init, goal], inputs.params)
     tp = solve(inputs.graphs, gi, gg, task.planner, task.condition)
     if tp.success and inputs.scene is not None and inputs.scene.obstacles:

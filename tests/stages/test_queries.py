@@ -10,7 +10,7 @@ from pipeline import catalog, io
 from pipeline.geometry.poses import world_T_table_obj
 from pipeline.regrasp.partial import TaskPose
 from pipeline.vocab import RIGHT
-from tests.conftest import ensure_queries
+from tests.conftest import DRILL_CLEAR, DRILL_TOUCHING, ensure_queries
 
 CONDITIONS = ["ir-gr", "il-gl", "ir-gl", "il-gr"]
 
@@ -210,29 +210,17 @@ def test_conditions_in_two_processes_give_the_same_tables(smoke_data, tmp_path):
 
 
 @pytest.fixture(scope="module")
-def drill_inputs(tmp_path_factory):
-    """nextage with the drill at scale=smoke: the task inputs of mesh, grasps, placements and
-    poses (no graph). Lying on its side near the table's right front corner, the drill touches
-    the right hand at rest; the old sampler drew such tasks (nextage x drill at paper scale,
-    tasks 3, 18 and 29), and every replan of them failed."""
+def drill_inputs(drill_smoke):
+    """nextage with the drill at scale=smoke: the task inputs (no graph)."""
     from pipeline.inputs.online import load_task_inputs
-    from tests.conftest import make_config, run_stage
+    from tests.conftest import DRILL, make_config
 
-    tmp = tmp_path_factory.mktemp("drill")
-    common = ["object=drill", "scale=smoke", "compute.n_jobs=1"]
-    for stage, extra in (
-        ("mesh", []),
-        ("grasps", ["gripper=robotiq85"]),
-        ("placements", []),
-        ("poses", ["robot=nextage"]),
-    ):
-        run_stage(tmp, stage, [*common, *extra])
-    cfg = make_config(tmp, ["stage=queries", "robot=nextage", *common])
+    cfg = make_config(drill_smoke, ["stage=queries", *DRILL])
     return cfg, load_task_inputs(cfg)
 
 
-TOUCHING = TaskPose(4, 0.21, -0.325, 0.0)  # the drill against nextage's right hand at rest
-CLEAR = TaskPose(4, 0.35, -0.1, 0.0)
+TOUCHING = TaskPose(*DRILL_TOUCHING)  # the drill against nextage's right hand at rest
+CLEAR = TaskPose(*DRILL_CLEAR)
 
 
 def test_the_sampler_redraws_an_object_that_touches_the_robot_at_rest(drill_inputs, monkeypatch):

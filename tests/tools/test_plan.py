@@ -267,3 +267,25 @@ def test_search_graphs_that_will_not_fit_are_one_line_before_reading(online, mon
     msg = str(err.value)
     assert msg.startswith("loading the search graphs of nextage/ttube: needs about ")
     assert f"{n_hand / 1e6:.1f} M hand-over edges" in msg and "memory_check=false" in msg
+
+
+def test_a_task_whose_object_touches_the_robot_at_rest_has_no_plan(drill_smoke):
+    """Every plan starts and ends at rest, so the plan stage says so instead of printing a plan
+    that no motion can start (the right arm can grasp the drill at that pose)."""
+    from tests.conftest import DRILL, DRILL_CLEAR, DRILL_TOUCHING, run_stage
+
+    for stage in ("ikcd", "handover", "graph"):
+        run_stage(drill_smoke, stage, DRILL)
+    touching, clear = (f"[{','.join(map(str, p))}]" for p in (DRILL_TOUCHING, DRILL_CLEAR))
+    out = catalog.path(make_config(drill_smoke, DRILL), "plan", robot="nextage", object="drill")
+    for init, goal, name in ((touching, clear, "initial"), (clear, touching, "goal")):
+        r = run_cli(
+            "stage=plan", *DRILL, f"task.init={init}", f"task.goal={goal}", tmp_path=drill_smoke
+        )
+        assert r.returncode == 0, r.stderr
+        assert f"no plan: the object at the {name} pose touches the robot at rest" in r.stdout
+        assert not out.exists()
+    r = run_cli(
+        "stage=plan", *DRILL, f"task.init={clear}", f"task.goal={clear}", tmp_path=drill_smoke
+    )
+    assert r.returncode == 0 and "touches the robot" not in r.stdout, r.stdout
