@@ -22,10 +22,9 @@ from pipeline.motion.validate import Validation, validate
 from pipeline.regrasp import search
 from pipeline.regrasp.blacklist import Blacklist, Transition, grip_edges
 from pipeline.regrasp.kinds import ARM_NAMES, NodeKind
-from pipeline.regrasp.partial import ObjectGrasps, PartialGraph, make_query, rest_status
+from pipeline.regrasp.partial import ObjectGrasps, PartialGraph, make_query, rest_failure
 from pipeline.regrasp.search import PlanResult, SearchGraph
 from pipeline.robot.robot import Robot
-from pipeline.vocab import GOAL_IN_COLLISION, OK, START_IN_COLLISION
 
 log = logging.getLogger(__name__)
 
@@ -153,10 +152,10 @@ def plan_task_motion(
     Replans search the same graph under the same condition, with every
     transition blacklisted so far in this task.
 
-    A task whose object touches the robot at rest (:func:`rest_status`) fails at once, as
+    A task whose object touches the robot at rest (:func:`rest_failure`) fails at once, as
     ``start_in_collision`` (at the initial pose) or ``goal_in_collision`` (at the goal pose):
     every plan starts and ends at rest, so no replan could help."""
-    failure = rest_failure(robot, obj.name, init, goal)
+    failure = rest_failure(robot, obj.name, init.world_T_obj, goal.world_T_obj)
     if failure is not None:
         log.warning("task motion: %s (the object touches the robot at rest)", failure)
         return TaskMotion(ReplanOutcome(False, first, None, 0, [], {}, failure, 0.0), None)
@@ -200,16 +199,6 @@ def plan_task_motion(
             object_faces=object_faces,
         )
     return TaskMotion(outcome, validation)
-
-
-def rest_failure(robot: Robot, obj: str, init: PartialGraph, goal: PartialGraph) -> str | None:
-    """``start_in_collision`` / ``goal_in_collision`` when the object at the initial / goal
-    pose touches the robot at rest (:func:`~pipeline.regrasp.partial.rest_status`), else None."""
-    at_rest = rest_status(robot, obj, np.stack([init.world_T_obj, goal.world_T_obj]))
-    for status, failure in zip(at_rest, (START_IN_COLLISION, GOAL_IN_COLLISION), strict=True):
-        if status != OK:
-            return failure
-    return None
 
 
 def scene_blocked(

@@ -39,7 +39,14 @@ from pipeline.regrasp.steps import Step
 from pipeline.regrasp.super_graph import ARM_NAMES, FloatArray, IntArray, arm_codes
 from pipeline.robot.collision import OK
 from pipeline.robot.robot import Robot
-from pipeline.vocab import DISCONNECTED, NO_GOAL_GRASP, NO_START_GRASP, NOT_APPLICABLE
+from pipeline.vocab import (
+    DISCONNECTED,
+    GOAL_IN_COLLISION,
+    NO_GOAL_GRASP,
+    NO_START_GRASP,
+    NOT_APPLICABLE,
+    START_IN_COLLISION,
+)
 
 
 @dataclass(frozen=True)
@@ -207,6 +214,16 @@ def rest_status(robot: Robot, obj: str, world_T_obj: np.ndarray) -> np.ndarray:
     T = np.asarray(world_T_obj, dtype=np.float64).reshape(-1, 4, 4)
     q = np.broadcast_to(robot.q_home, (len(T), robot.nq))
     return robot.check(q, None, obj, T, categories=("object_collision",))
+
+
+def rest_failure(robot: Robot, obj: str, init_T: np.ndarray, goal_T: np.ndarray) -> str | None:
+    """``start_in_collision`` / ``goal_in_collision`` when the object at the initial / goal pose
+    (4, 4) touches the robot at rest (:func:`rest_status`), else None."""
+    at_rest = rest_status(robot, obj, np.stack([init_T, goal_T]))
+    for status, failure in zip(at_rest, (START_IN_COLLISION, GOAL_IN_COLLISION), strict=True):
+        if status != OK:
+            return failure
+    return None
 
 
 def _cat_q(parts: list[np.ndarray], dof: int) -> FloatArray:

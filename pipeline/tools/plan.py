@@ -22,8 +22,6 @@ import logging
 import math
 from dataclasses import replace
 
-import numpy as np
-
 from pipeline import catalog, io
 from pipeline.config import Config, TableConfig
 from pipeline.errors import ConfigError
@@ -36,13 +34,13 @@ from pipeline.regrasp.partial import (
     TaskPlan,
     TaskPose,
     partial_graphs,
-    rest_status,
+    rest_failure,
     solve,
     step_poses,
 )
 from pipeline.regrasp.search import graph_key
 from pipeline.regrasp.steps import format_plan
-from pipeline.vocab import ARM_NAMES, CONDITIONS, OK, PLANNERS
+from pipeline.vocab import ARM_NAMES, CONDITIONS, PLANNERS, START_IN_COLLISION
 
 log = logging.getLogger(__name__)
 
@@ -113,14 +111,13 @@ def run(cfg: Config) -> None:
                 print(f"no plan: {name} pose blocked by {hit}")
                 out.unlink(missing_ok=True)
                 return
-    at_rest = rest_status(
-        inputs.robot, inputs.obj.name, np.stack([inputs.obj.world_T_obj(p) for p in (init, goal)])
-    )
-    for name, status in zip(("initial", "goal"), at_rest, strict=True):
-        if status != OK:  # every plan starts and ends at rest: no motion could
-            print(f"no plan: the object at the {name} pose touches the robot at rest")
-            out.unlink(missing_ok=True)
-            return
+    T_init, T_goal = (inputs.obj.world_T_obj(p) for p in (init, goal))
+    failure = rest_failure(inputs.robot, inputs.obj.name, T_init, T_goal)
+    if failure is not None:  # every plan starts and ends at rest: no motion could
+        name = "initial" if failure == START_IN_COLLISION else "goal"
+        print(f"no plan: the object at the {name} pose touches the robot at rest")
+        out.unlink(missing_ok=True)
+        return
     gi, gg = partial_graphs(inputs.robot, inputs.obj, [init, goal], inputs.params)
     tp = solve(inputs.graphs, gi, gg, task.planner, task.condition)
     if tp.success and inputs.scene is not None and inputs.scene.obstacles:

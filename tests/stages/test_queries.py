@@ -242,8 +242,8 @@ def test_the_sampler_redraws_an_object_that_touches_the_robot_at_rest(drill_inpu
 
 
 def test_motion_fails_at_once_when_the_object_touches_the_robot_at_rest(drill_inputs):
-    from pipeline.motion.replanning import plan_task_motion, rest_failure
-    from pipeline.regrasp.partial import partial_graph
+    from pipeline.motion.replanning import plan_task_motion
+    from pipeline.regrasp.partial import partial_graph, rest_failure
     from pipeline.regrasp.search import PlanResult
 
     cfg, inputs = drill_inputs
@@ -251,9 +251,10 @@ def test_motion_fails_at_once_when_the_object_touches_the_robot_at_rest(drill_in
         partial_graph(inputs.robot, inputs.obj, p, inputs.params) for p in (TOUCHING, CLEAR)
     )
     robot = inputs.robot
-    assert rest_failure(robot, "drill", touching, clear) == "start_in_collision"
-    assert rest_failure(robot, "drill", clear, touching) == "goal_in_collision"
-    assert rest_failure(robot, "drill", clear, clear) is None
+    t, c = touching.world_T_obj, clear.world_T_obj
+    assert rest_failure(robot, "drill", t, c) == "start_in_collision"
+    assert rest_failure(robot, "drill", c, t) == "goal_in_collision"
+    assert rest_failure(robot, "drill", c, c) is None
     # before any search or motion planning: no graph, grip index or mesh is touched
     plan = PlanResult(True)
     out = plan_task_motion(
