@@ -21,7 +21,8 @@ lift       straight line grasp -> lift (world z) holding the object; held object
 descend    straight line lift -> grasp holding the object; held object vs table off
 grasp      event: the jaw closes and the arm holds the object (no motion)
 release    event: the jaw opens and the arm lets go (no motion)
-preshape   event: an empty gripper changes its opening for its next grasp (no motion)
+preshape   event: an empty gripper changes its opening for its next grasp (no motion): at rest
+           before the transit, else at the new pre-grasp after it (a regrasp after a release)
 ========== ====================================================================================
 
 Conventions: ``q`` is always the full robot configuration (nq,) rad; per-arm tuples (``jaw_m``,
@@ -275,6 +276,20 @@ def expand(
     return b.out
 
 
+def _to_pregrasp(b: _Builder, g: Grip, block) -> None:
+    """An empty arm's transit to ``g``'s pre-grasp, and its jaw's preshape to ``g``'s open
+    width where that is known clear: at the arm's rest posture before the transit, else at the
+    new pre-grasp after it (checked clear at that width offline). An arm that has just let go
+    of the object waits at the old grip's pre-grasp, a few centimetres from the object: opening
+    wider there hit it (hrp5p x drill at paper scale, il-gl task 13: all 21 blocked segments)."""
+    if np.array_equal(b.arm_q(g.arm), b.q0[b._idx(g.arm)]):
+        b.preshape(g, block)
+        b.move("transit", {g.arm: g.q_pregrasp}, block)
+    else:
+        b.move("transit", {g.arm: g.q_pregrasp}, block)
+        b.preshape(g, block)
+
+
 def _pick(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool, lift: bool = True) -> None:
     g = ks.grip
     if b.holder() is not None or any(x >= 0 for x in b.s.grasp):
@@ -282,8 +297,7 @@ def _pick(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool, lift: bool 
     if not np.allclose(b.s.world_T_obj, g.world_T_obj, atol=1e-6):
         raise ValueError(f"step {b.step}: the grip's object pose is not where the object rests")
     e = ks.block
-    b.preshape(g, e)
-    b.move("transit", {g.arm: g.q_pregrasp}, e)
+    _to_pregrasp(b, g, e)
     b.move("approach", {g.arm: g.q_grasp}, e)
     b.event("grasp", g.arm, g.jaw_m, g, e)
     if not lift:  # the object stays on the table (a regrasp that the place step ends): held low
@@ -347,8 +361,7 @@ def _handover(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None
         raise ValueError(f"step {b.step}: hand-over needs the object held by the other arm")
     e = ks.block
     if not np.allclose(b.arm_q(r.arm), r.q_pregrasp):
-        b.preshape(r, e)
-        b.move("transit", {r.arm: r.q_pregrasp}, e)
+        _to_pregrasp(b, r, e)
     b.move("approach", {r.arm: r.q_grasp}, e)
     b.event("grasp", r.arm, r.jaw_m, r, e)
     b.event("release", giver, b.s.grip[giver].open_jaw_m, None, e)
