@@ -21,8 +21,8 @@ lift       straight line grasp -> lift (world z) holding the object; held object
 descend    straight line lift -> grasp holding the object; held object vs table off
 grasp      event: the jaw closes and the arm holds the object (no motion)
 release    event: the jaw opens and the arm lets go (no motion)
-preshape   event: an empty gripper changes its opening for its next grasp (no motion): at rest
-           before the transit, else at the new pre-grasp after it (a regrasp after a release)
+preshape   event: an empty gripper changes its opening for its next grasp (no motion): before the
+           transit, but after it (at the new pre-grasp) when it opens wider away from rest
 ========== ====================================================================================
 
 Conventions: ``q`` is always the full robot configuration (nq,) rad; per-arm tuples (``jaw_m``,
@@ -278,11 +278,15 @@ def expand(
 
 def _to_pregrasp(b: _Builder, g: Grip, block) -> None:
     """An empty arm's transit to ``g``'s pre-grasp, and its jaw's preshape to ``g``'s open
-    width where that is known clear: at the arm's rest posture before the transit, else at the
-    new pre-grasp after it (checked clear at that width offline). An arm that has just let go
-    of the object waits at the old grip's pre-grasp, a few centimetres from the object: opening
-    wider there hit it (hrp5p x drill at paper scale, il-gl task 13: all 21 blocked segments)."""
-    if np.array_equal(b.arm_q(g.arm), b.q0[b._idx(g.arm)]):
+    width where that is known clear. At the arm's rest posture, or when the jaw closes: before
+    the transit (where the arm is). When it opens wider away from rest: after the transit, at
+    the new pre-grasp, which the offline stages check clear at that width. An arm that has just
+    let go of the object waits at the old grip's pre-grasp, centimetres from the object: opening
+    wider there hit it (hrp5p x drill at paper scale, il-gl task 13), and carrying the wider
+    old jaw into the new pre-grasp hit it as well (task 15)."""
+    if np.array_equal(b.arm_q(g.arm), b.q0[b._idx(g.arm)]) or (
+        g.open_jaw_m <= b.s.jaw[b._i(g.arm)]
+    ):
         b.preshape(g, block)
         b.move("transit", {g.arm: g.q_pregrasp}, block)
     else:

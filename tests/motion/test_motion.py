@@ -337,36 +337,44 @@ def test_a_regrasp_at_the_goal_then_the_place_releases_the_new_grasp_where_it_wa
     np.testing.assert_allclose(segs[-1].world_T_obj, gb[g2].world_T_obj, atol=1e-9)
 
 
-def test_a_regrasp_by_the_same_arm_opens_its_jaw_at_the_new_pregrasp_not_next_to_the_object():
-    """After its release the arm waits at the old grip's pre-grasp, a few centimetres from the
-    object; a new grasp that opens wider preshapes at its own pre-grasp (checked clear at that
-    width), after the transit. A pick from rest still preshapes at rest, before the transit."""
+def test_a_regrasp_by_the_same_arm_opens_its_jaw_at_the_new_pregrasp_and_closes_it_first():
+    """After its release the arm waits at the old grip's pre-grasp, centimetres from the object,
+    its jaw at the old open width. A new grasp that opens wider preshapes at its own pre-grasp
+    (checked clear at that width), after the transit; one that opens less closes first and
+    travels narrow. A pick from rest preshapes at rest, before the transit."""
     from tests.motion.conftest import JAW, on_table, table_grips
 
     robot, _ = scene()
+    right = robot.arm("right").q_idx
     a, b = on_table(0.30, -0.12), on_table(0.40, -0.04, yaw=0.4)
     ga, gb = table_grips("right", a), table_grips("right", b)
     both = sorted(set(ga) & set(gb))
     g1, g2 = both[0], both[1]
-    wide = JAW + 0.03
-    new = replace(gb[g2], open_jaw_m=wide)
-    steps = [
-        KeyStep("pick", ga[g1], mark(1)),
-        KeyStep("transfer", gb[g1], mark(2)),
-        KeyStep("regrasp-on-table", new, mark(3)),
-        KeyStep("place", new, mark(4)),
-    ]
-    segs = expand(robot, steps, jaw_start={"right": wide})
-    regrasp = [s.kind for s in segs if s.block == mark(3)]
-    assert regrasp == ["release", "retreat", "transit", "preshape", "approach", "grasp"]
-    preshape = next(s for s in segs if s.block == mark(3) and s.kind == "preshape")
-    right = robot.arm("right").q_idx
-    np.testing.assert_array_equal(preshape.q_start[right], new.q_pregrasp)
-    assert preshape.jaw_m[robot.arm_names.index("right")] == wide
+    for width, order in (
+        (JAW + 0.03, ["release", "retreat", "transit", "preshape", "approach", "grasp"]),
+        (JAW + 0.001, ["release", "retreat", "preshape", "transit", "approach", "grasp"]),
+    ):
+        new = replace(gb[g2], open_jaw_m=width)
+        steps = [
+            KeyStep("pick", ga[g1], mark(1)),
+            KeyStep("transfer", gb[g1], mark(2)),
+            KeyStep("regrasp-on-table", new, mark(3)),
+            KeyStep("place", new, mark(4)),
+        ]
+        segs = expand(robot, steps, jaw_start={"right": width})
+        assert [s.kind for s in segs if s.block == mark(3)] == order
+        pre = next(s for s in segs if s.block == mark(3) and s.kind == "preshape")
+        at = (
+            new.q_pregrasp
+            if order.index("preshape") > order.index("transit")
+            else gb[g1].q_pregrasp
+        )
+        np.testing.assert_array_equal(pre.q_start[right], at)
+        assert pre.jaw_m[robot.arm_names.index("right")] == width
 
-    first = [s.kind for s in segs if s.block == mark(1)]  # from rest at the wide width
-    assert first[:3] == ["preshape", "transit", "approach"]
-    np.testing.assert_array_equal(segs[0].q_start, robot.q_home)
+        first = [s.kind for s in segs if s.block == mark(1)]  # from rest, at the new width
+        assert first[:3] == ["preshape", "transit", "approach"]
+        np.testing.assert_array_equal(segs[0].q_start, robot.q_home)
 
 
 @pytest.mark.parametrize("robot_name", ["nextage", "talos"])
