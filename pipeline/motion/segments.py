@@ -21,8 +21,8 @@ lift       straight line grasp -> lift (world z) holding the object; held object
 descend    straight line lift -> grasp holding the object; held object vs table off
 grasp      event: the jaw closes and the arm holds the object (no motion)
 release    event: the jaw opens and the arm lets go (no motion)
-preshape   event: an empty gripper changes its opening for its next grasp (no motion): before the
-           transit, but after it (at the new pre-grasp) when it opens wider away from rest
+preshape   event: an empty gripper changes its opening for its next grasp (no motion), at rest
+           (an arm that regrasps at another width goes home for it)
 ========== ====================================================================================
 
 Conventions: ``q`` is always the full robot configuration (nq,) rad; per-arm tuples (``jaw_m``,
@@ -277,21 +277,21 @@ def expand(
 
 
 def _to_pregrasp(b: _Builder, g: Grip, block) -> None:
-    """An empty arm's transit to ``g``'s pre-grasp, and its jaw's preshape to ``g``'s open
-    width where that is known clear. At the arm's rest posture, or when the jaw closes: before
-    the transit (where the arm is). When it opens wider away from rest: after the transit, at
-    the new pre-grasp, which the offline stages check clear at that width. An arm that has just
-    let go of the object waits at the old grip's pre-grasp, centimetres from the object: opening
-    wider there hit it (hrp5p x drill at paper scale, il-gl task 13), and carrying the wider
-    old jaw into the new pre-grasp hit it as well (task 15)."""
-    if np.array_equal(b.arm_q(g.arm), b.q0[b._idx(g.arm)]) or (
-        g.open_jaw_m <= b.s.jaw[b._i(g.arm)]
-    ):
-        b.preshape(g, block)
-        b.move("transit", {g.arm: g.q_pregrasp}, block)
-    else:
-        b.move("transit", {g.arm: g.q_pregrasp}, block)
-        b.preshape(g, block)
+    """An empty arm's preshape to ``g``'s open width and its transit to ``g``'s pre-grasp.
+
+    A jaw width is known clear only at the arm's rest posture and at a grip's own pre-grasp
+    (the offline stages check it at that grip's open width). So the jaw changes at rest: an arm
+    that has just let go of the object, at the old grip's pre-grasp centimetres from it, goes
+    home first when the new grip opens to another width. Changing it at the old pre-grasp hit
+    the drill on hrp5p at paper scale (il-gl task 13, 21 blacklisted preshapes), and carrying
+    the old width into the new pre-grasp hit it as well (task 15): at a pre-grasp a deep grasp
+    may already have part of the object between its open fingers."""
+    arm = g.arm
+    home = b.q0[b._idx(arm)]
+    if not np.array_equal(b.arm_q(arm), home) and not np.isclose(b.s.jaw[b._i(arm)], g.open_jaw_m):
+        b.move("transit", {arm: home}, block)
+    b.preshape(g, block)
+    b.move("transit", {arm: g.q_pregrasp}, block)
 
 
 def _pick(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool, lift: bool = True) -> None:

@@ -337,11 +337,11 @@ def test_a_regrasp_at_the_goal_then_the_place_releases_the_new_grasp_where_it_wa
     np.testing.assert_allclose(segs[-1].world_T_obj, gb[g2].world_T_obj, atol=1e-9)
 
 
-def test_a_regrasp_by_the_same_arm_opens_its_jaw_at_the_new_pregrasp_and_closes_it_first():
+def test_a_regrasp_by_the_same_arm_at_another_width_changes_its_jaw_at_rest():
     """After its release the arm waits at the old grip's pre-grasp, centimetres from the object,
-    its jaw at the old open width. A new grasp that opens wider preshapes at its own pre-grasp
-    (checked clear at that width), after the transit; one that opens less closes first and
-    travels narrow. A pick from rest preshapes at rest, before the transit."""
+    its jaw at the old open width; a width is known clear only there and at the new grip's
+    pre-grasp (each at its own width) and at rest. A new grasp of another width (wider or
+    narrower) is reached via home, where the jaw changes; one of the same width directly."""
     from tests.motion.conftest import JAW, on_table, table_grips
 
     robot, _ = scene()
@@ -350,9 +350,11 @@ def test_a_regrasp_by_the_same_arm_opens_its_jaw_at_the_new_pregrasp_and_closes_
     ga, gb = table_grips("right", a), table_grips("right", b)
     both = sorted(set(ga) & set(gb))
     g1, g2 = both[0], both[1]
+    via_home = ["release", "retreat", "transit", "preshape", "transit", "approach", "grasp"]
     for width, order in (
-        (JAW + 0.03, ["release", "retreat", "transit", "preshape", "approach", "grasp"]),
-        (JAW + 0.001, ["release", "retreat", "preshape", "transit", "approach", "grasp"]),
+        (JAW + 0.03, via_home),
+        (JAW + 0.001, via_home),
+        (gb[g1].open_jaw_m, ["release", "retreat", "transit", "approach", "grasp"]),
     ):
         new = replace(gb[g2], open_jaw_m=width)
         steps = [
@@ -362,19 +364,17 @@ def test_a_regrasp_by_the_same_arm_opens_its_jaw_at_the_new_pregrasp_and_closes_
             KeyStep("place", new, mark(4)),
         ]
         segs = expand(robot, steps, jaw_start={"right": width})
-        assert [s.kind for s in segs if s.block == mark(3)] == order
-        pre = next(s for s in segs if s.block == mark(3) and s.kind == "preshape")
-        at = (
-            new.q_pregrasp
-            if order.index("preshape") > order.index("transit")
-            else gb[g1].q_pregrasp
-        )
-        np.testing.assert_array_equal(pre.q_start[right], at)
-        assert pre.jaw_m[robot.arm_names.index("right")] == width
-
-        first = [s.kind for s in segs if s.block == mark(1)]  # from rest, at the new width
-        assert first[:3] == ["preshape", "transit", "approach"]
-        np.testing.assert_array_equal(segs[0].q_start, robot.q_home)
+        regrasp = [s for s in segs if s.block == mark(3)]
+        assert [s.kind for s in regrasp] == order
+        np.testing.assert_array_equal(regrasp[2].q_start[right], gb[g1].q_pregrasp)
+        np.testing.assert_array_equal(regrasp[-3].q_goal[right], new.q_pregrasp)
+        if "preshape" in order:
+            pre = regrasp[3]
+            np.testing.assert_array_equal(pre.q_start, robot.q_home)
+            assert pre.jaw_m[robot.arm_names.index("right")] == width
+            first = [s.kind for s in segs if s.block == mark(1)]  # from rest, at the new width
+            assert first[:3] == ["preshape", "transit", "approach"]
+            np.testing.assert_array_equal(segs[0].q_start, robot.q_home)
 
 
 @pytest.mark.parametrize("robot_name", ["nextage", "talos"])
