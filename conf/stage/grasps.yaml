@@ -11,6 +11,6 @@ pad_tol_m: 0.001  # surface may rise this much above the contact under the pad
 max_hits: 8  # ray hits followed through the object per sample
 # the closing sweep: also check the fingers at every opening between the open width (jaw + the
 # gripper's clearance) and the grasp's jaw width, this far apart (m), as a motion's grasp event
-# closes them. null checks the open width only (the default until the next full rebuild records
-# the change; 0.0005 is the validator's jaw step: reports/benchmarks/closing_sweep.json)
-closing_step_m: null
+# closes them (0.0005 is the validator's jaw step: reports/benchmarks/closing_sweep.json). null
+# checks the open width only.
+closing_step_m: 0.0005

@@ -227,7 +227,9 @@ def test_closing_sweep_hits_a_part_between_the_open_and_the_closed_fingers() -> 
 def test_closing_step_reaches_the_planner() -> None:
     params = stage.grasp_params(section("grasps", closing_step_m=0.0005), section("scale"), 0.5)
     assert params.closing_step_m == 0.0005
-    assert stage.grasp_params(section("grasps"), section("scale"), 0.5).closing_step_m is None
+    assert stage.grasp_params(section("grasps"), section("scale"), 0.5).closing_step_m == 0.0005
+    off = stage.grasp_params(section("grasps", closing_step_m=None), section("scale"), 0.5)
+    assert off.closing_step_m is None
     with pytest.raises(ConfigError, match="closing_step_m"):
         stage.grasp_params(section("grasps", closing_step_m=0.0), section("scale"), 0.5)
     mesh, parts = tube()
