@@ -324,6 +324,7 @@ class HandoverStageConfig:
     poses_per_chunk: int = MISSING  # unit of parallel work and of resuming
     allow_empty: bool = MISSING  # write the tables even when no grasp is feasible (else exit 2)
     approach_object_check: bool = MISSING  # also the held object vs the receiver's pre-grasp
+    release_check: bool = MISSING  # also each arm open at its grasp vs the other holding there
 
 
 @dataclass

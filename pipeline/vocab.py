@@ -32,6 +32,8 @@ GRIPPER_COLLISION = "gripper_collision"
 ARM_COLLISION = "arm_collision"
 APPROACH_COLLISION = "approach_collision"  # a hand-over pair: an arm at its pre-grasp hits the
 # other arm holding the object at its grasp (the receiver's approach, the giver's retreat)
+RELEASE_COLLISION = "release_collision"  # a hand-over pair: an arm's fingers, open at its grasp,
+# hit the other arm holding the object at its grasp (the giver's release, the receiver's grasp)
 NOT_CHECKED = "not_checked"  # a hand-over pair left out by handover.max_pairs_per_pose
 
 # why a task has no plan (the ``failure`` column of results)

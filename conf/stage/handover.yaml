@@ -14,3 +14,8 @@ allow_empty: false  # true: write the tables even when no row is feasible for ei
 # check covers up to the IK tolerance (1 more pair of 339 k at default scale), at +70 % of the
 # stage's CPU at paper scale (one lattice point 21.1 vs 12.5 s: reports/benchmarks/offline_profile.md)
 approach_object_check: false
+# true also checks each pair's hand events: an arm at its grasp with its fingers open against the
+# other arm holding the object at its grasp, both ways round (the giver's release, the receiver's
+# grasp; release_collision). Off by default until a full rebuild records it: at paper scale,
+# nextage x workpiece's one failed task spent all 20 replans on releases hitting the receiver
+release_check: false

@@ -34,10 +34,18 @@ from pipeline.vocab import (
     ARM_NAMES,
     GRIPPER_COLLISION,
     NOT_CHECKED,
+    RELEASE_COLLISION,
 )
 
 # the codes of ``pair_status`` in :func:`solve_poses` (an index into this tuple)
-PAIR_STATUSES = (OK, GRIPPER_COLLISION, NOT_CHECKED, ARM_COLLISION, APPROACH_COLLISION)
+PAIR_STATUSES = (
+    OK,
+    GRIPPER_COLLISION,
+    NOT_CHECKED,
+    ARM_COLLISION,
+    APPROACH_COLLISION,
+    RELEASE_COLLISION,
+)
 _CODE = {name: np.uint8(i) for i, name in enumerate(PAIR_STATUSES)}
 
 
@@ -54,6 +62,7 @@ class HandoverSpec:
     cone_deg: float | None
     max_pairs_per_pose: int | None  # None: arm-check every gripper-clear pair
     approach_object_check: bool = False  # the held object vs the receiver at its pre-grasp
+    release_check: bool = False  # an arm open at its grasp vs the other holding it there
     # (k, k) bool: the two grippers' boxes are more than 2 * apart_margin_m apart (None: unknown)
     pair_apart: np.ndarray | None = None
     apart_margin_m: float = 0.0
@@ -268,7 +277,9 @@ def _pairs(
 ) -> dict[str, np.ndarray]:
     """Every pair of feasible grasps at each pose: grippers clear (the pair-clearance matrix)
     first, then arm-arm collision at the two configurations (``arm_collision``), then the
-    approach in both directions (:func:`pair_approach_status`, ``approach_collision``). Self
+    approach in both directions (:func:`pair_approach_status`, ``approach_collision``), and with
+    ``spec.release_check`` the hand events (:func:`pair_release_status`, ``release_collision``).
+    Self
     collision is not checked again: a self pair involves one arm only (with itself or the
     body, :meth:`CollisionScene._pairs`), and each grasp row here passed every category at
     the same configuration and jaw with the other arm at home.
@@ -324,6 +335,16 @@ def _pairs(
             index=index,
         )
         status[todo] = np.where(st == OK, _CODE[OK], _CODE[APPROACH_COLLISION])
+        todo, index = todo[st == OK], {a: v[st == OK] for a, v in index.items()}
+    if spec.release_check and len(todo):
+        st = pair_release_status(
+            robot,
+            q_grasp={a: rows[f"{a}_q_grasp"][uniq[a]] for a in ARM_NAMES},
+            jaw_m={a: spec.jaw_m[grasp_of[a]] for a in ARM_NAMES},
+            open_jaw_m={a: spec.open_jaw_m[grasp_of[a]] for a in ARM_NAMES},
+            index=index,
+        )
+        status[todo] = np.where(st == OK, _CODE[OK], _CODE[RELEASE_COLLISION])
     i32 = {"pair_handover_id": h, "pair_left": left, "pair_right": right}  # the tables' ID type
     return {**{c: v.astype(np.int32) for c, v in i32.items()}, "pair_status": status}
 
@@ -380,6 +401,40 @@ def pair_approach_status(
             {giver: index[giver][rows], receiver: index[receiver][rows]},
             categories=("arm_collision", "object_collision") if with_object else ("arm_collision",),
             held=held,
+        )
+    return status
+
+
+def pair_release_status(
+    robot: Robot,
+    q_grasp: dict[str, np.ndarray],
+    jaw_m: dict[str, np.ndarray],
+    open_jaw_m: dict[str, np.ndarray],
+    index: dict[str, np.ndarray] | None = None,
+) -> np.ndarray:
+    """The hand events of a hand-over pair, in both directions: (n,) status, ``ok`` or the
+    first collision found.
+
+    Arrays as in :func:`pair_approach_status`. For each order (opener, holder) both arms are at
+    their grasps, the holder's fingers closed (``jaw_m``), the opener's open (``open_jaw_m``):
+    the giver's release, after the receiver has closed on the object, and the receiver's
+    grasp, before it closes (``motion.segments``: ``grasp`` then ``release``). Checked: self
+    (the open fingers against their own arm and the body) and arm–arm. Not checked: the held
+    object, which the grasps stage cleared of the open fingers at every grasp; the widths
+    between closed and open (the motion's events and the validator check those).
+    """
+    if index is None:
+        index = {a: np.arange(len(jaw_m[a])) for a in ARM_NAMES}
+    status = np.full(len(index["left"]), OK, dtype=STATUS_DTYPE)
+    for opener, holder in (("left", "right"), ("right", "left")):
+        rows = np.flatnonzero(status == OK)
+        if len(rows) == 0:
+            break
+        status[rows] = robot.scene.check_pairs(
+            {opener: q_grasp[opener], holder: q_grasp[holder]},
+            {opener: open_jaw_m[opener], holder: jaw_m[holder]},
+            {opener: index[opener][rows], holder: index[holder][rows]},
+            categories=("self_collision", "arm_collision"),
         )
     return status
 

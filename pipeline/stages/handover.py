@@ -14,7 +14,9 @@ Writes ``data/processed/handover/<robot>/<object>/``:
   there was checked per arm), then
   for the approach: each arm at its pre-grasp, gripper open, against the other arm at its grasp
   holding the object, in both directions (``approach_collision``; see
-  :func:`pipeline.feasibility.handover.pair_approach_status`).
+  :func:`pipeline.feasibility.handover.pair_approach_status`); with ``handover.release_check``
+  last for the hand events, each arm open at its grasp against the other holding the object
+  there (``release_collision``; :func:`pipeline.feasibility.handover.pair_release_status`).
 
 Chunks of hand-over poses run in parallel and are kept under ``.partial/`` for resuming.
 """
@@ -198,6 +200,7 @@ def run(cfg: Config) -> None:
             cone_deg=hcfg.approach_cone_deg,
             max_pairs_per_pose=hcfg.max_pairs_per_pose,
             approach_object_check=hcfg.approach_object_check,
+            release_check=hcfg.release_check,
             pair_apart=pair_apart,
             apart_margin_m=margin,
         )
@@ -206,6 +209,7 @@ def run(cfg: Config) -> None:
             asdict(cfg.robot),
             asdict(params),
             hcfg.approach_object_check,
+            *(("release check",) if hcfg.release_check else ()),  # off: the keys of before
             hcfg.approach_cone_deg,
             hcfg.max_pairs_per_pose,
             hp.world_T_obj,

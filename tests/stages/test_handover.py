@@ -75,6 +75,20 @@ def test_ok_pairs_are_feasible_for_both_arms_and_clear(handover_data):
     assert clear.all()
 
 
+def _pair_grasps(pairs: pl.DataFrame, hg: pl.DataFrame):  # noqa: ANN202
+    """Per arm, each pair's configuration at its grasp (n, dof) and its grasp ids (n,)."""
+    q, g = {}, {}
+    for arm in ("left", "right"):
+        joined = pairs.join(
+            hg.filter(pl.col("arm") == arm).rename({"grasp_id": f"grasp_{arm}"}),
+            on=["handover_id", f"grasp_{arm}"],
+            maintain_order="left",
+        )
+        assert joined.height == pairs.height
+        q[arm], g[arm] = np.array(joined["q_grasp"].to_list()), joined[f"grasp_{arm}"].to_numpy()
+    return q, g
+
+
 def test_the_pairs_need_no_second_self_check(handover_data):
     """The pair check leaves self collision out (each grasp row passed it per arm, with the
     other arm at home): checked again at every arm-checked pair's two configurations, it
@@ -84,16 +98,8 @@ def test_the_pairs_need_no_second_self_check(handover_data):
     checked = pairs.filter(pl.col("status").is_in(["ok", "arm_collision", "approach_collision"]))
     assert checked.height > 0
     grasp_jaw = grasps["jaw_width_m"].to_numpy()
-    q, jaw = {}, {}
-    for arm in ("left", "right"):
-        joined = checked.join(
-            hg.filter(pl.col("arm") == arm).rename({"grasp_id": f"grasp_{arm}"}),
-            on=["handover_id", f"grasp_{arm}"],
-            maintain_order="left",
-        )
-        assert joined.height == checked.height
-        q[arm] = np.array(joined["q_grasp"].to_list())
-        jaw[arm] = grasp_jaw[joined[f"grasp_{arm}"].to_numpy()]
+    q, g = _pair_grasps(checked, hg)
+    jaw = {arm: grasp_jaw[g[arm]] for arm in q}
     one_each = {a: np.arange(checked.height) for a in q}
     st = robot.scene.check_pairs(q, jaw, one_each, categories=("self_collision",))
     assert (st == "ok").all()
@@ -150,6 +156,46 @@ def test_grippers_known_apart_leave_the_statuses_unchanged(handover_data, monkey
         np.testing.assert_array_equal(outs[0][key], outs[1][key], err_msg=key)
     assert (outs[0]["pair_status"] == 0).sum() > 0  # some pairs reach the arm checks as ok
     assert n_coal[1] < n_coal[0]
+
+
+def test_the_release_check_rejects_pairs_whose_open_fingers_hit_the_other_arm(
+    smoke_data, handover_data, tmp_path
+):
+    """``handover.release_check``: the same pairs, the same statuses but for ``ok`` pairs whose
+    hand events collide (an arm open at its grasp, the other closed at its grasp, either way
+    round), which become ``release_collision``; checked configuration by configuration with
+    :meth:`Robot.check` (not the stage's pooled :meth:`CollisionScene.check_pairs`)."""
+    tmp, _ = smoke_data
+    for stage in ("mesh", "grasps", "placements", "poses", "ikcd"):
+        (tmp_path / "processed").mkdir(exist_ok=True)
+        (tmp_path / "processed" / stage).symlink_to(tmp / "processed" / stage)
+    common = ["robot=nextage", "object=ttube", "scale=smoke", "compute.n_jobs=1"]
+    cfg = run_stage(tmp_path, "handover", [*common, "handover.release_check=true"])
+    d = catalog.output_dir(cfg, "handover", robot="nextage", object="ttube")
+    got = io.read_table(d / "handover_pairs.parquet", "handover_pairs")
+    _, _, hg, before, grasps = handover_data
+    keys = ["handover_id", "grasp_left", "grasp_right"]
+    both = before.join(got, on=keys, suffix="_release", maintain_order="left")
+    assert both.height == before.height == got.height
+    changed = both.filter(pl.col("status") != pl.col("status_release"))
+    assert changed.height > 0  # 46 of 2122 ok pairs at smoke scale
+    assert set(changed["status"]) == {"ok"} and set(changed["status_release"]) == {
+        "release_collision"
+    }
+    robot = load_robot(cfg.robot, cfg.gripper)
+    jaw = grasps["jaw_width_m"].to_numpy()
+    open_jaw = robot.grippers["left"].open_jaw(jaw)
+    for rows, want_clear in ((changed, False), (got.filter(pl.col("status") == "ok"), True)):
+        q, g = _pair_grasps(rows, hg)
+        clear = np.ones(rows.height, dtype=bool)
+        for opener, holder in (("left", "right"), ("right", "left")):
+            st = robot.check(
+                robot.full_q(q),
+                jaw_m={opener: open_jaw[g[opener]], holder: jaw[g[holder]]},
+                categories=("self_collision", "arm_collision"),
+            )
+            clear &= st == "ok"
+        assert (clear == want_clear).all()
 
 
 def test_same_grasp_for_both_hands_collides():
