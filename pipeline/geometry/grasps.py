@@ -366,7 +366,7 @@ def plan_grasps(
     stats["n_candidates"] = len(frames)
 
     checker = GripperObjectChecker(gripper, parts)
-    open_m = np.minimum(jaw + c, gripper.stroke_max_m)
+    open_m = gripper.open_jaw(jaw)
     free = ~checker.collides(frames, open_m)
     if params.closing_step_m is not None:
         rows = np.flatnonzero(free)
