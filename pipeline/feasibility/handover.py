@@ -279,10 +279,9 @@ def _pairs(
     first, then arm-arm collision at the two configurations (``arm_collision``), then the
     approach in both directions (:func:`pair_approach_status`, ``approach_collision``), and with
     ``spec.release_check`` the hand events (:func:`pair_release_status`, ``release_collision``).
-    Self
-    collision is not checked again: a self pair involves one arm only (with itself or the
-    body, :meth:`CollisionScene._pairs`), and each grasp row here passed every category at
-    the same configuration and jaw with the other arm at home.
+    Self collision is not checked again at the grasps: a self pair involves one arm only (with
+    itself or the body, :meth:`CollisionScene._pairs`), and each grasp row here passed every
+    category at the same configuration and jaw with the other arm at home.
 
     No pair is dropped unchecked unless ``spec.max_pairs_per_pose`` is set: then at most that
     many gripper-clear pairs per pose are arm-checked, chosen by :func:`coverage_rank` so that
