@@ -212,6 +212,7 @@ stages:
       - data/processed/handover/${item.robot.name}/${item.object}
       - data/processed/grasps/${item.robot.gripper}/${item.object}
       - conf/robot/${item.robot.name}.yaml
+      - conf/gripper/${item.robot.gripper}.yaml
       - pipeline/feasibility
       - pipeline/geometry/__init__.py
       - pipeline/geometry/obstacles.py

@@ -30,8 +30,9 @@ from machine import load, machine
 
 from pipeline.common import rng
 from pipeline.config import CONF_DIR, register_configs
+from pipeline.feasibility.grips import rest_status
 from pipeline.inputs.online import OnlineInputs, load_task_inputs, table_bounds
-from pipeline.regrasp.partial import PartialGraph, partial_graph, rest_status
+from pipeline.regrasp.partial import PartialGraph, partial_graph
 from pipeline.regrasp.search import CONDITIONS
 from pipeline.runner import to_config
 from pipeline.stages.queries import sample_feasible, sample_pose

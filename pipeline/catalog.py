@@ -46,6 +46,7 @@ TABLES: dict[str, Entry] = {
     "poses": Entry("poses", _RO, "poses.parquet"),
     "placement_grasps": Entry("poses", _RO, "placement_grasps.parquet"),
     "ikcd": Entry("ikcd", _RO, "ikcd.parquet"),
+    "table_rest": Entry("ikcd", _RO, "table_rest.parquet"),
     "handover_poses": Entry("handover", _RO, "handover_poses.parquet"),
     "handover_grasps": Entry("handover", _RO, "handover_grasps.parquet"),
     "handover_pairs": Entry("handover", _RO, "handover_pairs.parquet"),

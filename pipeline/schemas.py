@@ -235,6 +235,16 @@ IKCD = declare(
     "their collision status (`ok`, `out_of_reach`, `ik_fail`, `self_collision`, ...)",
 )
 
+TABLE_REST = declare(
+    "table_rest",
+    {"pose_id": ID, "status": pl.String},
+    key=("pose_id",),
+    version=1,
+    doc="per table pose: whether the object lying there clears the robot at rest (`ok` / "
+    "`object_collision`); where it does not, an arm can regrasp it there only at its opening "
+    "(the jaw changes at rest)",
+)
+
 # --- handover ---------------------------------------------------------------------------------
 HANDOVER_POSES = declare(
     "handover_poses",
@@ -285,13 +295,16 @@ NODES = declare(
         "pose_id": ID,
         "handover_id": ID,
         "grasp_id": ID,
+        "rest_group": ID,
         "q": Q,
     },
     key=("node_id",),
-    version=1,
+    version=2,
     doc="the compact super regrasp graph (auto planner): kind 0 grip(arm, pose, grasp), "
     "1 hgrip(arm, handover, grasp), 2 rest hub, 3 hold(arm, grasp) hub; arm 0 right, 1 left, "
-    "-1 shared; ids -1 where not applicable; q: the arm configuration of grip/hgrip nodes (rad)",
+    "-1 shared; ids -1 where not applicable; rest_group: grip and rest hub nodes, 0 unless the "
+    "pose's hub is split by opening (the object there touches the robot at rest); q: the arm "
+    "configuration of grip/hgrip nodes (rad)",
 )
 
 EDGES = declare(

@@ -258,3 +258,14 @@ def pair_arm_status(
         categories=("self_collision", "arm_collision"),
     )
     return np.asarray(st, dtype=STATUS_DTYPE)
+
+
+def rest_status(robot: Robot, obj: str, world_T_obj: np.ndarray) -> np.ndarray:
+    """(n,) status of the robot at rest (``q_home``, fingers fully open) with the object
+    ``obj`` resting at each pose (n, 4, 4) or (4, 4): 'ok' or 'object_collision'. A task whose
+    object touches the robot at rest cannot start there (or end there: the plan returns home),
+    whatever grasps it has; nor can an arm regrasp it there at another opening, which changes
+    only at rest (:func:`pipeline.motion.segments._to_pregrasp`)."""
+    T = np.asarray(world_T_obj, dtype=np.float64).reshape(-1, 4, 4)
+    q = np.broadcast_to(robot.q_home, (len(T), robot.nq))
+    return robot.check(q, None, obj, T, categories=("object_collision",))

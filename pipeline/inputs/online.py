@@ -178,13 +178,14 @@ def search_graphs_from_tables(
     kind = nodes["kind"].to_numpy()
     arm = nodes["arm"].to_numpy().astype(np.int64)
     pose, hid = nodes["pose_id"].to_numpy(), nodes["handover_id"].to_numpy()
-    grasp = nodes["grasp_id"].to_numpy()
+    grasp, group = nodes["grasp_id"].to_numpy(), nodes["rest_group"].to_numpy()
 
     def grips(k: int, where: np.ndarray) -> Grips:
         rows = np.flatnonzero(kind == k)
         q_col = nodes["q"].gather(rows)
         q = q_matrix(q_col) if len(rows) and q_col.null_count() == 0 else None
-        return Grips(arm[rows], where[rows], grasp[rows], q)
+        table = k == int(NodeKind.GRIP)
+        return Grips(arm[rows], where[rows], grasp[rows], q, group[rows] if table else None)
 
     if "kind" in edges.columns:
         edges = edges.filter(pl.col("kind") == int(EdgeKind.HANDOVER))

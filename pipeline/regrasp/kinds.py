@@ -65,13 +65,16 @@ class Grips:
 
     arm: (n,) int, 0 = right, 1 = left. pose_id: (n,) int, the table ``pose_id`` for table grips,
     the ``handover_id`` for hand-over grips. grasp_id: (n,) int. q: (n, dof) float64 radians, the
-    arm configuration at the grasp (optional; used only for tie-break costs).
+    arm configuration at the grasp (optional; used only for tie-break costs). rest_group: (n,)
+    int >= 0 (optional, table grips only): grips of one arm and pose regrasp into each other
+    only within a group (:func:`pipeline.regrasp.super_graph.rest_groups`); None: all 0.
     """
 
     arm: IntArray
     pose_id: IntArray
     grasp_id: IntArray
     q: FloatArray | None = None
+    rest_group: IntArray | None = None
 
     def __post_init__(self) -> None:
         for name in ("arm", "pose_id", "grasp_id"):
@@ -88,6 +91,11 @@ class Grips:
             if q.ndim != 2 or len(q) != n:
                 raise ValueError(f"Grips: q must be (n, dof) with n = {n}, got {q.shape}")
             object.__setattr__(self, "q", q)
+        if self.rest_group is not None:
+            group = np.asarray(self.rest_group, dtype=np.int64)
+            if group.shape != (n,) or (n and group.min() < 0):
+                raise ValueError(f"Grips: rest_group must be (n,) ints >= 0 with n = {n}")
+            object.__setattr__(self, "rest_group", group)
 
     def __len__(self) -> int:
         return len(self.arm)
@@ -95,7 +103,8 @@ class Grips:
     def take(self, idx: IntArray | NDArray[np.bool_]) -> Grips:
         """The rows ``idx`` (indices or a mask)."""
         q = None if self.q is None else self.q[idx]
-        return Grips(self.arm[idx], self.pose_id[idx], self.grasp_id[idx], q)
+        group = None if self.rest_group is None else self.rest_group[idx]
+        return Grips(self.arm[idx], self.pose_id[idx], self.grasp_id[idx], q, group)
 
     @staticmethod
     def empty() -> Grips:

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.sparse.csgraph import dijkstra
 
-from pipeline.feasibility.grips import KeyPoseParams, table_feasibility
+from pipeline.feasibility.grips import KeyPoseParams, rest_status, table_feasibility
 from pipeline.geometry.poses import world_T_table_obj
 from pipeline.regrasp.contract import LIMIT, SearchGraph
 from pipeline.regrasp.search import (
@@ -204,16 +204,6 @@ def partial_graphs(
         )
         for i, (pose, got) in enumerate(zip(poses, found, strict=True))
     ]
-
-
-def rest_status(robot: Robot, obj: str, world_T_obj: np.ndarray) -> np.ndarray:
-    """(n,) status of the robot at rest (``q_home``, fingers fully open) with the object
-    ``obj`` resting at each pose (n, 4, 4) or (4, 4): 'ok' or 'object_collision'. A task whose
-    object touches the robot at rest cannot start there (or end there: the plan returns home),
-    whatever grasps it has."""
-    T = np.asarray(world_T_obj, dtype=np.float64).reshape(-1, 4, 4)
-    q = np.broadcast_to(robot.q_home, (len(T), robot.nq))
-    return robot.check(q, None, obj, T, categories=("object_collision",))
 
 
 def rest_failure(robot: Robot, obj: str, init_T: np.ndarray, goal_T: np.ndarray) -> str | None:

@@ -40,6 +40,12 @@ Planners (the paper's Table II):
 put the object down picks it up again; on makes ``rest(pose)`` (and the initial/goal rest hubs)
 shared by both arms.
 
+Rest groups split a rest hub. The jaw changes only at rest, so an arm that puts the object down
+and takes it again at another opening goes home in between; at a table pose where the object
+touches the robot at rest (the ``ikcd`` stage's ``table_rest``) it cannot. There the hub is one
+per opening (:func:`rest_groups`), and a regrasp keeps the opening. Elsewhere every group is 0
+and the graph is the one without groups.
+
 Tie-break. Every edge cost is ``base + tie`` with ``tie = w * d``, ``d`` the estimated joint travel
 of the edge normalised by ``travel_scale`` and clipped to ``[min_tie, 1]`` (so ``tie > 0``: no
 zero-weight edges; with no joint data ``d = min_tie``, i.e. fewer edges win ties). A hub has no
@@ -123,7 +129,8 @@ class SuperGraph:
 
     Nodes (N,): ``node_kind`` int32 (:class:`NodeKind`), ``node_arm`` int32 (-1: shared rest),
     ``node_pose`` int32 (table pose_id or -1), ``node_handover`` int32 (handover_id or -1),
-    ``node_grasp`` int32 (-1 for rest hubs). Node ids are the indices, laid out as
+    ``node_grasp`` int32 (-1 for rest hubs), ``node_rest_group`` int32 (grips and rest hubs:
+    :func:`rest_groups`, 0 unless split; -1 otherwise). Node ids are the indices, laid out as
     ``[grips | hgrips | rests | holds]``; ids ``N .. N + M - 1`` are the per-query slots
     (:meth:`start_node`, ...). Edges (E,), undirected: ``edge_src``, ``edge_dst`` int64,
     ``edge_kind`` int8 (:class:`EdgeKind`), ``edge_base``, ``edge_tie`` float64, laid out as
@@ -146,6 +153,7 @@ class SuperGraph:
     node_pose: NDArray[np.int32]
     node_handover: NDArray[np.int32]
     node_grasp: NDArray[np.int32]
+    node_rest_group: NDArray[np.int32]
     edge_src: IntArray
     edge_dst: IntArray
     edge_kind: NDArray[np.int8]
@@ -241,7 +249,8 @@ class SuperGraph:
         }
 
     def node_columns(self) -> dict[str, NDArray[np.int32]]:
-        """The node table: node_id, kind, arm, pose_id, handover_id, grasp_id, (N,) int32 each."""
+        """The node table: node_id, kind, arm, pose_id, handover_id, grasp_id, rest_group, (N,)
+        int32 each."""
         return {
             "node_id": np.arange(self.n_nodes, dtype=np.int32),
             "kind": self.node_kind,
@@ -249,6 +258,7 @@ class SuperGraph:
             "pose_id": self.node_pose,
             "handover_id": self.node_handover,
             "grasp_id": self.node_grasp,
+            "rest_group": self.node_rest_group,
         }
 
     def edge_columns(self) -> dict[str, NDArray[np.int32] | NDArray[np.int8] | FloatArray]:
@@ -386,7 +396,7 @@ def build_super_graph(
         n_rest=nr,
         n_hold=nd,
         n_table_edges=nte,
-        **_node_arrays(table, handover, rest_keys, hold_keys, shared, g),
+        **_node_arrays(table, handover, rest_inv, nr, hold_keys, shared, g),
         edge_src=src,
         edge_dst=dst,
         edge_kind=kind,
@@ -405,19 +415,33 @@ def _tie(dist: FloatArray, scale: float, weight: float, min_tie: float) -> Float
 
 
 def _node_arrays(
-    table: Grips, handover: Grips, rest_keys: IntArray, hold_keys: IntArray, shared: bool, g: int
+    table: Grips,
+    handover: Grips,
+    rest_inv: IntArray,
+    nr: int,
+    hold_keys: IntArray,
+    shared: bool,
+    g: int,
 ) -> dict[str, NDArray[np.int32]]:
-    """node_kind, node_arm, node_pose, node_handover, node_grasp in the layout
-    ``[grips | hgrips | rests | holds]``."""
-    nt, nh, nr, nd = len(table), len(handover), len(rest_keys), len(hold_keys)
+    """node_kind, node_arm, node_pose, node_handover, node_grasp, node_rest_group in the layout
+    ``[grips | hgrips | rests | holds]`` (``rest_inv``: each table grip's rest hub, ``nr`` hubs;
+    a hub takes its pose, arm and group from its grips)."""
+    nt, nh, nd = len(table), len(handover), len(hold_keys)
     none_t, none_h, none_r, none_d = (-np.ones(n, np.int64) for n in (nt, nh, nr, nd))
-    rest_arm = none_r if shared else rest_keys % 2
-    rest_pose = rest_keys if shared else rest_keys // 2
+    member = np.zeros(nr, dtype=np.int64)
+    member[rest_inv] = np.arange(len(rest_inv))
+    group = _group_of(table)
     cols = {
-        "node_arm": [table.arm, handover.arm, rest_arm, hold_keys // g],
-        "node_pose": [table.pose_id, none_h, rest_pose, none_d],
+        "node_arm": [
+            table.arm,
+            handover.arm,
+            none_r if shared else table.arm[member],
+            hold_keys // g,
+        ],
+        "node_pose": [table.pose_id, none_h, table.pose_id[member], none_d],
         "node_handover": [none_t, handover.pose_id, none_r, none_d],
         "node_grasp": [table.grasp_id, handover.grasp_id, none_r, hold_keys % g],
+        "node_rest_group": [group, none_h, group[member], none_d],
     }
     out = {name: np.concatenate(parts).astype(np.int32) for name, parts in cols.items()}
     out["node_kind"] = np.repeat(np.arange(4, dtype=np.int32), [nt, nh, nr, nd])
@@ -425,8 +449,42 @@ def _node_arrays(
 
 
 def _rest_key(table: Grips, shared: bool) -> IntArray:
-    """Rest hub key of each table grip: pose (shared) or pose * 2 + arm (per arm)."""
-    return table.pose_id if shared else table.pose_id * 2 + table.arm
+    """Rest hub key of each table grip: pose (shared) or pose * 2 + arm (per arm), and within
+    it the grip's rest group."""
+    return _grouped(table.pose_id if shared else table.pose_id * 2 + table.arm, table)
+
+
+def _group_of(table: Grips) -> IntArray:
+    """(n,) int64 rest group of each table grip (0 without groups)."""
+    if table.rest_group is None:
+        return np.zeros(len(table), dtype=np.int64)
+    return table.rest_group
+
+
+def _grouped(key: IntArray, table: Grips) -> IntArray:
+    """``key`` refined by the grips' rest group (the key itself when every group is 0)."""
+    group = _group_of(table)
+    n_groups = int(group.max(initial=0)) + 1
+    return key if n_groups == 1 else key * n_groups + group
+
+
+def rest_groups(
+    table: Grips, blocked_pose: NDArray[np.bool_], open_jaw_m: FloatArray, shared: bool
+) -> IntArray:
+    """(n,) rest group of each table grip: 0 where the object at its pose clears the robot at
+    rest (``blocked_pose``, (n_poses,) by pose_id, False); where it does not, one group per
+    opening (``open_jaw_m``, (n_grasps,) metres by grasp_id, equal to 1 µm): the jaw changes
+    only at rest, so an arm that puts the object down there can take it again only at the
+    opening it has. A regrasp by the other arm sends the first home, so with shared rest hubs
+    the groups there are per arm as well."""
+    n = len(table)
+    at_blocked = np.asarray(blocked_pose, dtype=bool)[table.pose_id] if n else np.zeros(0, bool)
+    if not at_blocked.any():
+        return np.zeros(n, dtype=np.int64)
+    microns = np.round(np.asarray(open_jaw_m, dtype=np.float64)[table.grasp_id] * 1e6)
+    _, width = np.unique(microns, return_inverse=True)
+    group = 1 + (2 * width + table.arm if shared else width)
+    return np.where(at_blocked, group, 0).astype(np.int64)
 
 
 def _travel(
@@ -445,7 +503,7 @@ def _travel(
     hq = handover.q if handover.q is not None else np.zeros((0, dof))
     q = np.concatenate([tq, hq])
     hold_q = _group_mean(q, hold_inv, n_hold)
-    _, rest_inv = np.unique(table.pose_id * 2 + table.arm, return_inverse=True)
+    _, rest_inv = np.unique(_grouped(table.pose_id * 2 + table.arm, table), return_inverse=True)
     rest_q = _group_mean(tq, rest_inv, int(rest_inv.max(initial=-1)) + 1)
     d_table = np.linalg.norm(tq - rest_q[rest_inv], axis=1)
     d_hold = np.linalg.norm(q - hold_q[hold_inv], axis=1)

@@ -1,10 +1,12 @@
 """``graph`` stage: the compact super regrasp graph of one robot x object.
 
-Reads ``ikcd/<robot>/<object>`` (feasible table grips), ``handover/<robot>/<object>`` (feasible
-hand-over grips and collision-free pairs) and ``grasps/<gripper>/<object>`` (the number of
-grasps); writes ``data/processed/graph/<robot>/<object>/nodes.parquet`` and ``edges.parquet``:
-the ``auto`` planner's super graph (:func:`pipeline.regrasp.super_graph.build_super_graph`), whose
-grip and hgrip nodes carry their arm configuration ``q``.
+Reads ``ikcd/<robot>/<object>`` (feasible table grips, and the table poses where the object
+touches the robot at rest: there a regrasp keeps its opening), ``handover/<robot>/<object>``
+(feasible hand-over grips and collision-free pairs) and ``grasps/<gripper>/<object>`` (the number
+of grasps, and their openings); writes ``data/processed/graph/<robot>/<object>/nodes.parquet``
+and ``edges.parquet``: the ``auto`` planner's super graph
+(:func:`pipeline.regrasp.super_graph.build_super_graph`), whose grip and hgrip nodes carry their
+arm configuration ``q``.
 
 Loading for search (:func:`pipeline.inputs.online.load_search_graphs`) rebuilds the search
 graphs of every planner (``single-right``, ``single-left``, ``dual``, ``auto``) *from the nodes
@@ -30,7 +32,9 @@ from pipeline.regrasp.super_graph import (
     SuperGraph,
     arm_codes,
     build_super_graph,
+    rest_groups,
 )
+from pipeline.robot.gripper import Gripper
 from pipeline.vocab import OK
 
 log = logging.getLogger(__name__)
@@ -63,6 +67,20 @@ def ok_pairs(df: pl.DataFrame) -> HandoverPairs:
     return HandoverPairs(
         ok["handover_id"].to_numpy(), ok["grasp_left"].to_numpy(), ok["grasp_right"].to_numpy()
     )
+
+
+def table_grips(
+    ikcd: pl.DataFrame, rest: pl.DataFrame, open_jaw_m: np.ndarray, cross: bool
+) -> Grips:
+    """The feasible table grips of ``ikcd``, with their rest groups: split by opening at the
+    poses where ``rest`` (``table_rest``) finds the object touching the robot at rest
+    (:func:`~pipeline.regrasp.super_graph.rest_groups`; ``open_jaw_m`` by grasp_id)."""
+    grips = ok_grips(ikcd, "pose_id")
+    pose_id = rest["pose_id"].to_numpy()
+    blocked = np.zeros(int(max(pose_id.max(initial=-1), grips.pose_id.max(initial=-1))) + 1, bool)
+    blocked[pose_id] = rest["status"].to_numpy() != OK
+    group = rest_groups(grips, blocked, open_jaw_m, cross)
+    return Grips(grips.arm, grips.pose_id, grips.grasp_id, grips.q, group)
 
 
 def compute(
@@ -104,8 +122,11 @@ def run(cfg: Config) -> None:
     robot, obj = cfg.robot.name, cfg.object.name
     start_rss = current_rss_bytes()
     with timed(cfg, "graph", robot, obj) as info:
-        n_grasps = catalog.read(cfg, "grasps").height
+        grasps = catalog.read(cfg, "grasps", columns=["jaw_width_m"])
+        n_grasps = grasps.height
+        open_jaw = Gripper.from_config(cfg.gripper).open_jaw(grasps["jaw_width_m"].to_numpy())
         ikcd = catalog.read(cfg, "ikcd")
+        rest = catalog.read(cfg, "table_rest")
         # the feasible rows only, filtered while reading (drill: 98 M of 124 M pairs), and
         # each frame dropped once it is arrays
         hg = catalog.read(cfg, "handover_grasps", where=("status", OK))
@@ -123,7 +144,7 @@ def run(cfg: Config) -> None:
                 MEMORY_FIX,
             )
         cross = cfg.graph.allow_cross_arm_table_regrasp
-        table = ok_grips(ikcd, "pose_id")
+        table = table_grips(ikcd, rest, open_jaw, cross)
         del ikcd
         graph, nodes, edges = compute(table, handover, pairs, n_grasps, cross)
         stats = graph.stats()
@@ -133,6 +154,7 @@ def run(cfg: Config) -> None:
             "planner": "auto",
             "n_grasps": n_grasps,
             "allow_cross_arm_table_regrasp": cross,
+            "poses_touching_at_rest": int((rest["status"] != OK).sum()),
             "stats": stats,
         }
         with io.OutputSet() as o:

@@ -2,7 +2,9 @@
 pre-grasp and the lift, and collision checks of each configuration.
 
 Reads ``poses/<robot>/<object>``, ``grasps/<gripper>/<object>`` and ``mesh/<object>`` (convex
-parts); writes ``data/processed/ikcd/<robot>/<object>/ikcd.parquet``. Work is split into chunks
+parts); writes ``data/processed/ikcd/<robot>/<object>/ikcd.parquet`` and ``table_rest.parquet``
+(whether the object at each table pose clears the robot at rest: the ``graph`` stage lets an arm
+regrasp where it does not only at the opening it already has). Work is split into chunks
 of grasps run in parallel (``compute``); inside a chunk, IK runs in waves over the table cells,
 each wave seeded from the previous cell's solution of the same (placement, yaw, grasp). Finished
 chunks are kept under ``.partial/`` so a killed run resumes where it stopped.
@@ -21,7 +23,7 @@ from pipeline import catalog, io, schemas
 from pipeline.common import show_progress, timed
 from pipeline.config import Config, GripperConfig, RobotConfig
 from pipeline.errors import ConfigError
-from pipeline.feasibility.grips import KeyPoseParams
+from pipeline.feasibility.grips import KeyPoseParams, rest_status
 from pipeline.feasibility.waves import table_feasibility_in_waves
 from pipeline.frames import q_series
 from pipeline.inputs.mesh import load_mesh_outputs
@@ -29,7 +31,9 @@ from pipeline.inputs.robot import key_pose_params, robot_with_object
 from pipeline.parallel import ResumableChunks, fingerprint, map_chunks
 from pipeline.robot.diagnose import why_empty
 from pipeline.robot.gripper import Gripper
+from pipeline.robot.robot import Robot
 from pipeline.robots import load_robot
+from pipeline.vocab import OK
 
 log = logging.getLogger(__name__)
 
@@ -199,14 +203,20 @@ def run(cfg: Config) -> None:
                 f"{why_empty(counts, load_robot(cfg.robot, cfg.gripper))} "
                 "(ikcd.allow_empty=true writes the empty table)"
             )
-        io.write_table(
-            table,
-            "ikcd",
-            catalog.path(cfg, "ikcd"),
-            {"robot": robot_name, "object": obj, **asdict(params)},
-        )
+        rest = rest_frame(robot_with_object(cfg.robot, cfg.gripper, obj, mesh.parts), obj, poses)
+        meta = {"robot": robot_name, "object": obj}
+        with io.OutputSet() as out:
+            out.table(table, "ikcd", catalog.path(cfg, "ikcd"), {**meta, **asdict(params)})
+            out.table(rest, "table_rest", catalog.path(cfg, "table_rest"), meta)
         shutil.rmtree(partial, ignore_errors=True)
-        info.update(rows=table.height, feasible=n_ok, ik_solves=ik_solves(counts), statuses=counts)
+        n_blocked = int((rest["status"] != OK).sum())
+        info.update(
+            rows=table.height,
+            feasible=n_ok,
+            ik_solves=ik_solves(counts),
+            statuses=counts,
+            poses_touching_at_rest=n_blocked,
+        )
     if n_ok == 0:
         log.warning(
             "ikcd %s/%s: no feasible (pose, grasp) for either arm: is the table within "
@@ -216,6 +226,20 @@ def run(cfg: Config) -> None:
             counts,
         )
     log.info("ikcd %s/%s: %d rows, %d feasible; %s", robot_name, obj, table.height, n_ok, counts)
+
+
+def rest_frame(robot: Robot, obj: str, poses: pl.DataFrame) -> pl.DataFrame:
+    """The ``table_rest`` table: each table pose's :func:`rest_status` (the object lying there
+    against the robot at rest)."""
+    T = poses["world_T_obj"].to_numpy().reshape(-1, 4, 4)
+    status = rest_status(robot, obj, T) if len(T) else np.zeros(0, dtype=str)
+    cols = schemas.TABLE_REST.columns
+    return pl.DataFrame(
+        [
+            pl.Series("pose_id", poses["pose_id"].to_numpy(), dtype=cols["pose_id"]),
+            pl.Series("status", status.astype(str), dtype=pl.String),
+        ]
+    )
 
 
 def ik_solves(counts: dict[str, int]) -> int:

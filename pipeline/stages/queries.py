@@ -46,6 +46,7 @@ from pipeline import catalog, io, schemas
 from pipeline.common import progress, rng, show_progress, timed
 from pipeline.config import Config
 from pipeline.errors import ConfigError
+from pipeline.feasibility.grips import rest_status
 from pipeline.frames import steps_frame
 from pipeline.geometry.obstacles import Obstacle, random_boxes
 from pipeline.inputs.mesh import load_mesh_outputs
@@ -66,7 +67,6 @@ from pipeline.regrasp.partial import (
     make_query,
     partial_graph,
     partial_graphs,
-    rest_status,
     solve,
     step_poses,
 )
@@ -94,7 +94,7 @@ def sample_feasible(
     arms: tuple[int, ...] = (0, 1),
 ) -> tuple[PartialGraph, int]:
     """Draw poses until one of ``arms`` (codes) has a feasible grasp and the object there
-    clears the robot at rest (:func:`~pipeline.regrasp.partial.rest_status`); (its partial
+    clears the robot at rest (:func:`~pipeline.feasibility.grips.rest_status`); (its partial
     graph, tries). After ``max_tries`` the last (infeasible) draw is returned. The checks do
     not draw, so the stream of poses is the same whichever rejects a draw."""
     lo, hi = table_bounds(inputs.table, margin_m)

@@ -22,7 +22,7 @@ from __future__ import annotations
 import heapq
 import itertools
 from collections import defaultdict
-from collections.abc import Callable, Hashable, Iterable
+from collections.abc import Callable, Hashable, Iterable, Sequence
 
 import networkx as nx
 import numpy as np
@@ -47,7 +47,11 @@ def literal_graph(
     single_arm: int = 0,
     cross_arm: bool = False,
     partial_regrasp: bool | None = None,
+    blocked: frozenset[int] = frozenset(),
+    opening: Sequence[float] = (),
 ) -> nx.Graph:
+    """``blocked``: table poses where the object touches the robot at rest; there a transit
+    clique joins only the grips of one arm with one opening (``opening`` by grasp)."""
     if partial_regrasp is None:
         partial_regrasp = planner != "dual"
     arms = {single_arm} if planner == "single" else {0, 1}
@@ -82,7 +86,13 @@ def literal_graph(
     ]
     graph.add_nodes_from(grips + hgrips + starts + goals)
     if planner != "dual":
-        _cliques(graph, _group(grips, lambda n: n[2] if cross_arm else (n[1], n[2])), 1.0)
+
+        def transit(n: tuple) -> Hashable:
+            if n[2] in blocked:
+                return ("blocked", n[1], n[2], opening[n[3]])
+            return n[2] if cross_arm else (n[1], n[2])
+
+        _cliques(graph, _group(grips, transit), 1.0)
     if partial_regrasp:
         for side in (starts, goals):
             _cliques(graph, _group(side, lambda n: 0 if cross_arm else n[1]), 1.0)

@@ -29,6 +29,7 @@ from pipeline.regrasp.super_graph import (
     HandoverPairs,
     NodeKind,
     build_super_graph,
+    rest_groups,
 )
 
 from .literal import (
@@ -106,6 +107,71 @@ def test_equal_costs_property(seed: int, n_poses: int, n_handover: int, p: float
             result = plan(contract(graph), query, cond)
             got = result.n_regrasp + result.n_handover if result.success else math.inf
             assert got == expected
+
+
+def _count(result) -> float:  # noqa: ANN001 - a PlanResult
+    return result.n_regrasp + result.n_handover if result.success else math.inf
+
+
+def _blocked_instance(seed: int, cross: bool):  # noqa: ANN202 - a test helper's tuple
+    """A random instance, half its table poses touching the robot at rest, three openings."""
+    rng = np.random.default_rng(seed)
+    table, hand, pairs, query = random_instance(rng, p_table=0.45)
+    blocked = rng.random(5) < 0.5
+    opening = rng.choice([0.04, 0.05, 0.06], size=8)
+    group = rest_groups(table, blocked, opening, cross)
+    grouped = Grips(table.arm, table.pose_id, table.grasp_id, table.q, group)
+    literal = {"blocked": frozenset(np.flatnonzero(blocked).tolist()), "opening": opening}
+    return table, grouped, hand, pairs, query, literal
+
+
+@pytest.mark.parametrize("cross", [False, True])
+def test_regrasps_where_the_object_touches_the_robot_at_rest_keep_their_opening(cross: bool):
+    """At a table pose whose object touches the robot at rest, an arm cannot go home to change
+    its opening, so its regrasps there keep the opening (and the other arm cannot take over):
+    the grouped build equals the literal graph with those transit edges left out, and it
+    differs from the build without groups on some tasks."""
+    changed = 0
+    for seed in range(40):
+        table, grouped, hand, pairs, query, literal = _blocked_instance(seed, cross)
+        for planner, arm in GRAPHS.values():
+            cfg = GraphConfig(planner, arm, cross)
+            search = contract(build_super_graph(grouped, hand, pairs, cfg, n_grasps=8))
+            free = contract(build_super_graph(table, hand, pairs, cfg, n_grasps=8))
+            lit = literal_graph(table, hand, pairs, query, planner, arm, cross, **literal)
+            for cond in CONDITIONS:
+                expected = literal_cost(lit, query, cond)
+                got = _count(plan(search, query, cond))
+                assert got == expected, f"seed {seed} {planner}-{arm} {cond}"
+                changed += _count(plan(free, query, cond)) != got
+    assert changed >= 5
+
+
+def test_a_graph_with_every_rest_group_0_is_the_graph_without_groups() -> None:
+    table, hand, pairs, _ = random_instance(np.random.default_rng(5))
+    zeros = Grips(table.arm, table.pose_id, table.grasp_id, table.q, np.zeros(len(table)))
+    a = build_super_graph(table, hand, pairs, n_grasps=8)
+    b = build_super_graph(zeros, hand, pairs, n_grasps=8)
+    for name in ("node_kind", "node_arm", "node_pose", "node_grasp", "edge_src", "edge_dst"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert np.array_equal(a.edge_cost, b.edge_cost)
+    assert (a.node_rest_group[: a.n_grip + a.n_hgrip] <= 0).all()
+
+
+def test_rest_groups_rebuild_from_the_node_table() -> None:
+    from pipeline.inputs.online import search_graphs_from_tables
+    from pipeline.regrasp.kinds import prepare_inputs
+    from pipeline.stages.graph import edge_frame, node_frame
+
+    table, grouped, hand, pairs, query, _ = _blocked_instance(2, cross=False)
+    graph = build_super_graph(grouped, hand, pairs, n_grasps=8)
+    t_clean, h_clean, *_ = prepare_inputs(grouped, hand, pairs, graph.config, 8)
+    rebuilt = search_graphs_from_tables(
+        node_frame(graph, t_clean, h_clean), edge_frame(graph), 8, cross_arm=False
+    )["auto"].graph
+    assert rebuilt.n_rest == graph.n_rest > build_super_graph(table, hand, pairs, n_grasps=8).n_rest
+    assert np.array_equal(rebuilt.node_rest_group, graph.node_rest_group)
+    assert np.array_equal(rebuilt.edge_cost, graph.edge_cost)
 
 
 def test_tie_break_never_changes_counts() -> None:

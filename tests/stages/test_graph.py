@@ -14,7 +14,7 @@ from pipeline.common import timing_path
 from pipeline.config import Config
 from pipeline.inputs.online import load_search_graphs
 from pipeline.regrasp.super_graph import EdgeKind, NodeKind
-from pipeline.stages.graph import compute, ok_grips, ok_pairs
+from pipeline.stages.graph import compute, ok_grips, ok_pairs, table_grips
 from tests.conftest import ensure_graph
 
 
@@ -37,10 +37,19 @@ def upstream_graph(cfg: Config):
     hp = io.read_table(hd / "handover_pairs.parquet", "handover_pairs")
     g = catalog.path(cfg, "grasps", gripper="robotiq85", object="ttube")
     n_grasps = io.read_table(g, "grasps").height
-    graph, _, _ = compute(
-        ok_grips(ikcd, "pose_id"), ok_grips(hg, "handover_id"), ok_pairs(hp), n_grasps, False
+    rest = io.read_table(
+        catalog.path(cfg, "table_rest", robot="nextage", object="ttube"), "table_rest"
     )
+    table = table_grips(ikcd, rest, _open_jaw(cfg), False)
+    graph, _, _ = compute(table, ok_grips(hg, "handover_id"), ok_pairs(hp), n_grasps, False)
     return graph, ikcd, hp
+
+
+def _open_jaw(cfg: Config) -> np.ndarray:
+    from pipeline.robot.gripper import Gripper
+
+    g = io.read_table(catalog.path(cfg, "grasps", gripper="robotiq85", object="ttube"), "grasps")
+    return Gripper.from_config(cfg.gripper).open_jaw(g["jaw_width_m"].to_numpy())
 
 
 def test_counts_match_super_graph_stats(graph_data):
@@ -129,3 +138,59 @@ def test_a_graph_that_will_not_fit_in_memory_stops_before_building(graph_data, m
         Path(cfg.paths.processed).parent, ["stage=graph", *SMOKE, "compute.memory_check=false"]
     )
     run(off)  # the check turned off: the stage runs
+
+
+@pytest.mark.parametrize("cross", [False, True])
+def test_rest_hubs_split_by_opening_where_table_rest_marks_the_object_touching(graph_data, cross):
+    """Where ``table_rest`` marks a pose, its table grips get one rest hub per arm and opening
+    (``open_jaw_m`` by grasp), so a regrasp there keeps its opening; elsewhere
+    the hubs are as without the marks."""
+    cfg, _, _ = graph_data
+    ikcd = io.read_table(catalog.path(cfg, "ikcd", robot="nextage", object="ttube"), "ikcd")
+    # two openings (the smoke grasps have one): every other grasp 1 cm wider
+    open_jaw = _open_jaw(cfg) + 0.01 * (np.arange(graph_data_n_grasps(cfg)) % 2)
+    ok = ikcd.filter(pl.col("status") == "ok")
+    poses = ok["pose_id"].unique().sort().to_list()
+    width = pl.Series("um", np.round(open_jaw[ok["grasp_id"].to_numpy()] * 1e6))
+    by_pose = ok.with_columns(width).group_by("pose_id").agg(pl.col("um").n_unique())
+    marked = by_pose.sort("um", "pose_id", descending=[True, False])["pose_id"].head(3).to_list()
+    rest = pl.DataFrame(
+        {
+            "pose_id": pl.Series(poses, dtype=pl.Int32),
+            "status": ["object_collision" if p in marked else "ok" for p in poses],
+        }
+    )
+    table = table_grips(ikcd, rest, open_jaw, cross)
+    plain = ok_grips(ikcd, "pose_id")
+    at = np.isin(table.pose_id, marked)
+    assert table.rest_group is not None and (table.rest_group[~at] == 0).all()
+    widths = np.unique(np.round(open_jaw[table.grasp_id[at]] * 1e6))
+    assert len(widths) >= 2  # else the split would not show
+    graph, nodes, _ = compute(table, *_hand(cfg), graph_data_n_grasps(cfg), cross)
+    hubs = nodes.filter(pl.col("kind") == int(NodeKind.REST))
+    split = hubs.filter(pl.col("pose_id").is_in(marked))
+    expected = {
+        (int(a), int(p), round(float(w) * 1e6))  # openings equal to 1 µm
+        for a, p, w in zip(
+            table.arm[at], table.pose_id[at], open_jaw[table.grasp_id[at]], strict=True
+        )
+    }
+    assert split.height == len(expected)
+    assert (split["rest_group"] > 0).all()
+    free, _, _ = compute(plain, *_hand(cfg), graph_data_n_grasps(cfg), cross)
+    unmarked = hubs.filter(~pl.col("pose_id").is_in(marked)).height
+    free_hubs = free.node_pose[free.node_kind == int(NodeKind.REST)]
+    assert unmarked == int((~np.isin(free_hubs, marked)).sum())
+
+
+def _hand(cfg: Config):
+    hd = catalog.output_dir(cfg, "handover", robot="nextage", object="ttube")
+    hg = io.read_table(hd / "handover_grasps.parquet", "handover_grasps")
+    hp = io.read_table(hd / "handover_pairs.parquet", "handover_pairs")
+    return ok_grips(hg, "handover_id"), ok_pairs(hp)
+
+
+def graph_data_n_grasps(cfg: Config) -> int:
+    return io.read_table(
+        catalog.path(cfg, "grasps", gripper="robotiq85", object="ttube"), "grasps"
+    ).height

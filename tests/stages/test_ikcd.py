@@ -192,3 +192,32 @@ def test_killed_run_resumes_to_the_same_table(smoke_data, tmp_path):
     assert (out / "ikcd.parquet").read_bytes() == expected.read_bytes()
     assert not (out / ".partial").exists()
     assert stamps  # the finished chunks were reused (their files were not rewritten before)
+
+
+def test_table_rest_marks_the_poses_where_the_object_touches_the_robot_at_rest(
+    smoke_data, drill_smoke
+):
+    """``table_rest`` holds every table pose once; on the drill, a pose against nextage's right
+    hand at rest is marked and a clear one is not."""
+    from pipeline.inputs.online import load_task_inputs
+    from pipeline.regrasp.partial import TaskPose, partial_graph
+    from pipeline.stages.ikcd import rest_frame
+    from tests.conftest import DRILL, DRILL_CLEAR, DRILL_TOUCHING, make_config
+
+    _, cfg = smoke_data
+    poses, _, _ = _tables(cfg)
+    rest = io.read_table(
+        catalog.path(cfg, "table_rest", robot="nextage", object="ttube"), "table_rest"
+    )
+    assert rest["pose_id"].to_list() == poses["pose_id"].to_list()
+    assert set(rest["status"]) == {"ok"}  # the smoke lattice keeps away from the robot
+
+    inputs = load_task_inputs(make_config(drill_smoke, ["stage=queries", *DRILL]))
+    T = [
+        partial_graph(inputs.robot, inputs.obj, TaskPose(*p), inputs.params).world_T_obj
+        for p in (DRILL_TOUCHING, DRILL_CLEAR)
+    ]
+    frame = pl.DataFrame([pl.Series("pose_id", [7, 8]), pl.Series("world_T_obj", np.stack(T))])
+    got = rest_frame(inputs.robot, "drill", frame)
+    assert got["pose_id"].to_list() == [7, 8]
+    assert got["status"].to_list() == ["object_collision", "ok"]

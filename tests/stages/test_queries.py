@@ -224,7 +224,8 @@ CLEAR = TaskPose(*DRILL_CLEAR)
 
 
 def test_the_sampler_redraws_an_object_that_touches_the_robot_at_rest(drill_inputs, monkeypatch):
-    from pipeline.regrasp.partial import partial_graph, rest_status
+    from pipeline.feasibility.grips import rest_status
+    from pipeline.regrasp.partial import partial_graph
     from pipeline.stages import queries as stage
 
     _, inputs = drill_inputs
