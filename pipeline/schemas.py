@@ -279,7 +279,8 @@ HANDOVER_PAIRS = declare(
     "(grippers and arms clear), `gripper_collision` (the grippers collide, checked first), "
     "`arm_collision` (at the two grasps), `approach_collision` (an arm at its pre-grasp hits "
     "the other arm holding the object at its grasp, either way round), `release_collision` "
-    "(with handover.release_check: an arm open at its grasp hits the other holding it there), "
+    "(handover.release_check, on by default: an arm open at its grasp hits the other holding "
+    "it there), "
     "or `not_checked` "
     "(left out by handover.max_pairs_per_pose; none by default)",
 )

@@ -16,6 +16,6 @@ allow_empty: false  # true: write the tables even when no row is feasible for ei
 approach_object_check: false
 # true also checks each pair's hand events: an arm at its grasp with its fingers open against the
 # other arm holding the object at its grasp, both ways round (the giver's release, the receiver's
-# grasp; release_collision). Off by default until a full rebuild records it: at paper scale,
-# nextage x workpiece's one failed task spent all 20 replans on releases hitting the receiver
-release_check: false
+# grasp; release_collision). Without it, at paper scale, nextage x workpiece's one failed task
+# spent all 20 replans on releases hitting the receiver; it costs about +49 % handover CPU there
+release_check: true

@@ -62,7 +62,7 @@ class HandoverSpec:
     cone_deg: float | None
     max_pairs_per_pose: int | None  # None: arm-check every gripper-clear pair
     approach_object_check: bool = False  # the held object vs the receiver at its pre-grasp
-    release_check: bool = False  # an arm open at its grasp vs the other holding it there
+    release_check: bool = True  # an arm open at its grasp vs the other holding it there
     # (k, k) bool: the two grippers' boxes are more than 2 * apart_margin_m apart (None: unknown)
     pair_apart: np.ndarray | None = None
     apart_margin_m: float = 0.0

@@ -161,19 +161,21 @@ def test_grippers_known_apart_leave_the_statuses_unchanged(handover_data, monkey
 def test_the_release_check_rejects_pairs_whose_open_fingers_hit_the_other_arm(
     smoke_data, handover_data, tmp_path
 ):
-    """``handover.release_check``: the same pairs, the same statuses but for ``ok`` pairs whose
-    hand events collide (an arm open at its grasp, the other closed at its grasp, either way
-    round), which become ``release_collision``; checked configuration by configuration with
-    :meth:`Robot.check` (not the stage's pooled :meth:`CollisionScene.check_pairs`)."""
+    """``handover.release_check`` (on by default): against a run without it, the same pairs,
+    the same statuses but for ``ok`` pairs whose hand events collide (an arm open at its grasp,
+    the other closed at its grasp, either way round), which become ``release_collision``;
+    checked configuration by configuration with :meth:`Robot.check` (not the stage's pooled
+    :meth:`CollisionScene.check_pairs`)."""
     tmp, _ = smoke_data
     for stage in ("mesh", "grasps", "placements", "poses", "ikcd"):
         (tmp_path / "processed").mkdir(exist_ok=True)
         (tmp_path / "processed" / stage).symlink_to(tmp / "processed" / stage)
     common = ["robot=nextage", "object=ttube", "scale=smoke", "compute.n_jobs=1"]
-    cfg = run_stage(tmp_path, "handover", [*common, "handover.release_check=true"])
-    d = catalog.output_dir(cfg, "handover", robot="nextage", object="ttube")
-    got = io.read_table(d / "handover_pairs.parquet", "handover_pairs")
-    _, _, hg, before, grasps = handover_data
+    off = run_stage(tmp_path, "handover", [*common, "handover.release_check=false"])
+    d = catalog.output_dir(off, "handover", robot="nextage", object="ttube")
+    before = io.read_table(d / "handover_pairs.parquet", "handover_pairs")
+    cfg, _, hg, got, grasps = handover_data
+    assert cfg.handover.release_check
     keys = ["handover_id", "grasp_left", "grasp_right"]
     both = before.join(got, on=keys, suffix="_release", maintain_order="left")
     assert both.height == before.height == got.height
@@ -222,6 +224,7 @@ def test_pairs_are_complete_by_default(handover_data):
         "gripper_collision",
         "arm_collision",
         "approach_collision",
+        "release_collision",
     }
 
 
