@@ -103,13 +103,15 @@ class KeyStep:
     blacklists when one of the step's segments fails: the pick's start grip, the literal edge
     from the previous grip to this one, the place's goal grip. arrival: a transfer's every way
     into its grip, what a failed descend onto it blacklists (the descend does not depend on
-    where the object comes from).
+    where the object comes from); departure: a transfer's every way out of the grip it starts
+    from, what a failed lift out of it blacklists (nor does the lift depend on where it goes).
     """
 
     kind: str
     grip: Grip
     block: Transition = field(default_factory=Transition)
     arrival: Transition = field(default_factory=Transition)  # Step.arrival (transfers)
+    departure: Transition = field(default_factory=Transition)  # Step.departure (transfers)
 
 
 @dataclass(frozen=True)
@@ -294,7 +296,16 @@ def _to_pregrasp(b: _Builder, g: Grip, block) -> None:
     b.move("transit", {arm: g.q_pregrasp}, block)
 
 
-def _pick(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool, lift: bool = True) -> None:
+def _pick(
+    b: _Builder,
+    ks: KeyStep,
+    nxt: KeyStep | None,
+    dual: bool,
+    lift: bool = True,
+    departure: Transition | None = None,
+) -> None:
+    """Transit to the grip's pre-grasp, approach, grasp and lift (``lift``). ``departure``: a
+    regrasp's next transfer's, what the lift blocks when it fails and the other arms rest."""
     g = ks.grip
     if b.holder() is not None or any(x >= 0 for x in b.s.grasp):
         raise ValueError(f"step {b.step}: pick while the object is held")
@@ -307,7 +318,9 @@ def _pick(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool, lift: bool 
     if not lift:  # the object stays on the table (a regrasp that the place step ends): held low
         b.s.low = True
     elif g.q_lift is not None:
-        b.move("lift", {g.arm: g.q_lift}, e, vs_table=False)
+        # grasp -> lift of this grip, the other arms at rest: the same towards any successor
+        out_of = departure if departure and b.others_rest(g.arm) else e
+        b.move("lift", {g.arm: g.q_lift}, out_of, vs_table=False)
 
 
 def _transfer(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None:
@@ -317,7 +330,9 @@ def _transfer(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None
         raise ValueError(f"step {b.step}: transfer by {g.arm} g{g.grasp_id}, which does not hold")
     e = ks.block
     if b.s.low and held.q_lift is not None:
-        b.move("lift", {g.arm: held.q_lift}, e, vs_table=False)
+        # grasp -> lift of the held grip, the other arms at rest: the same towards any successor
+        out_of = (ks.departure or e) if b.others_rest(g.arm) else e
+        b.move("lift", {g.arm: held.q_lift}, out_of, vs_table=False)
     b.s.low = False
     if g.on_table:
         assert g.q_lift is not None
@@ -356,7 +371,8 @@ def _regrasp(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None:
     _release(b, a, ks.block, go_home=ks.grip.arm != a)
     # a regrasp at the goal pose, then the place (a replan around a blocked place of the first
     # grasp): the new grasp is released where it was taken, without a lift in between
-    _pick(b, replace(ks, kind="pick"), nxt, dual, lift=nxt is None or nxt.kind != "place")
+    then = nxt.departure if nxt is not None and nxt.kind == "transfer" else None
+    _pick(b, replace(ks, kind="pick"), nxt, dual, nxt is None or nxt.kind != "place", then)
 
 
 def _handover(b: _Builder, ks: KeyStep, nxt: KeyStep | None, dual: bool) -> None:
@@ -404,7 +420,7 @@ def key_steps(steps: Sequence[Step], grip_of: GripLookup) -> list[KeyStep]:
             grip = grip_of(ARM_NAMES[s.next_arm], s.next_grasp_id, s.at, s.pose_id, s.handover_id)
         else:
             grip = grip_of(ARM_NAMES[s.arm], s.grasp_id, s.at, s.pose_id, s.handover_id)
-        out.append(KeyStep(s.kind, grip, s.block, s.arrival))
+        out.append(KeyStep(s.kind, grip, s.block, s.arrival, s.departure))
     return out
 
 

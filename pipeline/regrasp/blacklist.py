@@ -19,6 +19,8 @@ turns       ``(hub, e_in, e_out)``: a path that reaches ``hub`` over compact edg
             ``e_out``'s grip, in that direction. ``e_out`` may be a HANDOVER edge beyond the
             hub: "from this predecessor, not to this hand-over pair" (the dual-arm carry to a
             hand-over depends on where the giver comes from)
+entries     ``(hub, e_in)``: a path may not reach ``hub`` over compact edge ``e_in`` at all --
+            every transfer out of ``e_in``'s grip, to any successor (:func:`departures`)
 removed     compact edges removed outright, with :meth:`SearchGraph.without_edges` (every edge
             of a grip whose stored configuration the scene's obstacles block)
 =========== ===============================================================================
@@ -27,7 +29,8 @@ Everything is directed: the failed motion went one way. The search honours a bla
 by node splitting on the contracted CSR (:func:`restricted_csr`): each restricted ``(hub, e_in)``
 gets a clone of the hub that is entered only over ``e_in`` and leaves over every arc of the hub
 except the forbidden ones (a hand-over group arc falls back to its next cheapest pair); a node
-with forbidden exits has those arcs rebuilt without them. Every other arc is the search graph's
+with forbidden exits has those arcs rebuilt without them; an arc that would reach a forbidden
+entry is dropped. Every other arc is the search graph's
 own, so an empty blacklist leaves the search unchanged.
 """
 
@@ -65,9 +68,12 @@ class Transition:
     exits: tuple[Exit, ...] = ()
     turns: tuple[Turn, ...] = ()
     removed: tuple[int, ...] = ()  # compact edges removed outright (a grip the scene blocks)
+    entries: tuple[Exit, ...] = ()  # (hub, e_in): no path reaches hub over e_in
 
     def __bool__(self) -> bool:
-        return bool(self.sources or self.targets or self.exits or self.turns or self.removed)
+        return bool(
+            self.sources or self.targets or self.exits or self.turns or self.removed or self.entries
+        )
 
     def describe(self) -> str:
         parts = [
@@ -75,6 +81,7 @@ class Transition:
             *(f"target {t}" for t in self.targets),
             *(f"exit {n}->{e}" for n, e in self.exits),
             *(f"turn {a}->{h}->{b}" for h, a, b in self.turns),
+            *(f"entry {e}->{h}" for h, e in self.entries),
             *(f"edge {e}" for e in self.removed),
         ]
         return ", ".join(parts) or "nothing"
@@ -89,6 +96,7 @@ class Blacklist:
     exits: frozenset[Exit] = field(default_factory=frozenset)
     turns: frozenset[Turn] = field(default_factory=frozenset)
     removed: frozenset[int] = field(default_factory=frozenset)
+    entries: frozenset[Exit] = field(default_factory=frozenset)
 
     def add(self, t: Transition) -> Blacklist:
         return Blacklist(
@@ -97,10 +105,13 @@ class Blacklist:
             self.exits | set(t.exits),
             self.turns | set(t.turns),
             self.removed | set(t.removed),
+            self.entries | set(t.entries),
         )
 
     def __bool__(self) -> bool:
-        return bool(self.sources or self.targets or self.exits or self.turns or self.removed)
+        return bool(
+            self.sources or self.targets or self.exits or self.turns or self.removed or self.entries
+        )
 
 
 def grip_edges(sg: SearchGraph, nodes: IntArray) -> tuple[int, ...]:
@@ -178,6 +189,34 @@ def arrivals(search_graph: SearchGraph, t: Transition) -> Transition:
     return Transition(exits=tuple(sorted(exits)))
 
 
+def departures(search_graph: SearchGraph, t: Transition) -> Transition:
+    """Every transfer out of the grip that a transfer step's transition ``t`` starts from, to
+    any successor: each turn ``(hold, e_in, e_out)`` becomes the entry ``(hold, e_in)``; out of
+    a start (goal) slot also its DIRECT edge to the goal (start) slot of the same arm and
+    grasp. For a failed motion that the step's start grip alone decides (the lift out of it
+    after a regrasp or a touch-down: its own grasp and lift configurations, the other arm at
+    rest), so that Alg. 1 does not try the same grip again towards each successor. In the
+    literal graph: every directed transfer edge out of that grip."""
+    g = search_graph.graph
+    entries = {(hub, e_in) for hub, e_in, _ in t.turns}
+    exits = {(node, e) for node, e in t.exits if _query_kind(g, e) == QueryEdge.DIRECT}
+    for _, e_in in entries:
+        kind = _query_kind(g, e_in)
+        if kind in (QueryEdge.START_HOLD, QueryEdge.GOAL_HOLD):
+            q = e_in - g.n_edges
+            ag = q // N_QUERY_EDGE_TYPES
+            a, gr = np.array([ag // g.n_grasps]), np.array([ag % g.n_grasps])
+            slot = g.start_node if kind == QueryEdge.START_HOLD else g.goal_node
+            direct = int(query_edge_id(g, a, gr, QueryEdge.DIRECT)[0])
+            exits.add((int(slot(a, gr)[0]), direct))
+    return Transition(exits=tuple(sorted(exits)), entries=tuple(sorted(entries)))
+
+
+def _query_kind(g: SuperGraph, e: int) -> int:
+    """The :class:`QueryEdge` type of compact edge ``e`` (-1: an offline edge)."""
+    return -1 if e < g.n_edges else (e - g.n_edges) % N_QUERY_EDGE_TYPES
+
+
 def handover_carry(transfer: Transition, handover: Transition) -> Transition:
     """The giver's carry to a hand-over pose while the receiver moves to its pre-grasp: the
     transfer's turn with the hand-over pair as the forbidden exit (that pair, from that
@@ -232,6 +271,7 @@ def restricted_csr(sg: SearchGraph, cedge_cost: np.ndarray, blacklist: Blacklist
     no_exit: dict[int, set[int]] = defaultdict(set)
     for node, e in blacklist.exits:
         no_exit[node - hub0].add(e)
+    dead = {(hub - hub0, e_in) for hub, e_in in blacklist.entries}
     pairs = _Pairs(sg)
     clones: dict[tuple[int, frozenset[int]], int] = {}  # (hub, forbidden exits) -> node id
     todo: list[tuple[int, frozenset[int]]] = []
@@ -245,8 +285,11 @@ def restricted_csr(sg: SearchGraph, cedge_cost: np.ndarray, blacklist: Blacklist
             todo.append(key)
         return clones[key]
 
-    def target(y: int, e_adj: int) -> int:
-        """The node an arc reaching contracted node y over compact edge e_adj enters."""
+    def target(y: int, e_adj: int) -> int | None:
+        """The node an arc reaching contracted node y over compact edge e_adj enters (None: a
+        forbidden entry)."""
+        if (y, e_adj) in dead:
+            return None
         f = forbid.get((y, e_adj))
         return y if f is None else clone_of(y, frozenset(f))
 
@@ -262,14 +305,15 @@ def restricted_csr(sg: SearchGraph, cedge_cost: np.ndarray, blacklist: Blacklist
     def arcs_from(src: int, x: int, c: int, excluded: set[int] | frozenset[int]) -> None:
         """The arcs of cedge c from augmented node ``src``, a copy of contracted node ``x``."""
         for y, cost, w in _arc_exits(sg, pairs, cedge_cost, x, c, excluded | no_exit.get(x, set())):
-            add(src, target(y, w[-1]), cost, w)
+            if (into := target(y, w[-1])) is not None:
+                add(src, into, cost, w)
 
     def rebuild(u: int, c: int) -> None:
         """Replace u's own arc over cedge c by explicit arcs (redirected, exits removed)."""
         keep[_arc_position(sg, u, _other_end(sg, c, u))] = False
         arcs_from(u, u, c, set())
 
-    for x, e_in in forbid:  # arcs entering (x, e_in) go to its clone
+    for x, e_in in [*forbid, *dead]:  # arcs entering (x, e_in) go to its clone, or nowhere
         for c in _cedges_entering(sg, pairs, x, e_in):
             rebuild(_other_end(sg, c, x), c)
     for x in list(no_exit):
@@ -282,6 +326,8 @@ def restricted_csr(sg: SearchGraph, cedge_cost: np.ndarray, blacklist: Blacklist
             arcs_from(cx, x, int(sg.arc_cedge[pos]), forbidden)
         if x < graph.n_rest + graph.n_hold and graph.node_kind[x + hub0] == NodeKind.HOLD:
             for e_w, cost in _touch_downs(sg, x, forbidden | no_exit.get(x, set())):
+                if (x, e_w) in dead:  # no transfer out of w (its lift failed)
+                    continue
                 # at w, having come from this clone's predecessor: w's own restrictions, and
                 # this clone's forbidden hand-over pairs that start at w
                 carried = {e for e in forbidden if pairs.leg_at(e, x) == e_w}

@@ -31,6 +31,7 @@ from scipy.sparse.csgraph import dijkstra
 from pipeline.regrasp.blacklist import (
     Blacklist,
     arrivals,
+    departures,
     expand_restricted,
     restricted_csr,
     step_transitions,
@@ -211,7 +212,7 @@ def plan(
             return PlanResult(False, DISCONNECTED, timings={"connect_s": 0.0, "search_s": 0.0})
     cost_k = _query_costs(search_graph, query_edges(graph, query, partial_regrasp))
     restricted = None
-    if blacklist and (blacklist.turns or blacklist.exits):
+    if blacklist and (blacklist.turns or blacklist.exits or blacklist.entries):
         restricted = restricted_csr(search_graph, cost_k, blacklist)
         csr = restricted.csr
     else:
@@ -447,10 +448,13 @@ def _result(search_graph: SearchGraph, nodes: IntArray, edges: IntArray, cost: f
 
 
 def _with_arrivals(search_graph: SearchGraph, steps: list[Step]) -> tuple[Step, ...]:
-    """The steps, each transfer onto a table or goal grip with its ``arrival`` transition."""
-    return tuple(
-        replace(s, arrival=arrivals(search_graph, s.block))
-        if s.kind == "transfer" and s.at in ("table", "goal")
-        else s
-        for s in steps
-    )
+    """The steps, each transfer with its ``departure`` transition, and onto a table or goal
+    grip with its ``arrival`` transition."""
+    out = []
+    for s in steps:
+        if s.kind == "transfer":
+            s = replace(s, departure=departures(search_graph, s.block))
+            if s.at in ("table", "goal"):
+                s = replace(s, arrival=arrivals(search_graph, s.block))
+        out.append(s)
+    return tuple(out)

@@ -41,6 +41,9 @@ class Step:
     # a transfer onto a table or goal grip: every transfer into that grip
     # (:func:`~pipeline.regrasp.blacklist.arrivals`), what a failed descend onto it blocks
     arrival: Transition = field(default_factory=Transition)
+    # a transfer: every transfer out of the grip it starts from
+    # (:func:`~pipeline.regrasp.blacklist.departures`), what a failed lift out of it blocks
+    departure: Transition = field(default_factory=Transition)
 
     def describe(self) -> str:
         """One line, e.g. ``hand-over right g12 -> left g40 at handover 311``."""

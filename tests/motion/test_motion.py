@@ -308,6 +308,44 @@ def test_a_regrasp_right_after_the_pick_puts_the_object_back_down_first():
     assert kinds[lift + 1 : lift + 4] == ["descend", "release", "retreat"]
 
 
+def test_a_failed_lift_after_a_regrasp_blocks_every_way_out_of_its_grip(monkeypatch):
+    """The lift out of the grip a regrasp takes carries the next transfer's ``departure`` (the
+    grip's own grasp and lift configurations decide it, not where the object goes) and Alg. 1
+    gets that when it fails; the regrasp's other segments and the transfer keep their own."""
+    import pipeline.motion.planner as planner
+    from tests.motion.conftest import on_table, table_grips
+
+    robot, _ = scene()
+    a, b = on_table(0.30, -0.12), on_table(0.40, -0.04, yaw=0.4)
+    ga, gb = table_grips("right", a), table_grips("right", b)
+    g2 = sorted(set(ga) & set(gb))[0]
+    g1 = sorted(set(ga) - {g2})[0]
+    steps = [
+        KeyStep("pick", ga[g1], mark(1)),
+        KeyStep("regrasp-on-table", ga[g2], mark(2)),
+        KeyStep("transfer", gb[g2], mark(3), departure=mark(31)),
+        KeyStep("place", gb[g2], mark(4)),
+    ]
+    segs = expand(robot, steps)
+    lifts = [s for s in segs if s.kind == "lift"]
+    assert [s.step for s in lifts] == [0, 1]  # the pick's, and the regrasp's new grasp's
+    assert lifts[0].block == mark(1) and lifts[1].block == mark(31)
+    assert {s.block for s in segs if s.step == 1 and s.kind != "lift"} == {mark(2)}
+    assert {s.block for s in segs if s.step == 2} == {mark(3)}
+
+    cartesian = planner.cartesian_path
+
+    def fail_second_lift(robot, seg, check, params):  # noqa: ANN001, ANN202
+        if seg.kind == "lift" and seg.step == 1:
+            return None, "cartesian_discontinuity"
+        return cartesian(robot, seg, check, params)
+
+    monkeypatch.setattr(planner, "cartesian_path", fail_second_lift)
+    res = plan_motion(robot, "block", steps, FAST)
+    assert not res.success and res.segments[res.blocked].kind == "lift"
+    assert res.blocked_by == mark(31) and res.cause == "cartesian_discontinuity"
+
+
 def test_a_regrasp_at_the_goal_then_the_place_releases_the_new_grasp_where_it_was_taken():
     """A replan around a blocked place may carry the object to the goal with one grasp, regrasp
     there and place with another (seen on hrp5p x connector: pick g298, transfer, regrasp

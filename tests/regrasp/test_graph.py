@@ -422,15 +422,23 @@ def test_alg1_blacklists_exactly_the_failed_transition(planner: str) -> None:
     ), seen
 
 
-@pytest.mark.parametrize("planner", ["single", "dual", "auto"])
-def test_a_failed_descend_blacklists_every_transfer_into_its_grip(planner: str) -> None:
-    """A transfer step's ``arrival`` (what a failed descend onto its table or goal grip
-    blacklists) equals the literal graph without every directed transfer edge into that grip
-    (from any grip of the same arm and grasp), over a sequence of replans mixed with ordinary
-    one-edge blocks."""
-    replans, arrivals_used = 0, 0
+def _transfers_into(lit, v: tuple) -> set[tuple[tuple, tuple]]:  # noqa: ANN001 - nx.Graph
+    """Every directed literal transfer edge into ``v`` (from nodes of its arm and grasp)."""
+    return {(u, v) for u in lit.neighbors(v) if u[1] == v[1] and u[-1] == v[-1]}
+
+
+def _transfers_out_of(lit, u: tuple) -> set[tuple[tuple, tuple]]:  # noqa: ANN001 - nx.Graph
+    """Every directed literal transfer edge out of ``u`` (to nodes of its arm and grasp)."""
+    return {(u, v) for v in lit.neighbors(u) if v[1] == u[1] and v[-1] == u[-1]}
+
+
+def _replans_against_literal(planner: str, seed0: int, choose) -> tuple[int, int]:  # noqa: ANN001
+    """Replan random instances against the literal graph: each round ``choose(rng, steps,
+    nodes, lit)`` gives (transition, literal edges it removes) or None, then the pick or the
+    place is blocked instead. Returns (replans, rounds ``choose`` took)."""
+    replans, used = 0, 0
     for seed in range(40):
-        rng, query, cond, sg, lit = replan_instance(100 + seed, planner)
+        rng, query, cond, sg, lit = replan_instance(seed0 + seed, planner)
         no_src: set[tuple] = set()
         no_tgt: set[tuple] = set()
         removed: set[tuple[tuple, tuple]] = set()
@@ -440,20 +448,14 @@ def test_a_failed_descend_blacklists_every_transfer_into_its_grip(planner: str) 
             if not result.success:
                 break
             steps, nodes = result.steps, step_nodes(result.steps)
-            onto = [
-                k
-                for k in range(1, len(steps) - 1)
-                if steps[k].kind == "transfer" and steps[k].at in ("table", "goal")
-                and nodes[k] != nodes[k - 1]
-            ]  # fmt: skip
             for st_ in steps:
                 assert bool(st_.arrival) == (st_.kind == "transfer" and st_.at in ("table", "goal"))
-            if onto and rng.random() < 0.7:
-                k = int(rng.choice(onto))
-                bl = bl.add(steps[k].arrival)
-                v = nodes[k]
-                removed |= {(u, v) for u in lit.neighbors(v) if u[1] == v[1] and u[-1] == v[-1]}
-                arrivals_used += 1
+                assert bool(st_.departure) == (st_.kind == "transfer")
+            chosen = choose(rng, steps, nodes, lit)
+            if chosen is not None:
+                bl = bl.add(chosen[0])
+                removed |= chosen[1]
+                used += 1
             else:
                 k = int(rng.choice([0, len(steps) - 1]))
                 bl = bl.add(steps[k].block)
@@ -463,7 +465,92 @@ def test_a_failed_descend_blacklists_every_transfer_into_its_grip(planner: str) 
             want = literal_cost_restricted(lit, query, cond, removed, set(), no_src, no_tgt)
             assert got == want, f"seed {seed}"
             replans += 1
-    assert replans > 60 and arrivals_used > 30
+    return replans, used
+
+
+def _onto(steps, nodes) -> list[int]:  # noqa: ANN001
+    """Transfer steps onto a table or goal grip (a new grip)."""
+    return [
+        k
+        for k in range(1, len(steps) - 1)
+        if steps[k].kind == "transfer" and steps[k].at in ("table", "goal")
+        and nodes[k] != nodes[k - 1]
+    ]  # fmt: skip
+
+
+@pytest.mark.parametrize("planner", ["single", "dual", "auto"])
+def test_a_failed_descend_blacklists_every_transfer_into_its_grip(planner: str) -> None:
+    """A transfer step's ``arrival`` (what a failed descend onto its table or goal grip
+    blacklists) equals the literal graph without every directed transfer edge into that grip
+    (from any grip of the same arm and grasp), over a sequence of replans mixed with ordinary
+    one-edge blocks."""
+
+    def choose(rng, steps, nodes, lit):  # noqa: ANN001, ANN202
+        onto = _onto(steps, nodes)
+        if not onto or rng.random() >= 0.7:
+            return None
+        k = int(rng.choice(onto))
+        return steps[k].arrival, _transfers_into(lit, nodes[k])
+
+    replans, used = _replans_against_literal(planner, 100, choose)
+    assert replans > 60 and used > 30
+
+
+@pytest.mark.parametrize("planner", ["single", "dual", "auto"])
+def test_a_failed_lift_blacklists_every_transfer_out_of_its_grip(planner: str) -> None:
+    """A transfer step's ``departure`` (what a failed lift out of the grip it starts from
+    blacklists: a table grip after a regrasp or a touch-down, a start or goal slot) equals
+    the literal graph without every directed transfer edge out of that grip (to any grip of
+    the same arm and grasp), over a sequence of replans mixed with arrivals and ordinary
+    blocks."""
+
+    def choose(rng, steps, nodes, lit):  # noqa: ANN001, ANN202
+        out_of = [
+            k
+            for k in range(1, len(steps) - 1)
+            if steps[k].kind == "transfer" and nodes[k - 1][0] in ("g", "s", "t")
+            and nodes[k] != nodes[k - 1]
+        ]  # fmt: skip
+        onto, r = _onto(steps, nodes), rng.random()
+        if out_of and r < 0.6:
+            k = int(rng.choice(out_of))
+            return steps[k].departure, _transfers_out_of(lit, nodes[k - 1])
+        if onto and r < 0.8:
+            k = int(rng.choice(onto))
+            return steps[k].arrival, _transfers_into(lit, nodes[k])
+        return None
+
+    replans, used = _replans_against_literal(planner, 200, choose)
+    assert replans > 60 and used > 30, (replans, used)
+
+
+def test_a_touch_down_on_a_grip_whose_lift_failed_does_not_carry_on() -> None:
+    """Right arm, start g1, goal g2, grips g1 and g2 at table poses 0 and 1. With the transfer
+    from (pose 1, g2) to the goal blacklisted and the lift out of (pose 0, g2) failed, the
+    only walk left would touch the object down at (pose 0, g2) on the way from pose 1 to the
+    goal, which lifts it out of (pose 0, g2) again: no plan (as the literal graph says)."""
+    from pipeline.regrasp.blacklist import Transition
+    from pipeline.regrasp.kinds import QueryEdge
+    from pipeline.regrasp.super_graph import query_edge_id
+
+    table = grips([(0, 0, 1), (0, 0, 2), (0, 1, 1), (0, 1, 2)])
+    q = query([(0, 1)], [(0, 2)])
+    sg = contract(build_super_graph(table, config=GraphConfig("single", 0), n_grasps=3))
+    g = sg.graph
+    hold = int(g.hold_of[0, 2])
+
+    def leg(pose: int) -> int:  # the transfer edge of grip (right, pose, g2)
+        at = (g.node_kind == NodeKind.GRIP) & (g.node_pose == pose) & (g.node_grasp == 2)
+        return g.n_table_edges + int(np.flatnonzero(at)[0])
+
+    into_goal = int(query_edge_id(g, np.array([0]), np.array([2]), QueryEdge.GOAL_HOLD)[0])
+    no_goal_from_1 = Transition(turns=((hold, leg(1), into_goal),))
+    no_lift_at_0 = Transition(entries=((hold, leg(0)),))
+    first = replan(sg, q, Blacklist().add(no_goal_from_1))
+    assert first.success and first.n_regrasp == 1
+    assert [s.pose_id for s in first.steps if s.kind == "regrasp-on-table"] == [0]
+    assert not replan(sg, q, Blacklist().add(no_goal_from_1).add(no_lift_at_0)).success
+    assert replan(sg, q, Blacklist().add(no_lift_at_0)).success  # via pose 1
 
 
 def test_pairs_in_any_order_build_the_same_graph() -> None:
