@@ -175,13 +175,17 @@ def arm_codes(names: object) -> IntArray:
     return (arr == ARM_NAMES[LEFT]).astype(np.int64)
 
 
+# prepare_inputs' result: (table, handover, pair_left, pair_right, G)
+Prepared = tuple[Grips, Grips, IntArray, IntArray, int]
+
+
 def prepare_inputs(
     table: Grips,
     handover: Grips | None,
     pairs: HandoverPairs | None,
     config: GraphConfig,
     n_grasps: int | None,
-) -> tuple[Grips, Grips, IntArray, IntArray, int]:
+) -> Prepared:
     """Clean the inputs for :func:`pipeline.regrasp.super_graph.build_super_graph`.
 
     Keeps what the planner uses (single: one arm, no hand-overs), sorts grips by
@@ -208,12 +212,20 @@ def _n_grasps(table: Grips, handover: Grips, pairs: HandoverPairs, n_grasps: int
     return int(n_grasps)
 
 
+def input_selection(config: GraphConfig) -> int | None:
+    """What of the inputs a planner keeps: the single planner its arm, the others (None) both
+    arms and the hand-overs; planners with the same selection have the same
+    :func:`prepare_inputs`."""
+    return config.single_arm if config.planner == "single" else None
+
+
 def _select_planner(
     table: Grips, handover: Grips, pairs: HandoverPairs, config: GraphConfig
 ) -> tuple[Grips, Grips, HandoverPairs]:
     """Drop what the planner does not use (the other arm and hand-overs for single)."""
-    if config.planner == "single":
-        return table.take(table.arm == config.single_arm), Grips.empty(), HandoverPairs.empty()
+    arm = input_selection(config)
+    if arm is not None:
+        return table.take(table.arm == arm), Grips.empty(), HandoverPairs.empty()
     return table, handover, pairs
 
 

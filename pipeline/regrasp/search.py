@@ -37,6 +37,7 @@ from pipeline.regrasp.blacklist import (
     step_transitions,
 )
 from pipeline.regrasp.contract import LIMIT, SearchGraph, contract
+from pipeline.regrasp.kinds import Prepared, input_selection, prepare_inputs
 from pipeline.regrasp.steps import Step, path_steps
 from pipeline.regrasp.super_graph import (
     ARMS,
@@ -262,10 +263,21 @@ def build_search_graphs(
         "dual": GraphConfig("dual", allow_cross_arm_table_regrasp=cross),
         "auto": GraphConfig("auto", allow_cross_arm_table_regrasp=cross),
     }
-    return {
-        name: contract(build_super_graph(table, handover, pairs, cfg, n_grasps))
-        for name, cfg in configs.items()
-    }
+    # dual and auto clean the same inputs (their pair lookup is most of a build): once, kept
+    # until the last planner that uses them is built
+    key = {name: input_selection(cfg) for name, cfg in configs.items()}
+    last = {k: name for name, k in key.items()}
+    prepared: dict[int | None, Prepared] = {}
+    out = {}
+    for name, cfg in configs.items():
+        k = key[name]
+        if k not in prepared:
+            prepared[k] = prepare_inputs(table, handover, pairs, cfg, n_grasps)
+        prep = prepared.pop(k) if last[k] == name else prepared[k]
+        graph = build_super_graph(table, config=cfg, prepared=prep)
+        del prep
+        out[name] = contract(graph)
+    return out
 
 
 def graph_key(planner: str, condition: str | None) -> str:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -172,6 +173,32 @@ def test_rest_groups_rebuild_from_the_node_table() -> None:
     assert rebuilt.n_rest == graph.n_rest > build_super_graph(table, hand, pairs, n_grasps=8).n_rest
     assert np.array_equal(rebuilt.node_rest_group, graph.node_rest_group)
     assert np.array_equal(rebuilt.edge_cost, graph.edge_cost)
+
+
+def _assert_same_arrays(a: object, b: object, where: str) -> None:
+    """Every field of two (nested) graph dataclasses equal: arrays element-wise and in dtype."""
+    for f in dataclasses.fields(a):  # type: ignore[arg-type]
+        x, y, name = getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}"
+        if dataclasses.is_dataclass(x):
+            _assert_same_arrays(x, y, name)
+        elif isinstance(x, np.ndarray):
+            assert x.dtype == y.dtype and np.array_equal(x, y, equal_nan=True), name
+        else:
+            assert x == y, name
+
+
+@pytest.mark.parametrize("cross", [False, True])
+def test_all_planners_graphs_built_together_equal_each_built_alone(cross: bool) -> None:
+    """build_search_graphs cleans the inputs once for dual and auto: every graph and its
+    contraction is what building that planner's graph alone gives."""
+    for seed in range(12):
+        _, grouped, hand, pairs, _, _ = _blocked_instance(seed, cross)
+        together = build_search_graphs(grouped, hand, pairs, cross, n_grasps=8)
+        assert list(together) == list(GRAPHS)
+        for name, (planner, arm) in GRAPHS.items():
+            cfg = GraphConfig(planner, arm, cross)
+            alone = contract(build_super_graph(grouped, hand, pairs, cfg, n_grasps=8))
+            _assert_same_arrays(together[name], alone, f"seed {seed} {name}")
 
 
 def test_tie_break_never_changes_counts() -> None:
