@@ -28,6 +28,7 @@ from pipeline.regrasp.partial import ObjectGrasps, TaskPose, partial_graph
 from pipeline.regrasp.search import build_search_graphs
 from pipeline.robot.gripper import Gripper
 from pipeline.robot.robot import Robot
+from pipeline.vocab import OK
 
 # peak memory of loading the search graphs per hand-over edge of the graph, with the chunked
 # build and the two-column read (measured at scale=paper, in a bare process: 14.2 GB for nextage
@@ -202,14 +203,17 @@ def search_graphs_from_tables(
 
 def grip_index(cfg: Config, inputs: OnlineInputs) -> GripIndex:
     """Configurations of the offline grips (``ikcd``, ``handover_grasps``) for motion planning."""
-    ikcd = catalog.read(cfg, "ikcd")
-    hg = catalog.read(cfg, "handover_grasps")
+    # only the feasible rows and the columns used (most rows of both tables are infeasible)
+    q_cols = ["q_grasp", "q_pregrasp"]
+    ok = ("status", OK)
+    ikcd = catalog.read(cfg, "ikcd", ok, ["arm", "pose_id", "grasp_id", *q_cols, "q_lift"])
+    hg = catalog.read(cfg, "handover_grasps", ok, ["arm", "handover_id", "grasp_id", *q_cols])
     k = len(inputs.obj.jaw_m)
     out: dict[str, dict[str, ArmGrips]] = {"table": {}, "handover": {}}
     for arm in inputs.robot.arm_names:
         dof = inputs.robot.arm(arm).dof
         for kind, df, place in (("table", ikcd, "pose_id"), ("handover", hg, "handover_id")):
-            rows = df.filter((pl.col("arm") == arm) & (pl.col("status") == "ok"))
+            rows = df.filter(pl.col("arm") == arm)
 
             def q(col: str, rows: pl.DataFrame = rows, dof: int = dof) -> np.ndarray:
                 return rows[col].list.to_array(dof).to_numpy().reshape(-1, dof)
