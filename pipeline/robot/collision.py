@@ -383,7 +383,9 @@ class CollisionScene:
             Q[:, i : i + 2] = half[:, None]
         if object_pose is not None:
             mode, T = object_pose
-            T = np.broadcast_to(np.asarray(T, dtype=np.float64).reshape(-1, 4, 4), (n, 4, 4))
+            T = np.asarray(T, dtype=np.float64).reshape(-1, 4, 4)
+            if len(T) != 1:  # one pose for all rows (a held object): its quaternion once
+                T = np.broadcast_to(T, (n, 4, 4))
             i = self.object_q[mode]
             Q[:, i : i + 3] = T[:, :3, 3]
             Q[:, i + 3 : i + 7] = Rotation.from_matrix(T[:, :3, :3]).as_quat()

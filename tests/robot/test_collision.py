@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
+from scipy.spatial.transform import Rotation
 
 from pipeline.robot.collision import CATEGORIES
 from pipeline.robot.robot import Robot
@@ -141,6 +142,28 @@ def test_held_object_vs_table_and_holding_gripper(robots: dict[str, Robot]) -> N
         robot, "right", (p[0], p[1], p[2] + 0.1), (0.0, 0.0, -1.0), free_of=["self_collision"]
     )
     assert robot.check(lifted[None], **kw).tolist() == ["ok"]
+
+
+def test_one_object_pose_for_all_rows_equals_it_stacked(robots: dict[str, Robot]) -> None:
+    """extended_q converts a single object pose once: the same rows as that pose given per row,
+    bit for bit, in the world and held."""
+    robot = robots["nextage"]
+    robot.add_object("cube50", _cube(0.05))
+    scene = robot.scene
+    gen = np.random.default_rng(3)
+    lo, hi = robot.model.model.lowerPositionLimit, robot.model.model.upperPositionLimit
+    T = np.eye(4)
+    T[:3, :3] = Rotation.random(random_state=5).as_matrix()
+    T[:3, 3] = gen.uniform(-0.3, 0.3, 3)
+    for n in (0, 1, 6):
+        Q = gen.uniform(lo, hi, (n, robot.nq))
+        for mode in ("world", "right"):
+            one = scene.extended_q(Q, {"right": 0.03}, (mode, T))
+            stacked = scene.extended_q(Q, {"right": 0.03}, (mode, np.repeat(T[None], n, 0)))
+            assert one.shape == stacked.shape and one.tobytes() == stacked.tobytes(), (n, mode)
+    Q = gen.uniform(lo, hi, (6, robot.nq))
+    world = scene.extended_q(Q, None, ("world", T))
+    assert not np.array_equal(world, scene.extended_q(Q, None, ("world", np.eye(4))))
 
 
 def test_batch_equals_rows_and_status_values(robots: dict[str, Robot]) -> None:
