@@ -54,7 +54,7 @@ from pipeline.regrasp.super_graph import (
     NodeKind,
     QueryEdge,
     SuperGraph,
-    build_super_graph,
+    build_from_prepared,
     edge_endpoints,
     normalised_tie,
     query_edge_id,
@@ -274,7 +274,7 @@ def build_search_graphs(
         if k not in prepared:
             prepared[k] = prepare_inputs(table, handover, pairs, cfg, n_grasps)
         prep = prepared.pop(k) if last[k] == name else prepared[k]
-        graph = build_super_graph(table, config=cfg, prepared=prep)
+        graph = build_from_prepared(prep, cfg)
         del prep
         out[name] = contract(graph)
     return out

@@ -340,7 +340,6 @@ def build_super_graph(
     pairs: HandoverPairs | None = None,
     config: GraphConfig | None = None,
     n_grasps: int | None = None,
-    prepared: Prepared | None = None,
 ) -> SuperGraph:
     """Build the compact super graph for one planner.
 
@@ -349,13 +348,14 @@ def build_super_graph(
     grip is not in ``handover`` is dropped, and hand-over grips in no pair are left out.
     n_grasps: G, grasp ids are ``0 .. G-1`` (default: the largest id seen + 1; pass the grasp
     table's size so that query grasps beyond it are accepted). Duplicate rows keep the first.
-    prepared: :func:`~pipeline.regrasp.kinds.prepare_inputs` of these inputs for this planner,
-    if already computed (the dual and auto planners share it); table, handover, pairs and
-    n_grasps are then not read.
     """
     config = config or GraphConfig()
-    if prepared is None:
-        prepared = prepare_inputs(table, handover, pairs, config, n_grasps)
+    return build_from_prepared(prepare_inputs(table, handover, pairs, config, n_grasps), config)
+
+
+def build_from_prepared(prepared: Prepared, config: GraphConfig) -> SuperGraph:
+    """:func:`build_super_graph` from its cleaned inputs (:func:`prepare_inputs` for this
+    planner; the dual and auto planners share them)."""
     table, handover, pair_l, pair_r, g = prepared
     nt, nh, npair = len(table), len(handover), len(pair_l)
 
