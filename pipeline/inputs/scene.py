@@ -19,6 +19,7 @@ from pipeline.common import project_path
 from pipeline.config import Config, ObstacleConfig, SceneConfig
 from pipeline.errors import ConfigError, InputError
 from pipeline.geometry.obstacles import KINDS, Obstacle, pose
+from pipeline.robot import tight_gjk
 from pipeline.robot.collision import TableSpec, obstacle_shape
 from pipeline.robot.gripper import convex_shape
 from pipeline.robot.robot import Robot
@@ -127,7 +128,7 @@ def blocking_obstacle(
         return None
     shapes = [convex_shape(v, f) for v, f in parts]
     T_obj = coal.Transform3s(np.asarray(world_T_obj[:3, :3]), np.asarray(world_T_obj[:3, 3]))
-    req = coal.CollisionRequest()
+    req = tight_gjk(coal.CollisionRequest())
     for ob in scene.obstacles:
         geom = obstacle_shape(ob)
         T_ob = coal.Transform3s(np.asarray(ob.world_T[:3, :3]), np.asarray(ob.world_T[:3, 3]))

@@ -38,7 +38,7 @@ import pinocchio as pin
 from scipy.spatial.transform import Rotation
 
 from pipeline.geometry.obstacles import Obstacle
-from pipeline.robot import MIN_ROWS_PER_THREAD
+from pipeline.robot import MIN_ROWS_PER_THREAD, tight_gjk
 from pipeline.robot.broadphase import (
     AABB_MARGIN_M,
     any_overlap,
@@ -277,6 +277,7 @@ class CollisionScene:
             for req in gd.collisionRequests:
                 req.enable_contact = False
                 req.security_margin = 0.0
+                tight_gjk(req)
         return pool
 
     # ------------------------------------------------------------------ objects

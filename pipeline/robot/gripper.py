@@ -34,6 +34,7 @@ import coal
 import numpy as np
 
 from pipeline.errors import ConfigError
+from pipeline.robot import tight_gjk
 
 SHAPE_NAMES = ("palm", "finger_left", "finger_right", "pad_left", "pad_right")
 """Order of the shapes returned by :func:`gripper_geometry` (left = ``+y``, right = ``-y``)."""
@@ -231,6 +232,7 @@ class GripperObjectChecker:
                 box.computeAABB()
             self._hand.update()
             callback = coal.CollisionCallBackDefault()
+            tight_gjk(callback.data.request)
             self._object.collide(self._hand, callback)
             out[i] = callback.data.result.isCollision()
         return out

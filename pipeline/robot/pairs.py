@@ -26,6 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from pipeline.errors import RobotModelError
+from pipeline.robot import tight_gjk
 from pipeline.robot.model import urdf_adjacent_links
 
 
@@ -106,6 +107,7 @@ def sample_pairs(
     gd, data = gm.createData(), model.createData()
     for req in gd.collisionRequests:
         req.enable_contact = False
+        tight_gjk(req)
     max_free = int(np.floor((1.0 - always_fraction) * n_samples))
     for q in random_configurations(model, n_samples, seed):
         pin.updateGeometryPlacements(model, data, gm, gd, q)

@@ -202,3 +202,50 @@ def test_threads_give_the_same_statuses() -> None:
     Q = gen.uniform(lo, hi, (300, one.nq))
     assert two.scene.n_threads == 2
     assert two.check(Q).tolist() == one.check(Q).tolist()
+
+
+# Two gripper finger boxes of nextage at a paper-scale hand-over release (left finger_right,
+# right finger_left): they overlap by 0.224 mm (the separating-axis test below finds no gap), yet
+# coal's boolean GJK at its default tolerance (1e-6) reports them apart.
+_FINGER_HALF = (0.0135, 0.006, 0.03675)
+_OVERLAP_POSES = (
+    (
+        (-0.9730574536545968, -0.07712576914230518, 0.2172804814552841, 0.3772094244962156),
+        (-0.22563614078514801, 0.1247696085306495, -0.9661888411478853, 0.010173198503998688),
+        (0.04740805689771639, -0.9891835828203561, -0.13881035847467055, 0.2822799585423113),
+    ),
+    (
+        (-0.5180566779981739, 0.04172391172837667, 0.8543280362785592, 0.4014884108885405),
+        (0.8553461713531504, 0.025800270676010206, 0.5174140249206164, -0.036928094410072915),
+        (-0.00045335747927915655, 0.9987960058105595, -0.04905439066861133, 0.2789085264716167),
+    ),
+)
+
+
+def _sat_overlap(T1: np.ndarray, T2: np.ndarray, half: np.ndarray) -> float:
+    """The smallest overlap of two equal boxes over the 15 separating axes (> 0: they overlap)."""
+    A, B, t = T1[:3, :3], T2[:3, :3], T2[:3, 3] - T1[:3, 3]
+    axes = [*A.T, *B.T, *(np.cross(a, b) for a in A.T for b in B.T)]
+    gaps = []
+    for ax in axes:
+        if np.linalg.norm(ax) > 1e-9:
+            ax = ax / np.linalg.norm(ax)
+            gaps.append(half @ np.abs(A.T @ ax) + half @ np.abs(B.T @ ax) - abs(t @ ax))
+    return float(min(gaps))
+
+
+@pytest.mark.parametrize("broadphase", [True, False])
+def test_pooled_check_finds_overlap_default_gjk_misses(robots, broadphase: bool) -> None:
+    import coal
+    import pinocchio as pin
+
+    T = [np.vstack([np.array(p), [0, 0, 0, 1]]) for p in _OVERLAP_POSES]
+    half = np.array(_FINGER_HALF)
+    assert _sat_overlap(T[0], T[1], half) > 2e-4  # a real overlap of 0.22 mm
+    scene = robots["nextage"].scene
+    geom = pin.GeometryModel()
+    for k, world_T in enumerate(T):
+        box = coal.Box(*(2 * half))
+        geom.addGeometryObject(pin.GeometryObject(f"finger_{k}", 0, pin.SE3(world_T), box))
+    pool = scene._pool([(0, 1)], geom, broadphase=broadphase)
+    assert scene._run(pool, scene.q_default[None]).tolist() == [True]
