@@ -6,12 +6,17 @@ measures the default scale for every robot x object pair. Each stage runs as a u
 (``python -m pipeline ...``, all cores) into a scratch folder; mesh, grasps and placements are
 computed there first and not counted. ``--keep DIR`` builds into ``DIR`` instead and keeps it, so
 that ``online.py --processed DIR/processed`` (after the ``graph`` stage) measures the same data.
+``--before DIR`` also measures the code of another checkout (``git worktree add DIR <commit>``)
+right before each pair, in its own scratch folder, as ``<pair> [before <label>]``: old and new
+code in one run on one machine state. ``--label`` names the current code's entries the same way.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -35,7 +40,7 @@ def gripper_of(robot: str) -> str:
         return str(compose(config_name="config", overrides=[f"robot={robot}"]).gripper.name)
 
 
-def stage(name: str, tmp: Path, *args: str) -> dict:
+def stage(name: str, tmp: Path, *args: str, src: Path = ROOT) -> dict:
     cmd = [
         sys.executable,
         "-m",
@@ -46,24 +51,30 @@ def stage(name: str, tmp: Path, *args: str) -> dict:
         f"paths.reports={tmp}/reports",
         "progress=false",
     ]
-    subprocess.run(cmd, cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+    env = {**os.environ, "PYTHONPATH": str(src)}  # the checkout's code, not the installed one
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run(cmd, cwd=src, check=True, stdout=subprocess.DEVNULL, env=env)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     key = [a.split("=", 1)[1] for a in args if a.split("=")[0] in ("robot", "gripper", "object")]
-    return json.loads(
+    timing = json.loads(
         (tmp / "reports/timings" / name / Path(*key[:-1], f"{key[-1]}.json")).read_text()
     )
+    # CPU seconds of the stage process and the workers it reaped (user + system)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return {**timing, "cpu_s": round(cpu, 2)}
 
 
-def measure(robot: str, obj: str, scale: str, tmp: Path) -> dict:
+def measure(robot: str, obj: str, scale: str, tmp: Path, src: Path = ROOT) -> dict:
     common = [f"object={obj}", f"scale={scale}"]
     gripper = gripper_of(robot)
     start = load()
     if not (tmp / "processed/grasps" / gripper / obj).exists():
-        stage("mesh", tmp, *common)
-        stage("grasps", tmp, f"gripper={gripper}", *common)
-        stage("placements", tmp, *common)
-    t_poses = stage("poses", tmp, f"robot={robot}", *common)
-    t_ikcd = stage("ikcd", tmp, f"robot={robot}", *common)
-    t_ho = stage("handover", tmp, f"robot={robot}", *common)
+        stage("mesh", tmp, *common, src=src)
+        stage("grasps", tmp, f"gripper={gripper}", *common, src=src)
+        stage("placements", tmp, *common, src=src)
+    t_poses = stage("poses", tmp, f"robot={robot}", *common, src=src)
+    t_ikcd = stage("ikcd", tmp, f"robot={robot}", *common, src=src)
+    t_ho = stage("handover", tmp, f"robot={robot}", *common, src=src)
     ho_rows = pl.read_parquet(tmp / f"processed/handover/{robot}/{obj}/handover_grasps.parquet")
     ho_solves = int(ho_rows.filter(pl.col("status") != "approach_cone").height)
     result = {
@@ -71,6 +82,7 @@ def measure(robot: str, obj: str, scale: str, tmp: Path) -> dict:
         "poses_s": t_poses["wall_s"],
         "ikcd_s": t_ikcd["wall_s"],
         "handover_s": t_ho["wall_s"],
+        "cpu_s": {k: t.get("cpu_s") for k, t in (("ikcd", t_ikcd), ("handover", t_ho))},
         "total_s": round(t_poses["wall_s"] + t_ikcd["wall_s"] + t_ho["wall_s"], 3),
         "n_poses": t_poses["n_poses"],
         "ikcd_rows": t_ikcd["rows"],
@@ -79,6 +91,7 @@ def measure(robot: str, obj: str, scale: str, tmp: Path) -> dict:
         "handover_poses": t_ho["n_poses"],
         "handover_pairs": t_ho["pairs"],
         "machine": machine(start),  # CPU count and load average, start and end
+        "src": str(src),
     }
     print(f"{robot}/{obj} [{scale}]: {json.dumps(result)}", flush=True)
     return result
@@ -94,17 +107,25 @@ def main() -> None:
         type=Path,
         help="build into this folder and keep it (<keep>/processed feeds online.py --processed)",
     )
+    ap.add_argument("--before", type=Path, help="a checkout measured before each pair")
+    ap.add_argument("--before-label", default="", help="names the --before entries")
+    ap.add_argument("--label", default="", help="names the current code's entries")
     args = ap.parse_args()
     objects = ["ttube", "drill", "workpiece", "connector", "planerear"] if args.all else ["ttube"]
     results = json.loads(OUT.read_text()) if OUT.exists() else {}
     with tempfile.TemporaryDirectory() as d:
         tmp = args.keep or Path(d)
+        runs = [(args.label, ROOT, tmp)]
+        if args.before:
+            runs.insert(0, (f"before {args.before_label}".strip(), args.before, tmp / "before"))
         for obj in objects:
             for robot in args.robots:
                 key = f"{robot}/{obj}" if args.scale == "paper" else f"{robot}/{obj}@{args.scale}"
-                results[key] = measure(robot, obj, args.scale, tmp)
-                OUT.parent.mkdir(parents=True, exist_ok=True)
-                OUT.write_text(json.dumps(results, indent=2, sort_keys=True) + "\n")
+                for label, src, folder in runs:
+                    name = f"{key} [{label}]" if label else key
+                    results[name] = measure(robot, obj, args.scale, folder, src.resolve())
+                    OUT.parent.mkdir(parents=True, exist_ok=True)
+                    OUT.write_text(json.dumps(results, indent=2, sort_keys=True) + "\n")
 
 
 if __name__ == "__main__":

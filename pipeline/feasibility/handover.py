@@ -342,6 +342,7 @@ def _pairs(
             jaw_m={a: spec.jaw_m[grasp_of[a]] for a in ARM_NAMES},
             open_jaw_m={a: spec.open_jaw_m[grasp_of[a]] for a in ARM_NAMES},
             index=index,
+            checked_closed=True,  # the arm check above, and each grasp row's own self check
         )
         status[todo] = np.where(st == OK, _CODE[OK], _CODE[RELEASE_COLLISION])
     i32 = {"pair_handover_id": h, "pair_left": left, "pair_right": right}  # the tables' ID type
@@ -410,6 +411,7 @@ def pair_release_status(
     jaw_m: dict[str, np.ndarray],
     open_jaw_m: dict[str, np.ndarray],
     index: dict[str, np.ndarray] | None = None,
+    checked_closed: bool = False,
 ) -> np.ndarray:
     """The hand events of a hand-over pair, in both directions: (n,) status, ``ok`` or the
     first collision found.
@@ -421,6 +423,12 @@ def pair_release_status(
     (the open fingers against their own arm and the body) and arm–arm. Not checked: the held
     object, which the grasps stage cleared of the open fingers at every grasp; the widths
     between closed and open (the motion's events and the validator check those).
+
+    ``checked_closed``: the caller's proof that every pair passed the arm-arm check at these
+    two configurations with both jaws closed, and each arm its self check there (as in
+    :func:`_pairs`). Then only the opener's fingers and pads can collide (nothing else moved),
+    and only their pairs are checked (``only_fingers_of``): the same statuses at a fraction of
+    the pairs (tests/stages/test_handover.py compares the two).
     """
     if index is None:
         index = {a: np.arange(len(jaw_m[a])) for a in ARM_NAMES}
@@ -434,6 +442,7 @@ def pair_release_status(
             {opener: open_jaw_m[opener], holder: jaw_m[holder]},
             {opener: index[opener][rows], holder: index[holder][rows]},
             categories=("self_collision", "arm_collision"),
+            only_fingers_of=opener if checked_closed else None,
         )
     return status
 

@@ -1,8 +1,8 @@
 """The broad phase of the collision checks: boxes that prove, before coal, that shapes are apart.
 
-The broad phase (object rows in :meth:`pipeline.robot.collision.CollisionScene.check`, every
-row of :meth:`~pipeline.robot.collision.CollisionScene.check_pairs`) proves, before coal, that a
-row cannot collide:
+The broad phase (every row of :meth:`pipeline.robot.collision.CollisionScene.check` and of
+:meth:`~pipeline.robot.collision.CollisionScene.check_pairs`) proves, before coal, that a row
+cannot collide:
 
 1. every geometry (and each convex part of the object) is bounded by its local AABB (coal's,
    plus any swept-sphere radius), placed by forward kinematics in numba and inflated by
@@ -10,8 +10,10 @@ row cannot collide:
 2. for each active pair, the two boxes' world AABBs are compared, and where they overlap the
    15 axes of the separating-axis test look for a plane between the oriented boxes (the |R|
    terms get 1e-9, so that near-parallel edges cannot fake a separation);
-3. a row all of whose pairs are separated is ``ok`` without a coal call; every other row goes
-   to coal with all its pairs, exactly as before.
+3. a row all of whose pairs are separated is ``ok`` without a coal call; on every other row
+   coal checks the pairs whose boxes may touch (:func:`near_pairs`), one pooled call per
+   geometry pair over its rows (``CollisionScene._near_collides``): a pair whose boxes are
+   apart cannot collide, so the statuses are those of coal on every pair of every row.
 
 It is conservative: a shape lies inside its box, so separated boxes mean separated shapes, and
 the 1 mm margin is far above both the rounding of the numba kinematics against pinocchio's
@@ -128,6 +130,17 @@ def _boxes_apart(ca, Ua, ha, cb, Ub, hb, R, A, t) -> bool:  # noqa: ANN001
 
 
 @nb.njit(cache=True, nogil=True)
+def _may_touch(A, B, p, q, half_a, half_b, R, S, t) -> bool:  # noqa: ANN001
+    """Whether box p of A and box q of B (rows of :meth:`CollisionScene.world_boxes`) may
+    overlap: their world AABBs overlap and the separating-axis test finds no plane between
+    the oriented boxes. R, S: (3, 3) and t: (3,) scratch arrays."""
+    for d in range(3):
+        if A[p, 0, d] > B[q, 1, d] or B[q, 0, d] > A[p, 1, d]:
+            return False
+    return not _boxes_apart(A[p, 2], A[p, 3:6], half_a[p], B[q, 2], B[q, 3:6], half_b[q], R, S, t)
+
+
+@nb.njit(cache=True, nogil=True)
 def any_overlap(
     box_a: np.ndarray,
     box_b: np.ndarray,
@@ -169,20 +182,37 @@ def any_overlap(
                 for d in range(3):
                     if B[q, 0, d] > hi[d] or lo[d] > B[q, 1, d]:
                         near_union = False
-            if not near_union:
-                continue
-            apart = False
-            for d in range(3):
-                if A[p, 0, d] > B[q, 1, d] or B[q, 0, d] > A[p, 1, d]:
-                    apart = True
-            if apart:
-                continue
-            if not _boxes_apart(
-                A[p, 2], A[p, 3:6], half_a[p], B[q, 2], B[q, 3:6], half_b[q], Rs, As, ts
-            ):
+            if near_union and _may_touch(A, B, p, q, half_a, half_b, Rs, As, ts):
                 out[r] = True
                 break
     return out
+
+
+@nb.njit(cache=True, nogil=True)
+def near_pairs(
+    box_a: np.ndarray,
+    box_b: np.ndarray,
+    ia: np.ndarray,
+    ib: np.ndarray,
+    pairs: np.ndarray,
+    half_a: np.ndarray,
+    half_b: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every (row, pair) of :func:`any_overlap` that may overlap, not only the first per row:
+    (rows (m,), pair indices into ``pairs`` (m,)), by row then pair. Arguments as there."""
+    n, k = ia.shape[0], pairs.shape[0]
+    rows, which = np.empty(16 + n, dtype=np.int64), np.empty(16 + n, dtype=np.int64)
+    m = 0
+    Rs, As, ts = np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
+    for r in range(n):
+        A, B = box_a[ia[r]], box_b[ib[r]]
+        for t in range(k):
+            if _may_touch(A, B, pairs[t, 0], pairs[t, 1], half_a, half_b, Rs, As, ts):
+                if m == rows.shape[0]:  # grow
+                    rows, which = np.concatenate((rows, rows)), np.concatenate((which, which))
+                rows[m], which[m] = r, t
+                m += 1
+    return rows[:m], which[:m]
 
 
 @nb.njit(cache=True, nogil=True)

@@ -1,7 +1,8 @@
 """Batched collision checks in C++: pinocchio geometry pools over coal primitives.
 
 The collision scene extends the robot's reduced model with joints that carry per-row data, so a
-whole batch is one ``pinocchio.computeCollisionsInParallel`` call per category:
+whole batch goes to coal in ``pinocchio.computeCollisionsInParallel`` calls (per category, or
+per geometry pair after the broad phase), never one Python call per row:
 
 * per gripper arm two prismatic finger joints (left finger along the TCP's +y, right along -y)
   whose value is half the jaw width: the pads and fingers follow each row's opening;
@@ -15,9 +16,15 @@ arm: right arm + gripper vs left arm + gripper; object: the object's convex part
 without the holding gripper). Categories run in the order of :data:`CATEGORIES`, each only on
 the rows still ``ok``, and stop at the first colliding pair; no contacts are computed.
 
-The broad phase (object rows in :meth:`CollisionScene.check`, every row of
+The broad phase (every row of :meth:`CollisionScene.check` and
 :meth:`CollisionScene.check_pairs`; :mod:`pipeline.robot.broadphase`) proves, before coal, that
-a row cannot collide; the statuses are the ones coal gives on every row.
+a row cannot collide. For the robot categories it also lists, on the other rows, the geometry
+pairs whose boxes may touch; coal then checks only those, one pool of that single pair per
+call over its rows (:meth:`CollisionScene._near_collides`): a near row has 1-2 such pairs of
+the ~100 of its category, and a pool of two geometries skips the placements and the AABB tree
+of all the others (about 13 -> 2 us a row). The statuses are the ones coal gives on every
+pair of every row (``tests/robot/test_pair_broadphase.py``: the same as one pool per
+category, on every robot, in a cell with obstacles).
 
 :meth:`CollisionScene.check_pairs` checks combinations of per-arm configurations (a hand-over
 pair: left grasp i with right grasp j): self collision is a property of one arm's
@@ -45,6 +52,7 @@ from pipeline.robot.broadphase import (
     geometry_boxes,
     joint_kind,
     local_boxes,
+    near_pairs,
 )
 from pipeline.robot.gripper import SHAPE_NAMES, Gripper, convex_shape, gripper_boxes, tcp_T_shapes
 from pipeline.robot.model import BODY, RobotModel
@@ -57,6 +65,7 @@ STATUS_DTYPE = "<U16"
 OBJECT_MODES = ("world", "right", "left")
 ENVIRONMENT = ("table", "obstacle")  # fixed world geometry: the table_collision category
 _FINGER_SIDE = {"finger_left": 0, "pad_left": 0, "finger_right": 1, "pad_right": 1}
+BOX_ROWS = 8192  # robot rows get their broad-phase boxes this many at a time (~4 kB a row)
 PROBE_ROWS = 256  # object rows: the broad phase is skipped for the rest of a batch whose
 MAX_NEAR_FRACTION = 0.5  # first PROBE_ROWS rows are near more often than this
 
@@ -115,6 +124,7 @@ class CollisionScene:
         self.geom = pin.GeometryModel()
         self.info: list[_Geom] = []
         self._gripper_geoms: set[int] = set()  # the grippers' boxes (indices into info)
+        self._finger_geoms: dict[str, set[int]] = {}  # arm -> its fingers and pads (info)
         self.finger_q: dict[str, int] = {}  # arm -> first of its 2 finger q indices
         self.object_q: dict[str, int] = {}  # mode -> first of its 7 q indices
         self._object_joint: dict[str, int] = {}
@@ -152,6 +162,7 @@ class CollisionScene:
         self._local: np.ndarray | None = None  # (g, 2, 3) local AABBs, on first use
         self._tree_arrays: _Tree | bool | None = None  # False: not supported
         self._arm_self: dict[str, object] = {}  # arm -> pool of its own self pairs
+        self._pair_pools: dict[tuple[int, int], object] = {}  # (i, j) -> pool of that pair only
 
     # ------------------------------------------------------------------ building
     def _add(self, go: pin.GeometryObject, info: _Geom) -> int:
@@ -194,6 +205,7 @@ class CollisionScene:
                 if name in _FINGER_SIDE:
                     parent = side_joint[_FINGER_SIDE[name]]
                     go = pin.GeometryObject(gname, parent, _se3(T0), box)
+                    self._finger_geoms.setdefault(arm_name, set()).add(len(self.info))
                 else:
                     go = pin.GeometryObject(gname, joint, _se3(joint_T_tcp @ T0), box)
                 self._gripper_geoms.add(len(self.info))
@@ -424,7 +436,21 @@ class CollisionScene:
         Q = self.extended_q(q, jaw_m, pose)
         code = np.zeros(len(Q), dtype=np.int8)
         robot_cats = tuple(c for c in CATEGORIES if c in _ROBOT and c in categories)
-        if robot_cats:
+        if robot_cats and self._tree() is not None:
+            # per block of rows: the boxes, then per category coal on the pairs that may touch
+            for lo in range(0, len(Q), BOX_ROWS):
+                block = np.arange(lo, min(lo + BOX_ROWS, len(Q)))
+                box = self.world_boxes(Q[block])
+                for cat in robot_cats:
+                    todo = np.flatnonzero(code[block] == 0)
+                    if len(todo) == 0:
+                        break
+                    pairs = np.array(self._pair_sets[_ROBOT[cat]], dtype=np.int64).reshape(-1, 2)
+                    at = block[todo]
+                    rows_q = lambda r, at=at: Q[at[r]]  # noqa: E731
+                    hit = self._near_collides(rows_q, box, box, todo, todo, pairs)
+                    code[at[hit]] = CATEGORIES.index(cat) + 1
+        elif robot_cats:
             # one pass with every robot pair; only the colliding rows are then classified
             hit = np.flatnonzero(self._run(self._combined_pool(robot_cats), Q))
             for cat in robot_cats:
@@ -453,6 +479,7 @@ class CollisionScene:
         categories: tuple[str, ...] = ("self_collision", "arm_collision"),
         held: tuple[str, str, np.ndarray] | None = None,
         grippers_apart: np.ndarray | None = None,
+        only_fingers_of: str | None = None,
     ) -> np.ndarray:
         """Per-row status of combinations of two arms' configurations, the other joints at home.
 
@@ -465,17 +492,22 @@ class CollisionScene:
         checked against the table too; see the module docstring). grippers_apart: (n,) bool,
         rows whose two grippers are known to be apart (the caller's proof, e.g.
         :func:`pipeline.feasibility.handover.ik_gripper_margin_m`): the broad phase of their
-        arm-arm check leaves the gripper-gripper pairs out; a row it cannot clear still goes to
-        coal with every pair, so the statuses are those of the check without it.
+        arm-arm check leaves the gripper-gripper pairs out; on a row it cannot clear, coal
+        still checks every pair whose boxes may touch, gripper-gripper ones included, so the
+        statuses are those of the check without it. only_fingers_of: an arm; only the pairs
+        with one of its fingers or pads are checked, on the caller's proof that every other
+        pair is free at these configurations (the same arm configurations, passed at another
+        jaw width of that arm: :func:`pipeline.feasibility.handover.pair_release_status`).
         """
         if (
             set(categories) - {"self_collision", "arm_collision", "object_collision"}
             or len(arm_q) != 2
             or (("object_collision" in categories) != (held is not None))
+            or (only_fingers_of is not None and (held is not None or only_fingers_of not in arm_q))
         ):
             raise ValueError(
                 "check_pairs: two arms; categories self_collision, arm_collision and, with a "
-                "held object, object_collision"
+                "held object, object_collision; only_fingers_of one of the arms, no held object"
             )
         arms = list(arm_q)
         n = len(rows[arms[0]])
@@ -484,6 +516,11 @@ class CollisionScene:
         broad = self._tree() is not None  # else every combination goes to coal
         box = {a: self.world_boxes(Qa[a]) for a in arms} if broad else {}  # (m_a, g, 6, 3)
         code = np.zeros(n, dtype=np.int8)
+        fingers = None if only_fingers_of is None else list(self._finger_geoms[only_fingers_of])
+
+        def keep(pairs: np.ndarray) -> np.ndarray:
+            """The pairs to check: all, or those with a finger of ``only_fingers_of``."""
+            return pairs if fingers is None else pairs[np.isin(pairs, fingers).any(axis=1)]
 
         def combined(todo: np.ndarray) -> np.ndarray:
             """Extended configurations of the combinations ``todo``."""
@@ -497,7 +534,11 @@ class CollisionScene:
         if "self_collision" in categories:
             hit = np.zeros(n, dtype=bool)
             for a in arms:
-                hit |= self._run(self._arm_self_pool(a), Qa[a])[rows[a]]
+                if broad:  # the boxes, then coal per pair where they may touch
+                    use = keep(self._arm_self_pairs(a))
+                    hit |= self._near_collides(Qa[a], box[a], box[a], None, None, use)[rows[a]]
+                else:
+                    hit |= self._run(self._arm_self_pool(a), Qa[a])[rows[a]]
             code[hit] = CATEGORIES.index("self_collision") + 1
         todo = np.flatnonzero(code == 0)
         if "arm_collision" in categories and len(todo):
@@ -509,8 +550,10 @@ class CollisionScene:
                 dtype=np.int64,
             ).reshape(-1, 2)
             pairs = pairs[np.argsort(pairs[:, 1], kind="stable")]  # by b: see any_overlap
+            if broad:  # (the path without a broad phase checks every pair)
+                pairs = keep(pairs)
             ia, ib = rows[arms[0]][todo], rows[arms[1]][todo]
-            near = np.ones(len(todo), dtype=bool)
+            arm_code = CATEGORIES.index("arm_collision") + 1
             if broad:
                 apart = np.zeros(len(todo), dtype=bool)
                 if grippers_apart is not None:
@@ -518,12 +561,15 @@ class CollisionScene:
                 grip = np.isin(pairs, list(self._gripper_geoms)).all(axis=1)  # gripper-gripper
                 for sel, use in ((~apart, pairs), (apart, pairs[~grip])):
                     if sel.any():
-                        h = self._half
                         b0, b1 = box[arms[0]], box[arms[1]]
-                        near[sel] = any_overlap(b0, b1, ia[sel], ib[sel], use, h, h)
-            if near.any():
-                sub = self._run(self._combined_pool(("arm_collision",)), combined(todo[near]))
-                code[todo[near][sub]] = CATEGORIES.index("arm_collision") + 1
+                        at = todo[sel]
+                        hit = self._near_collides(
+                            lambda r, at=at: combined(at[r]), b0, b1, ia[sel], ib[sel], use, pairs
+                        )
+                        code[at[hit]] = arm_code
+            else:
+                sub = self._run(self._combined_pool(("arm_collision",)), combined(todo))
+                code[todo[sub]] = arm_code
             todo = np.flatnonzero(code == 0)
         if held is not None and len(todo):
             giver, name, _ = held
@@ -554,6 +600,71 @@ class CollisionScene:
         names = np.array((OK, *CATEGORIES), dtype=STATUS_DTYPE)
         return names[code]
 
+    def _near_collides(
+        self,
+        Q,  # noqa: ANN001
+        box_a: np.ndarray,
+        box_b: np.ndarray,
+        ia: np.ndarray | None,
+        ib: np.ndarray | None,
+        pairs: np.ndarray,
+        coal_pairs: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """(n,) bool: row r collides in some geometry pair of ``coal_pairs`` (k, 2) [geometry
+        of a, geometry of b] (default ``pairs``), row r's boxes being ``box_a[ia[r]]`` and
+        ``box_b[ib[r]]`` (ia, ib None: row r of both).
+
+        The broad phase on ``pairs`` clears most rows at once (:func:`any_overlap`); on the
+        others, coal checks the pairs of ``coal_pairs`` whose boxes may touch
+        (:func:`near_pairs`; a pair whose boxes are apart cannot collide), each pair in one
+        call over its rows (:meth:`_pair_pool`), instead of every pair of each such row: the
+        same statuses as one pool of all ``coal_pairs`` on those rows. Q: the rows' extended
+        configurations (n, nq_ext), or a function that makes those of given rows (indices in
+        0..n-1), so that only the rows that reach coal are built.
+        """
+        n = len(box_a) if ia is None else len(ia)
+        if len(pairs) == 0:
+            return np.zeros(n, dtype=bool)
+        idx = np.arange(n)
+        ia = idx if ia is None else ia
+        ib = idx if ib is None else ib
+        pairs = np.ascontiguousarray(pairs[np.argsort(pairs[:, 1], kind="stable")])
+        h = self._half
+        near = np.flatnonzero(any_overlap(box_a, box_b, ia, ib, pairs, h, h))
+        hit = np.zeros(n, dtype=bool)
+        if len(near) == 0:
+            return hit
+        pairs = pairs if coal_pairs is None else np.ascontiguousarray(coal_pairs)
+        r, which = near_pairs(box_a, box_b, ia[near], ib[near], pairs, h, h)
+        Qn = Q(near) if callable(Q) else Q[near]
+        found = np.zeros(len(near), dtype=bool)
+        order = np.argsort(which, kind="stable")
+        r, which = r[order], which[order]
+        starts = np.flatnonzero(np.r_[True, which[1:] != which[:-1]])
+        for lo, hi in zip(starts, np.r_[starts[1:], len(which)], strict=True):
+            rr = r[lo:hi][~found[r[lo:hi]]]
+            if len(rr):
+                i, j = (int(v) for v in pairs[which[lo]])
+                found[rr[self._run(self._pair_pool(i, j), Qn[rr])]] = True
+        hit[near[found]] = True
+        return hit
+
+    def _pair_pool(self, i: int, j: int):
+        """A pool that checks geometries i and j of the scene against each other, holding
+        only those two (its placements update costs two geometries, not all)."""
+        key = (min(i, j), max(i, j))
+        if key not in self._pair_pools:
+            g = pin.GeometryModel()
+            for k in key:
+                g.addGeometryObject(self.geom.geometryObjects[k])
+            self._pair_pools[key] = self._pool([(0, 1)], g, broadphase=False)
+        return self._pair_pools[key]
+
+    def _arm_self_pairs(self, arm: str) -> np.ndarray:
+        """(k, 2) the self pairs that involve ``arm`` (as in :meth:`_arm_self_pool`)."""
+        pairs = [p for p in self._pair_sets["self"] if arm in {self.info[i].owner for i in p}]
+        return np.array(pairs, dtype=np.int64).reshape(-1, 2)
+
     def _with_arm(self, arm: str, q_arm: np.ndarray) -> np.ndarray:
         """(m, nq) robot configurations: the arm at q_arm (m, dof) rad, the rest at home."""
         q = np.array(np.broadcast_to(self.robot.q_home, (len(q_arm), self.robot.nq)))
@@ -578,7 +689,7 @@ class CollisionScene:
     def _arm_self_pool(self, arm: str):
         """The pool of the self pairs that involve ``arm`` (the arm with itself, with the body)."""
         if arm not in self._arm_self:
-            pairs = [p for p in self._pair_sets["self"] if arm in {self.info[i].owner for i in p}]
+            pairs = [(int(i), int(j)) for i, j in self._arm_self_pairs(arm)]
             self._arm_self[arm] = self._pool(pairs)
         return self._arm_self[arm]
 

@@ -5,6 +5,8 @@ hand-over stage's tables are byte-identical with either."""
 from __future__ import annotations
 
 import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import numpy as np
 import pinocchio as pin
@@ -27,9 +29,11 @@ def reference_check_pairs(  # noqa: ANN201
     categories=CATS[0],
     held=None,
     grippers_apart=None,
+    only_fingers_of=None,
 ):
     """The unoptimised path: every combination through ``check`` (one coal query per pair),
-    every pair checked (``grippers_apart``, the caller's proof, is not used)."""
+    every pair checked (``grippers_apart`` and ``only_fingers_of``, the caller's proofs, are
+    not used)."""
     n = len(next(iter(rows.values())))
     q = np.array(np.broadcast_to(self.robot.q_home, (n, self.robot.nq)))
     for a in arm_q:
@@ -142,17 +146,57 @@ def test_object_broad_phase_drops_no_collision(
             assert 0 < want.sum() < len(want)
 
 
+@contextmanager
+def without_broad_phase(scene: CollisionScene) -> Iterator[None]:
+    """The scene as one with a joint type the broad phase does not model: every row goes to
+    coal, each category as one pool of all its pairs (the unoptimised path)."""
+    saved, scene._tree_arrays = scene._tree_arrays, False
+    try:
+        assert scene._tree() is None
+        yield
+    finally:
+        scene._tree_arrays = saved
+
+
 def test_without_the_broad_phase_the_results_are_the_same(robots: dict[str, Robot]) -> None:
     """A scene with a joint type the broad phase does not model sends every row to coal."""
     robot = robots["nextage"]
     arm_q, jaw, rows = _random_pairs(robot, 80, 2000, seed=2)
     got = robot.scene.check_pairs(arm_q, jaw, rows)
-    saved, robot.scene._tree_arrays = robot.scene._tree_arrays, False
-    try:
-        assert robot.scene._tree() is None
+    with without_broad_phase(robot.scene):
         np.testing.assert_array_equal(robot.scene.check_pairs(arm_q, jaw, rows), got)
-    finally:
-        robot.scene._tree_arrays = saved
+
+
+ROBOT_CATS = ("self_collision", "table_collision", "arm_collision")
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_check_with_per_pair_coal_equals_one_pool_per_category(
+    robots: dict[str, Robot], name: str
+) -> None:
+    """``check``'s robot categories (the boxes, then coal only on the pairs that may touch,
+    one call per pair) give the statuses of one pool per category on every row, in a cell
+    with obstacles, for every category subset; the sample holds every status."""
+    from pipeline.geometry.obstacles import Obstacle, pose
+
+    base = robots[name]
+    arm_q, jaw, rows = _random_pairs(base, 200, 3000, seed=13)
+    q = np.array(np.broadcast_to(base.q_home, (3000, base.nq)))
+    for a in base.arm_names:
+        q[:, base.arm(a).q_idx] = arm_q[a][rows[a]]
+    jaws = {a: jaw[a][rows[a]] for a in base.arm_names}
+    box = base.handover_box
+    centre = (np.asarray(box.min_m) + np.asarray(box.max_m)) / 2.0 if box else np.zeros(3)
+    post = Obstacle("post", "box", pose(tuple(centre + [0.0, 0.0, 0.05]), (0, 0, 0)), (0.1,) * 3)
+    robot = base.in_scene(None, (post,))
+    seen: set[str] = set()
+    for cats in (ROBOT_CATS, ("table_collision",), ("self_collision", "arm_collision")):
+        got = robot.scene.check(q, jaws, categories=cats)
+        with without_broad_phase(robot.scene):
+            want = robot.scene.check(q, jaws, categories=cats)
+        np.testing.assert_array_equal(got, want)
+        seen |= set(got.tolist())
+    assert {"ok", *ROBOT_CATS} <= seen, seen
 
 
 def test_world_boxes_follow_pinocchio(robots: dict[str, Robot]) -> None:
@@ -180,8 +224,9 @@ def test_world_boxes_follow_pinocchio(robots: dict[str, Robot]) -> None:
 def test_handover_tables_are_byte_identical_to_the_unoptimised_path(
     smoke_data, tmp_path, monkeypatch: pytest.MonkeyPatch, with_object: bool
 ) -> None:
-    """The smoke hand-over stage with ``check_pairs`` and with the one-query-per-row path, with
-    and without the held object in the approach check."""
+    """The smoke hand-over stage with ``check_pairs`` and the broad phase, and with the
+    one-query-per-row path with every row going to coal (one pool per category), with and
+    without the held object in the approach check."""
     from pipeline import catalog
     from tests.conftest import run_stage
 
@@ -192,8 +237,9 @@ def test_handover_tables_are_byte_identical_to_the_unoptimised_path(
         shutil.copytree(src / "processed", dst / "processed")
         shutil.rmtree(dst / "processed" / "handover", ignore_errors=True)
         with monkeypatch.context() as mp:
-            if label == "old":
+            if label == "old":  # one query per combination, every row to coal, pools
                 mp.setattr(CollisionScene, "check_pairs", reference_check_pairs)
+                mp.setattr(CollisionScene, "_tree", lambda self: None)
             cfg = run_stage(
                 dst,
                 "handover",

@@ -200,6 +200,27 @@ def test_the_release_check_rejects_pairs_whose_open_fingers_hit_the_other_arm(
         assert (clear == want_clear).all()
 
 
+def test_the_release_check_of_the_fingers_alone_equals_the_whole_check(handover_data):
+    """The stage's release check looks only at the opener's fingers and pads (the pairs it
+    gets passed the arm check with both jaws closed, and each arm its self check): on every
+    pair that reached it, the statuses are those of the check of every pair."""
+    from pipeline.feasibility.handover import pair_release_status
+
+    cfg, _, hg, pairs, grasps = handover_data
+    robot = load_robot(cfg.robot, cfg.gripper)
+    reached = pairs.filter(pl.col("status").is_in(["ok", "release_collision"]))
+    q, g = _pair_grasps(reached, hg)
+    jaw = grasps["jaw_width_m"].to_numpy()
+    closed = {a: jaw[g[a]] for a in q}
+    opened = {a: robot.grippers[a].open_jaw(jaw[g[a]]) for a in q}
+    fingers = pair_release_status(robot, q, closed, opened, checked_closed=True)
+    whole = pair_release_status(robot, q, closed, opened)
+    np.testing.assert_array_equal(fingers, whole)
+    # both outcomes, and the stage's own release statuses
+    assert "ok" in whole and (whole != "ok").any()
+    assert (whole != "ok").sum() == (reached["status"] == "release_collision").sum()
+
+
 def test_same_grasp_for_both_hands_collides():
     g = Gripper.from_config(gripper_config("robotiq85"))
     T = np.stack([np.eye(4), np.eye(4)])
