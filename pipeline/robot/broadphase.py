@@ -1,6 +1,7 @@
 """The broad phase of the collision checks: boxes that prove, before coal, that shapes are apart.
 
-The broad phase (every row of :meth:`pipeline.robot.collision.CollisionScene.check` and of
+The broad phase (object rows and large batches of robot rows in
+:meth:`pipeline.robot.collision.CollisionScene.check`, every row of
 :meth:`~pipeline.robot.collision.CollisionScene.check_pairs`) proves, before coal, that a row
 cannot collide:
 
@@ -10,14 +11,15 @@ cannot collide:
 2. for each active pair, the two boxes' world AABBs are compared, and where they overlap the
    15 axes of the separating-axis test look for a plane between the oriented boxes (the |R|
    terms get 1e-9, so that near-parallel edges cannot fake a separation);
-3. a row all of whose pairs are separated is ``ok`` without a coal call; on every other row
-   coal checks the pairs whose boxes may touch (:func:`near_pairs`), one pooled call per
-   geometry pair over its rows (``CollisionScene._near_collides``): a pair whose boxes are
-   apart cannot collide, so the statuses are those of coal on every pair of every row.
+3. a row all of whose pairs are separated is ``ok`` without a coal call; every other row goes
+   to coal with all its pairs (object rows), or with the robot pairs whose boxes may touch
+   (:func:`near_pairs`), one pooled call per geometry pair over its rows
+   (``CollisionScene._near_collides``): a pair whose boxes are apart cannot collide, so the
+   statuses are those of coal on every pair of every row.
 
 It is conservative: a shape lies inside its box, so separated boxes mean separated shapes, and
 the 1 mm margin is far above both the rounding of the numba kinematics against pinocchio's
-(~1e-15 m) and coal's tolerances (GJK ~1e-6 m with security margin 0); the statuses are
+(~1e-15 m) and coal's tolerances (GJK to 1e-9 m, security margin 0); the statuses are
 therefore the ones coal gives on every row. A scene with a joint type it does not model
 (anything but revolute, prismatic, unbounded revolute, free-flyer) sends every row to coal.
 
@@ -130,37 +132,12 @@ def _boxes_apart(ca, Ua, ha, cb, Ub, hb, R, A, t) -> bool:  # noqa: ANN001
 
 
 @nb.njit(cache=True, nogil=True)
-def _may_touch(A, B, p, q, half_a, half_b, R, S, t) -> bool:  # noqa: ANN001
-    """Whether box p of A and box q of B (rows of :meth:`CollisionScene.world_boxes`) may
-    overlap: their world AABBs overlap and the separating-axis test finds no plane between
-    the oriented boxes. R, S: (3, 3) and t: (3,) scratch arrays."""
-    for d in range(3):
-        if A[p, 0, d] > B[q, 1, d] or B[q, 0, d] > A[p, 1, d]:
-            return False
-    return not _boxes_apart(A[p, 2], A[p, 3:6], half_a[p], B[q, 2], B[q, 3:6], half_b[q], R, S, t)
-
-
-@nb.njit(cache=True, nogil=True)
-def any_overlap(
-    box_a: np.ndarray,
-    box_b: np.ndarray,
-    ia: np.ndarray,
-    ib: np.ndarray,
-    pairs: np.ndarray,
-    half_a: np.ndarray,
-    half_b: np.ndarray,
-) -> np.ndarray:
-    """(n,) bool: for row r, some pair (p, q) of ``pairs`` (k, 2), sorted by q, whose boxes of
-    configurations ``ia[r]`` of ``box_a`` and ``ib[r]`` of ``box_b`` may overlap: their world
-    AABBs overlap and no separating axis of the two oriented boxes is found. A geometry q whose
-    AABB misses the union of the row's A boxes is skipped with all its pairs.
-
-    box_a, box_b: (m, g, 6, 3) per configuration and geometry, as
-    :meth:`CollisionScene.world_boxes` returns; half_a, half_b: (g, 3) their oriented boxes'
-    half extents.
-    """
+def _overlaps(box_a, box_b, ia, ib, pairs, half_a, half_b, mask):  # noqa: ANN001, ANN202
+    """The kernel of :func:`any_overlap` and :func:`near_pairs`: sets ``mask[r, t]`` where
+    pair t may overlap in row r (mask (n, k) bool), or only ``mask[r, 0]`` at the first such
+    pair of row r (mask (n, 1)). Returns mask."""
     n, k, m = ia.shape[0], pairs.shape[0], box_a.shape[0]
-    out = np.zeros(n, dtype=np.bool_)
+    every = mask.shape[1] > 1
     Rs, As, ts = np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
     a_ids = np.unique(pairs[:, 0])
     union = np.empty((m, 2, 3))  # per configuration of a, the AABB of its boxes in pairs
@@ -182,13 +159,47 @@ def any_overlap(
                 for d in range(3):
                     if B[q, 0, d] > hi[d] or lo[d] > B[q, 1, d]:
                         near_union = False
-            if near_union and _may_touch(A, B, p, q, half_a, half_b, Rs, As, ts):
-                out[r] = True
-                break
-    return out
+            if not near_union:
+                continue
+            apart = False
+            for d in range(3):
+                if A[p, 0, d] > B[q, 1, d] or B[q, 0, d] > A[p, 1, d]:
+                    apart = True
+            if apart:
+                continue
+            if not _boxes_apart(
+                A[p, 2], A[p, 3:6], half_a[p], B[q, 2], B[q, 3:6], half_b[q], Rs, As, ts
+            ):
+                if every:
+                    mask[r, t] = True
+                else:
+                    mask[r, 0] = True
+                    break
+    return mask
 
 
-@nb.njit(cache=True, nogil=True)
+def any_overlap(
+    box_a: np.ndarray,
+    box_b: np.ndarray,
+    ia: np.ndarray,
+    ib: np.ndarray,
+    pairs: np.ndarray,
+    half_a: np.ndarray,
+    half_b: np.ndarray,
+) -> np.ndarray:
+    """(n,) bool: for row r, some pair (p, q) of ``pairs`` (k, 2), sorted by q, whose boxes of
+    configurations ``ia[r]`` of ``box_a`` and ``ib[r]`` of ``box_b`` may overlap: their world
+    AABBs overlap and no separating axis of the two oriented boxes is found. A geometry q whose
+    AABB misses the union of the row's A boxes is skipped with all its pairs.
+
+    box_a, box_b: (m, g, 6, 3) per configuration and geometry, as
+    :meth:`CollisionScene.world_boxes` returns; half_a, half_b: (g, 3) their oriented boxes'
+    half extents.
+    """
+    mask = np.zeros((len(ia), 1), dtype=bool)
+    return _overlaps(box_a, box_b, ia, ib, pairs, half_a, half_b, mask)[:, 0]
+
+
 def near_pairs(
     box_a: np.ndarray,
     box_b: np.ndarray,
@@ -200,19 +211,9 @@ def near_pairs(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Every (row, pair) of :func:`any_overlap` that may overlap, not only the first per row:
     (rows (m,), pair indices into ``pairs`` (m,)), by row then pair. Arguments as there."""
-    n, k = ia.shape[0], pairs.shape[0]
-    rows, which = np.empty(16 + n, dtype=np.int64), np.empty(16 + n, dtype=np.int64)
-    m = 0
-    Rs, As, ts = np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
-    for r in range(n):
-        A, B = box_a[ia[r]], box_b[ib[r]]
-        for t in range(k):
-            if _may_touch(A, B, pairs[t, 0], pairs[t, 1], half_a, half_b, Rs, As, ts):
-                if m == rows.shape[0]:  # grow
-                    rows, which = np.concatenate((rows, rows)), np.concatenate((which, which))
-                rows[m], which[m] = r, t
-                m += 1
-    return rows[:m], which[:m]
+    mask = np.zeros((len(ia), len(pairs)), dtype=bool)  # near rows only: (n, k) bytes
+    rows, which = np.nonzero(_overlaps(box_a, box_b, ia, ib, pairs, half_a, half_b, mask))
+    return rows.astype(np.int64), which.astype(np.int64)
 
 
 @nb.njit(cache=True, nogil=True)

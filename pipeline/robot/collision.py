@@ -16,15 +16,17 @@ arm: right arm + gripper vs left arm + gripper; object: the object's convex part
 without the holding gripper). Categories run in the order of :data:`CATEGORIES`, each only on
 the rows still ``ok``, and stop at the first colliding pair; no contacts are computed.
 
-The broad phase (every row of :meth:`CollisionScene.check` and
-:meth:`CollisionScene.check_pairs`; :mod:`pipeline.robot.broadphase`) proves, before coal, that
-a row cannot collide. For the robot categories it also lists, on the other rows, the geometry
-pairs whose boxes may touch; coal then checks only those, one pool of that single pair per
-call over its rows (:meth:`CollisionScene._near_collides`): a near row has 1-2 such pairs of
-the ~100 of its category, and a pool of two geometries skips the placements and the AABB tree
-of all the others (about 13 -> 2 us a row). The statuses are the ones coal gives on every
-pair of every row (``tests/robot/test_pair_broadphase.py``: the same as one pool per
-category, on every robot, in a cell with obstacles).
+The broad phase (object rows and large batches of robot rows in :meth:`CollisionScene.check`,
+every row of :meth:`CollisionScene.check_pairs`; :mod:`pipeline.robot.broadphase`) proves,
+before coal, that a row cannot collide. For the robot's own pairs it also lists, on the other
+rows, the pairs whose boxes may touch; coal then checks only those, one pool of that single
+pair per call over its rows (:meth:`CollisionScene._near_collides`): a hand-over row has 1-2
+such pairs of the ~100 of its category, and a pool of two geometries skips the placements and
+the AABB tree of all the others (about 13 -> 2 us a row). :meth:`CollisionScene.check` does so
+only for batches of at least :data:`PAIR_ROWS` rows with few near pairs (the Python around it
+costs ~0.4 ms a call, and on random whole-robot configurations, 4-7 near pairs a near row, the
+pools are faster); else one pool per category. The statuses are the ones coal gives on every
+pair of every row either way (``tests/robot/test_pair_broadphase.py``).
 
 :meth:`CollisionScene.check_pairs` checks combinations of per-arm configurations (a hand-over
 pair: left grasp i with right grasp j): self collision is a property of one arm's
@@ -65,6 +67,14 @@ STATUS_DTYPE = "<U16"
 OBJECT_MODES = ("world", "right", "left")
 ENVIRONMENT = ("table", "obstacle")  # fixed world geometry: the table_collision category
 _FINGER_SIDE = {"finger_left": 0, "pad_left": 0, "finger_right": 1, "pad_right": 1}
+# check's robot categories go to coal pair by pair (after the broad phase) in batches of at least
+# PAIR_ROWS rows with at most MAX_NEAR_PAIRS near pairs a row, else one pool per category: per
+# row, measured on the paper-scale hand-over and queries stages of nextage x ttube, 2^8-2^12
+# rows 5-8 us pair by pair vs 7-15 us pooled; below 2^5 rows the pool is 1.3-4x faster, and on
+# random whole-robot configurations (4.7-6.7 near pairs a near row) 1.5x faster
+PAIR_ROWS = 256
+PAIR_PROBE_ROWS = 64
+MAX_NEAR_PAIRS = 3.0
 BOX_ROWS = 8192  # robot rows get their broad-phase boxes this many at a time (~4 kB a row)
 PROBE_ROWS = 256  # object rows: the broad phase is skipped for the rest of a batch whose
 MAX_NEAR_FRACTION = 0.5  # first PROBE_ROWS rows are near more often than this
@@ -436,7 +446,7 @@ class CollisionScene:
         Q = self.extended_q(q, jaw_m, pose)
         code = np.zeros(len(Q), dtype=np.int8)
         robot_cats = tuple(c for c in CATEGORIES if c in _ROBOT and c in categories)
-        if robot_cats and self._tree() is not None:
+        if robot_cats and self._pairwise(Q, robot_cats):
             # per block of rows: the boxes, then per category coal on the pairs that may touch
             for lo in range(0, len(Q), BOX_ROWS):
                 block = np.arange(lo, min(lo + BOX_ROWS, len(Q)))
@@ -445,10 +455,9 @@ class CollisionScene:
                     todo = np.flatnonzero(code[block] == 0)
                     if len(todo) == 0:
                         break
-                    pairs = np.array(self._pair_sets[_ROBOT[cat]], dtype=np.int64).reshape(-1, 2)
                     at = block[todo]
                     rows_q = lambda r, at=at: Q[at[r]]  # noqa: E731
-                    hit = self._near_collides(rows_q, box, box, todo, todo, pairs)
+                    hit = self._near_collides(rows_q, box, box, todo, todo, self._cat_pairs(cat))
                     code[at[hit]] = CATEGORIES.index(cat) + 1
         elif robot_cats:
             # one pass with every robot pair; only the colliding rows are then classified
@@ -599,6 +608,23 @@ class CollisionScene:
                 code[todo[near][sub]] = obj_code
         names = np.array((OK, *CATEGORIES), dtype=STATUS_DTYPE)
         return names[code]
+
+    def _cat_pairs(self, cat: str) -> np.ndarray:
+        """(k, 2) the geometry pairs of a robot category."""
+        return np.array(self._pair_sets[_ROBOT[cat]], dtype=np.int64).reshape(-1, 2)
+
+    def _pairwise(self, Q: np.ndarray, cats: tuple[str, ...]) -> bool:
+        """Whether :meth:`check` sends the robot categories of these rows to coal pair by pair
+        (:meth:`_near_collides`) rather than one pool per category: both give the same
+        statuses; the pairs are faster on a batch of at least PAIR_ROWS rows whose first
+        PAIR_PROBE_ROWS rows have at most MAX_NEAR_PAIRS pairs per row whose boxes may touch."""
+        if len(Q) < PAIR_ROWS or self._tree() is None:
+            return False
+        head = Q[:PAIR_PROBE_ROWS]
+        box, idx = self.world_boxes(head), np.arange(len(head))
+        pairs = np.ascontiguousarray(np.concatenate([self._cat_pairs(c) for c in cats]))
+        rows, _ = near_pairs(box, box, idx, idx, pairs, self._half, self._half)
+        return len(rows) <= MAX_NEAR_PAIRS * len(head)
 
     def _near_collides(
         self,

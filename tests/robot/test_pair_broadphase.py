@@ -172,13 +172,18 @@ ROBOT_CATS = ("self_collision", "table_collision", "arm_collision")
 
 @pytest.mark.parametrize("name", ROBOTS)
 def test_check_with_per_pair_coal_equals_one_pool_per_category(
-    robots: dict[str, Robot], name: str
+    robots: dict[str, Robot], name: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """``check``'s robot categories (the boxes, then coal only on the pairs that may touch,
-    one call per pair) give the statuses of one pool per category on every row, in a cell
-    with obstacles, for every category subset; the sample holds every status."""
+    """``check``'s robot categories pair by pair (the boxes, then coal only on the pairs that
+    may touch, one call per pair; forced here on any batch) give the statuses of one pool per
+    category on every row, in a cell with obstacles, for every category subset; the sample
+    holds every status."""
     from pipeline.geometry.obstacles import Obstacle, pose
+    from pipeline.robot import collision
 
+    monkeypatch.setattr(collision, "PAIR_ROWS", 1)
+    monkeypatch.setattr(collision, "MAX_NEAR_PAIRS", np.inf)
+    monkeypatch.setattr(collision, "BOX_ROWS", 1000)  # several blocks
     base = robots[name]
     arm_q, jaw, rows = _random_pairs(base, 200, 3000, seed=13)
     q = np.array(np.broadcast_to(base.q_home, (3000, base.nq)))
@@ -191,12 +196,34 @@ def test_check_with_per_pair_coal_equals_one_pool_per_category(
     robot = base.in_scene(None, (post,))
     seen: set[str] = set()
     for cats in (ROBOT_CATS, ("table_collision",), ("self_collision", "arm_collision")):
+        assert robot.scene._pairwise(robot.scene.extended_q(q), cats)
         got = robot.scene.check(q, jaws, categories=cats)
         with without_broad_phase(robot.scene):
             want = robot.scene.check(q, jaws, categories=cats)
         np.testing.assert_array_equal(got, want)
         seen |= set(got.tolist())
     assert {"ok", *ROBOT_CATS} <= seen, seen
+
+
+def test_check_goes_pair_by_pair_only_on_large_batches_of_few_near_pairs(
+    robots: dict[str, Robot],
+) -> None:
+    """The choice between the two paths: a small batch, or one whose rows have many pairs
+    whose boxes may touch (random whole-robot configurations), stays with the pools; a batch
+    of configurations near home goes pair by pair."""
+    from pipeline.robot import collision
+
+    robot = robots["nextage"]
+    scene = robot.scene
+    cats = ROBOT_CATS
+    home = scene.extended_q(np.broadcast_to(robot.q_home, (collision.PAIR_ROWS, robot.nq)))
+    assert scene._pairwise(home, cats)
+    assert not scene._pairwise(home[: collision.PAIR_ROWS - 1], cats)
+    arm_q, jaw, rows = _random_pairs(robot, 200, collision.PAIR_ROWS, seed=13)
+    q = np.array(np.broadcast_to(robot.q_home, (collision.PAIR_ROWS, robot.nq)))
+    for a in robot.arm_names:
+        q[:, robot.arm(a).q_idx] = arm_q[a][rows[a]]
+    assert not scene._pairwise(scene.extended_q(q), cats)
 
 
 def test_world_boxes_follow_pinocchio(robots: dict[str, Robot]) -> None:
