@@ -330,3 +330,38 @@ def test_gripper_pair_clearance_equals_the_coal_only_path(smoke_data) -> None:
     want = _pair_clear_reference(g, G, jaw, left, right)
     np.testing.assert_array_equal(got, want)
     assert 0 < (~want).sum() < len(want)
+
+
+def test_a_touching_pair_gets_the_same_answer_whatever_was_checked_before(
+    robots: dict[str, Robot], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """hrp5p's waist box touching a shoulder cylinder (|distance| <= 2 um, paper-scale
+    hand-over rows): each row's status is the same alone, after any other of them, reversed,
+    pooled and pair by pair. With pinocchio's cached GJK guess (each query started from the
+    last one of the same pair) the pair-by-pair answers of 5 of these 8 rows depended on the
+    row before."""
+    from pathlib import Path
+
+    from pipeline.robot import collision
+
+    X = np.loadtxt(Path(__file__).parents[1] / "data" / "hrp5p_touching.txt")
+    scene = robots["hrp5p"].scene
+    cats = ("self_collision", "table_collision", "arm_collision")
+
+    def statuses(Q: np.ndarray, pairs: bool) -> list[str]:
+        with monkeypatch.context() as mp:
+            mp.setattr(collision, "PAIR_ROWS", 1 if pairs else 10**9)
+            mp.setattr(collision, "MAX_NEAR_PAIRS", np.inf)
+            robot_q = Q[:, : scene.robot.nq]
+            jaw = {a: 2 * Q[:, i] for a, i in scene.finger_q.items()}
+            return scene.check(robot_q, jaw, categories=cats).tolist()
+
+    want = statuses(X, pairs=False)
+    assert {"ok", "self_collision"} <= set(want)  # both answers occur
+    for pairs in (False, True):
+        assert statuses(X, pairs) == want
+        assert statuses(X[::-1], pairs) == want[::-1]
+        for k in range(len(X)):
+            assert statuses(X[[k]], pairs) == [want[k]]
+            for m in range(len(X)):
+                assert statuses(X[[m, k]], pairs)[1] == want[k]
