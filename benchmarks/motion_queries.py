@@ -17,12 +17,18 @@ without the final check), the final displacement-bounded check of each path
 (``SegmentChecker.path_status``), the independent validator (``validate``) and Alg. 1's graph
 replanning (``replan``). cProfile slows Python code more than C++ calls, so these are shares
 rather than times.
+
+``--before DIR`` runs the code of another checkout (``git worktree add DIR <commit>``) on the
+same tasks right before each planner's run, as ``<planner>_before`` (``--before-label`` names
+its code): old and new code in one run on one machine state, and whether their tables agree.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
+import os
 import pstats
 import shutil
 import subprocess
@@ -77,8 +83,10 @@ def run(
     tmp: Path,
     scale: str = "default",
     profile: bool = False,
+    src: Path = ROOT,
 ) -> dict:
-    """One queries run with the auto planner only and motion.planner=planner."""
+    """One queries run with the auto planner only and motion.planner=planner, with the code
+    of checkout ``src``."""
     prof = tmp / f"{planner}.prof"
     subprocess.run(
         [
@@ -97,9 +105,10 @@ def run(
             f"paths.processed={tmp}/processed",
             f"paths.reports={tmp}/reports",
         ],
-        cwd=ROOT,
+        cwd=src,
         check=True,
         stdout=subprocess.DEVNULL,
+        env={**os.environ, "PYTHONPATH": str(src)},
     )
     res = pl.read_parquet(tmp / f"processed/queries/{robot}/{obj}/results.parquet")
     auto = res.filter(pl.col("planner") == "auto")  # every condition; motion_s: per task
@@ -116,6 +125,12 @@ def run(
         "p90_motion_s": round(float(planned["motion_s"].quantile(0.9) or 0.0), 4),
         "success_rate": round(float(planned["motion_success"].mean() or 0.0), 4),
         "replans_per_task": round(float(planned["n_replans"].mean() or 0.0), 4),
+        "tables_md5": {
+            t: hashlib.md5(
+                (tmp / f"processed/queries/{robot}/{obj}/{t}.parquet").read_bytes()
+            ).hexdigest()
+            for t in ("tasks", "results", "plans", "trajectories")
+        },
         "failures": {
             str(k): int(v)
             for k, v in planned.filter(~pl.col("motion_success"))["failure"]
@@ -134,6 +149,8 @@ def main() -> None:
     ap.add_argument("--scale", default="default")
     ap.add_argument("--profile", action="store_true", help="add profile_per_plan_s (cProfile)")
     ap.add_argument("--planners", nargs="+", default=["rrtconnect", "ddrrt"])
+    ap.add_argument("--before", type=Path, help="a checkout run right before each planner")
+    ap.add_argument("--before-label", default="", help="names the --before code")
     args = ap.parse_args()
     key = f"{args.robot}/{args.object}" + ("" if args.scale == "default" else f"/{args.scale}")
     data = json.loads(OUT.read_text()) if OUT.exists() else {}
@@ -157,6 +174,19 @@ def main() -> None:
                 )
         suffix = "_profiled" if args.profile else ""  # beside the unprofiled times
         for planner in args.planners:
+            if args.before:
+                before = run(
+                    args.robot,
+                    args.object,
+                    planner,
+                    args.tasks,
+                    tmp,
+                    args.scale,
+                    args.profile,
+                    src=args.before.resolve(),
+                )
+                out[planner + suffix + "_before"] = {"code": args.before_label, **before}
+                print(planner, "before", json.dumps(before), flush=True)
             out[planner + suffix] = run(
                 args.robot, args.object, planner, args.tasks, tmp, args.scale, args.profile
             )

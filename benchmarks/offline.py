@@ -14,6 +14,7 @@ code in one run on one machine state. ``--label`` names the current code's entri
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import resource
@@ -92,6 +93,11 @@ def measure(robot: str, obj: str, scale: str, tmp: Path, src: Path = ROOT) -> di
         "handover_pairs": t_ho["pairs"],
         "machine": machine(start),  # CPU count and load average, start and end
         "src": str(src),
+        "tables_md5": {  # to tell whether two checkouts wrote the same tables
+            f.name: hashlib.md5(f.read_bytes()).hexdigest()
+            for stage in ("ikcd", "handover")
+            for f in sorted((tmp / "processed" / stage / robot / obj).glob("*.parquet"))
+        },
     }
     print(f"{robot}/{obj} [{scale}]: {json.dumps(result)}", flush=True)
     return result
