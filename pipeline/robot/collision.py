@@ -44,7 +44,6 @@ from dataclasses import dataclass
 import coal
 import numpy as np
 import pinocchio as pin
-from scipy.spatial.transform import Rotation
 
 from pipeline.geometry.obstacles import Obstacle
 from pipeline.robot import MIN_ROWS_PER_THREAD, tight_gjk
@@ -58,6 +57,7 @@ from pipeline.robot.broadphase import (
 )
 from pipeline.robot.gripper import SHAPE_NAMES, Gripper, convex_shape, gripper_boxes, tcp_T_shapes
 from pipeline.robot.model import BODY, RobotModel
+from pipeline.robot.rotation import as_quat
 from pipeline.vocab import COLLISIONS as CATEGORIES
 from pipeline.vocab import OK
 
@@ -411,7 +411,7 @@ class CollisionScene:
                 T = np.broadcast_to(T, (n, 4, 4))
             i = self.object_q[mode]
             Q[:, i : i + 3] = T[:, :3, 3]
-            Q[:, i + 3 : i + 7] = Rotation.from_matrix(T[:, :3, :3]).as_quat()
+            Q[:, i + 3 : i + 7] = as_quat(T[:, :3, :3])
         return Q
 
     def check(

@@ -23,10 +23,10 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 from scipy.spatial import cKDTree
-from scipy.spatial.transform import Rotation
 
 from pipeline.robot import MIN_ROWS_PER_THREAD
 from pipeline.robot.chain import REVOLUTE, SerialChain, fk, fk_jacobian, pose_error
+from pipeline.robot.rotation import as_quat
 
 
 @dataclass(frozen=True)
@@ -243,7 +243,7 @@ class WristBound:
 
 def _features(world_T_tcp: np.ndarray, rot_scale: float) -> np.ndarray:
     """Seed-lookup features (n, 7): position (m) and the unit quaternion scaled to metres."""
-    quat = Rotation.from_matrix(world_T_tcp[:, :3, :3]).as_quat()
+    quat = as_quat(world_T_tcp[:, :3, :3])
     return np.concatenate([world_T_tcp[:, :3, 3], rot_scale * quat], axis=1)
 
 
