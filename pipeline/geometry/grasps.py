@@ -36,6 +36,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numba as nb
 import numpy as np
 import trimesh
 from scipy.spatial import cKDTree
@@ -198,7 +199,6 @@ def pad_points(mesh: trimesh.Trimesh, spacing_m: float, rng: np.random.Generator
 
 
 def pad_fits(
-    tree: cKDTree,
     points: np.ndarray,
     contacts: np.ndarray,
     normals: np.ndarray,
@@ -207,21 +207,45 @@ def pad_fits(
 ) -> np.ndarray:
     """Whether the contact patch fits on the pad: the surface is locally flat or convex.
 
-    contacts, normals: (n, 3), outward unit normals. A contact fails when a surface point
-    within ``radius_m`` (the pad's inscribed radius) of the contact, measured in the tangent
-    plane, rises more than ``tol_m`` above that plane: a concavity or a protrusion the pad
-    would land on first. (Obstacles further out are left to the gripper collision check.)
-    Returns (n,) bool.
+    contacts, normals: (n, 3), outward unit normals; points: (k, 3) the surface points
+    (:func:`pad_points`). A contact fails when a surface point within ``radius_m`` (the pad's
+    inscribed radius) of the contact, measured in the tangent plane, rises more than ``tol_m``
+    above that plane: a concavity or a protrusion the pad would land on first. Only points
+    within ``hypot(r, 4 r)`` of the contact count (obstacles further out are left to the
+    gripper collision check). Every (contact, point) pair in one numba pass. Returns (n,) bool.
     """
-    ok = np.ones(len(contacts), dtype=bool)
-    reach = np.hypot(radius_m, 4.0 * radius_m)  # candidates near the contact, then filtered
-    for i, idx in enumerate(tree.query_ball_point(contacts, reach)):
-        if not idx:
-            continue
-        rel = points[idx] - contacts[i]
-        height = rel @ normals[i]
-        lateral = np.linalg.norm(rel - height[:, None] * normals[i], axis=1)
-        ok[i] = not np.any((lateral < radius_m) & (height > tol_m))
+    reach = float(np.hypot(radius_m, 4.0 * radius_m))
+    return _pad_fits(
+        np.ascontiguousarray(points, dtype=np.float64),
+        np.ascontiguousarray(contacts, dtype=np.float64).reshape(-1, 3),
+        np.ascontiguousarray(normals, dtype=np.float64).reshape(-1, 3),
+        float(radius_m),
+        float(tol_m),
+        reach * reach,
+    )
+
+
+@nb.njit(cache=True, nogil=True)
+def _pad_fits(points, contacts, normals, radius, tol, reach2):  # noqa: ANN001, ANN202
+    """:func:`pad_fits`: a point counts when its squared distance is within ``reach2``; its
+    height above the tangent plane and its distance from the normal line through the contact
+    are computed as numpy did them in the loop this replaces (``rel @ n``, then the norm of
+    ``rel - h n``)."""
+    ok = np.ones(len(contacts), dtype=np.bool_)
+    for i in range(len(contacts)):
+        c0, c1, c2 = contacts[i, 0], contacts[i, 1], contacts[i, 2]
+        n0, n1, n2 = normals[i, 0], normals[i, 1], normals[i, 2]
+        for k in range(len(points)):
+            r0, r1, r2 = points[k, 0] - c0, points[k, 1] - c1, points[k, 2] - c2
+            if r0 * r0 + r1 * r1 + r2 * r2 > reach2:
+                continue
+            h = r0 * n0 + r1 * n1 + r2 * n2
+            if h <= tol:
+                continue
+            l0, l1, l2 = r0 - h * n0, r1 - h * n1, r2 - h * n2
+            if np.sqrt(l0 * l0 + l1 * l1 + l2 * l2) < radius:
+                ok[i] = False
+                break
     return ok
 
 
@@ -343,10 +367,9 @@ def plan_grasps(
     stats["n_force_closure"] = int(ok.sum())
     axis_y = _unit(contact_b - contact_a)
     radius = min(gripper.pad_width_m, gripper.pad_length_m) / 2.0
-    tree = cKDTree(pad_cloud)
     fc = np.flatnonzero(ok)
-    fits = pad_fits(tree, pad_cloud, contact_a[fc], normal_a[fc], radius, params.pad_tol_m)
-    fits &= pad_fits(tree, pad_cloud, contact_b[fc], normal_b[fc], radius, params.pad_tol_m)
+    fits = pad_fits(pad_cloud, contact_a[fc], normal_a[fc], radius, params.pad_tol_m)
+    fits &= pad_fits(pad_cloud, contact_b[fc], normal_b[fc], radius, params.pad_tol_m)
     sel = fc[fits]
     stats["n_pad_fit"] = len(sel)
 

@@ -12,13 +12,20 @@ import trimesh
 import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.spatial import ConvexHull
+from scipy.spatial import ConvexHull, cKDTree
 from scipy.spatial.transform import Rotation
 
 from pipeline import io
 from pipeline.config import CONF_DIR, GripperConfig
 from pipeline.errors import ConfigError
-from pipeline.geometry.grasps import GraspParams, closing_clear, force_closure, plan_grasps
+from pipeline.geometry.grasps import (
+    GraspParams,
+    closing_clear,
+    force_closure,
+    pad_fits,
+    pad_points,
+    plan_grasps,
+)
 from pipeline.robot.gripper import (
     Gripper,
     GripperObjectChecker,
@@ -183,6 +190,47 @@ def test_invariant_under_rigid_motion(seed: int, shape_seed: int) -> None:
     R = obj2_T_obj[:3, :3]
     np.testing.assert_allclose(gs1.normal_a @ R.T, gs2.normal_a, atol=1e-9)
     np.testing.assert_allclose(gs1.jaw_width_m, gs2.jaw_width_m, atol=1e-9)
+
+
+def _pad_fits_per_contact(points, contacts, normals, radius_m, tol_m):  # noqa: ANN001, ANN202
+    """The loop pad_fits replaced: a KD-tree ball per contact, then numpy on its points."""
+    tree, ok = cKDTree(points), np.ones(len(contacts), dtype=bool)
+    for i, idx in enumerate(tree.query_ball_point(contacts, np.hypot(radius_m, 4 * radius_m))):
+        if idx:
+            rel = points[idx] - contacts[i]
+            height = rel @ normals[i]
+            lateral = np.linalg.norm(rel - height[:, None] * normals[i], axis=1)
+            ok[i] = not np.any((lateral < radius_m) & (height > tol_m))
+    return ok
+
+
+def test_pad_fits_a_flat_face_not_a_step() -> None:
+    """Two boxes make a 5 mm step: contacts on the lower face far from the step fit, those
+    whose pad disc reaches the raised face do not."""
+    low = trimesh.creation.box([0.10, 0.10, 0.02])
+    high = trimesh.creation.box([0.05, 0.10, 0.025])
+    high.apply_translation([0.025, 0.0, 0.0025])  # its top 5 mm above the low top, x > 0
+    mesh = trimesh.util.concatenate([low, high])
+    points = pad_points(mesh, 0.002, np.random.default_rng(0))
+    contacts = np.array([[-0.04, 0.0, 0.01], [-0.012, 0.0, 0.01], [-0.003, 0.0, 0.01]])
+    up = np.tile([0.0, 0.0, 1.0], (3, 1))
+    assert pad_fits(points, contacts, up, 0.01, 0.001).tolist() == [True, True, False]
+
+
+@pytest.mark.parametrize("name", ["ttube", "drill"])
+def test_pad_fits_equals_the_loop_it_replaced(name: str) -> None:
+    """On real objects (the tube's bore, the drill's curves) and contacts sampled on them,
+    the one-pass kernel gives the per-contact loop's answer, contact by contact."""
+    mesh = trimesh.load(Path(__file__).parents[2] / "data/raw/objects" / f"{name}.stl")
+    mesh.apply_scale(0.001)  # the STLs are in mm (conf/object/<name>.yaml)
+    gen = np.random.default_rng(3)
+    points = pad_points(mesh, 0.002, gen)
+    contacts, face = trimesh.sample.sample_surface(mesh, 400, seed=4)
+    normals = mesh.face_normals[face]
+    for radius, tol in ((0.01, 0.001), (0.004, 0.0005)):
+        got = pad_fits(points, contacts, normals, radius, tol)
+        assert 0 < got.sum() < len(got)  # both answers occur
+        assert np.array_equal(got, _pad_fits_per_contact(points, contacts, normals, radius, tol))
 
 
 def test_near_duplicates_are_suppressed() -> None:
