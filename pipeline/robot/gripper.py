@@ -32,9 +32,11 @@ from typing import Any
 
 import coal
 import numpy as np
+import pinocchio as pin
 
 from pipeline.errors import ConfigError
 from pipeline.robot import tight_gjk
+from pipeline.robot.rotation import as_quat
 
 SHAPE_NAMES = ("palm", "finger_left", "finger_right", "pad_left", "pad_right")
 """Order of the shapes returned by :func:`gripper_geometry` (left = ``+y``, right = ``-y``)."""
@@ -197,23 +199,33 @@ def convex_shape(vertices: np.ndarray, faces: np.ndarray) -> coal.Convex:
 class GripperObjectChecker:
     """Collision queries between the gripper and an object given by its convex parts.
 
-    The object parts (in the object frame) sit in a coal broad phase (dynamic AABB tree); each
-    query moves the five gripper boxes and collides the two managers in one call.
-    Build once per object and process; coal objects are not picklable.
+    One pinocchio model holds the five gripper boxes, each on its own free-flyer joint, and the
+    object's parts fixed in the world (the object frame); a query moves the boxes row by row
+    and checks every box-part pair in C++ (pinocchio's ``computeCollisionsInParallel`` over a
+    dynamic AABB tree, so only pairs whose bounds meet reach coal's narrow phase). Build once
+    per object and process; coal objects are not picklable.
     """
 
     def __init__(self, g: Gripper, parts: list[tuple[np.ndarray, np.ndarray]]) -> None:
         self.gripper = g
-        self._parts = [coal.CollisionObject(convex_shape(v, f)) for v, f in parts]
-        self._object = coal.DynamicAABBTreeCollisionManager()
-        for part in self._parts:
-            self._object.registerObject(part)
-        self._object.setup()
-        self._boxes = [coal.CollisionObject(box) for box in gripper_boxes(g)]
-        self._hand = coal.DynamicAABBTreeCollisionManager()
-        for box in self._boxes:
-            self._hand.registerObject(box)
-        self._hand.setup()
+        self._n_parts = len(parts)
+        model, geom = pin.Model(), pin.GeometryModel()
+        boxes = gripper_boxes(g)
+        for name, box in zip(SHAPE_NAMES, boxes, strict=True):
+            joint = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), name)
+            geom.addGeometryObject(pin.GeometryObject(name, joint, pin.SE3.Identity(), box))
+        for k, (v, f) in enumerate(parts):
+            shape = convex_shape(v, f)
+            geom.addGeometryObject(pin.GeometryObject(f"part_{k}", 0, pin.SE3.Identity(), shape))
+        for i in range(len(boxes)):
+            for k in range(len(parts)):
+                geom.addCollisionPair(pin.CollisionPair(i, len(boxes) + k))
+        self._pool = pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager(model, geom, 1)
+        for gd in self._pool.getGeometryDatas():
+            for req in gd.collisionRequests:
+                req.enable_contact = False
+                req.security_margin = 0.0
+                tight_gjk(req)
 
     def collides(self, obj_T_tcp: np.ndarray, jaw_width_m: np.ndarray) -> np.ndarray:
         """Whether the gripper opened to ``jaw_width_m`` at ``obj_T_tcp`` touches the object.
@@ -222,17 +234,17 @@ class GripperObjectChecker:
         """
         obj_T_tcp = np.asarray(obj_T_tcp, dtype=np.float64).reshape(-1, 4, 4)
         widths = np.broadcast_to(np.asarray(jaw_width_m, dtype=np.float64), len(obj_T_tcp))
-        out = np.zeros(len(obj_T_tcp), dtype=bool)
-        if not self._parts:
-            return out
-        obj_T_shapes = obj_T_tcp[:, None] @ tcp_T_shapes(self.gripper, widths)
-        for i, poses in enumerate(obj_T_shapes):
-            for box, obj_T_shape in zip(self._boxes, poses, strict=True):
-                box.setTransform(to_transform(obj_T_shape))
-                box.computeAABB()
-            self._hand.update()
-            callback = coal.CollisionCallBackDefault()
-            tight_gjk(callback.data.request)
-            self._object.collide(self._hand, callback)
-            out[i] = callback.data.result.isCollision()
-        return out
+        n = len(obj_T_tcp)
+        if not self._n_parts or n == 0:
+            return np.zeros(n, dtype=bool)
+        obj_T_shapes = obj_T_tcp[:, None] @ tcp_T_shapes(self.gripper, widths)  # (n, 5, 4, 4)
+        # each box's free flyer: its position, and the TCP's orientation (the boxes are axis
+        # aligned in the TCP frame)
+        quat = as_quat(obj_T_tcp[:, :3, :3])
+        q = np.empty((n, len(SHAPE_NAMES), 7))
+        q[:, :, :3] = obj_T_shapes[:, :, :3, 3]
+        q[:, :, 3:] = quat[:, None]
+        out = pin.computeCollisionsInParallel(
+            1, self._pool, np.asfortranarray(q.reshape(n, -1).T), True
+        )
+        return np.asarray(out, dtype=bool).reshape(n)

@@ -5,14 +5,19 @@ from __future__ import annotations
 import coal
 import numpy as np
 import pytest
+import trimesh
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
+from scipy.spatial.transform import Rotation
 
 from pipeline.config import CONF_DIR, GripperConfig, group_options, register_configs
 from pipeline.errors import ConfigError
+from pipeline.robot import tight_gjk
 from pipeline.robot.gripper import (
     SHAPE_NAMES,
     Gripper,
+    GripperObjectChecker,
+    convex_shape,
     flange_T_tcp,
     gripper_geometry,
     rpy_to_matrix,
@@ -114,3 +119,39 @@ def test_bad_config_is_config_error() -> None:
     cfg = GripperConfig(name="bad", stroke_min_m=0.05, stroke_max_m=0.01)
     with pytest.raises(ConfigError, match="stroke"):
         Gripper.from_config(cfg)
+
+
+def _coal_reference(g: Gripper, parts: list, obj_T_tcp: np.ndarray, widths: np.ndarray):  # noqa: ANN001, ANN202
+    """Row by row, every (box, part) pair with coal.collide at the planner's GJK settings."""
+    shapes = [convex_shape(v, f) for v, f in parts]
+    identity = coal.Transform3s()
+    out = np.zeros(len(obj_T_tcp), dtype=bool)
+    for i, (T, w) in enumerate(zip(obj_T_tcp, widths, strict=True)):
+        for box, tcp_T_shape in gripper_geometry(g, float(w)):
+            for shape in shapes:
+                req, res = tight_gjk(coal.CollisionRequest()), coal.CollisionResult()
+                if coal.collide(box, to_transform(T @ tcp_T_shape), shape, identity, req, res):
+                    out[i] = True
+    return out
+
+
+@pytest.mark.parametrize("name", GRIPPERS)
+def test_gripper_object_checker_equals_coal_pair_by_pair(name: str) -> None:
+    """The pooled check (every row in one pinocchio call) against coal on each box and part:
+    the same answer on 600 random grippers around a two-part object, ~40 % of them touching."""
+    g = load(name)
+    gen = np.random.default_rng(5)
+    box = trimesh.creation.box([0.04, 0.03, 0.05])
+    ball = trimesh.creation.icosphere(2, 0.02)
+    ball.apply_translation([0.0, 0.0, 0.04])
+    parts = [(m.vertices, m.faces) for m in (box, ball)]
+    n = 600
+    T = np.tile(np.eye(4), (n, 1, 1))
+    T[:, :3, :3] = Rotation.random(n, random_state=6).as_matrix()
+    T[:, :3, 3] = gen.uniform(-0.12, 0.12, (n, 3))
+    widths = gen.uniform(0.0, g.stroke_max_m, n)
+    got = GripperObjectChecker(g, parts).collides(T, widths)
+    assert 0.2 < got.mean() < 0.8
+    assert np.array_equal(got, _coal_reference(g, parts, T, widths))
+    assert GripperObjectChecker(g, parts).collides(T[:0], widths[:0]).shape == (0,)
+    assert not GripperObjectChecker(g, []).collides(T, widths).any()
