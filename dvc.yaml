@@ -90,6 +90,7 @@ stages:
     - pipeline/inputs/mesh.py
     - pipeline/robot/__init__.py
     - pipeline/robot/gripper.py
+    - pipeline/robot/rotation.py
     - pipeline/stages/grasps.py
     - pipeline/catalog.py
     - pipeline/common.py
@@ -227,6 +228,7 @@ stages:
       - pipeline/robot/meshes.py
       - pipeline/robot/model.py
       - pipeline/robot/robot.py
+      - pipeline/robot/rotation.py
       - pipeline/stages/graph.py
       - pipeline/catalog.py
       - pipeline/common.py
