@@ -227,10 +227,10 @@ def pad_fits(
 
 @nb.njit(cache=True, nogil=True)
 def _pad_fits(points, contacts, normals, radius, tol, reach2):  # noqa: ANN001, ANN202
-    """:func:`pad_fits`: a point counts when its squared distance is within ``reach2``; its
-    height above the tangent plane and its distance from the normal line through the contact
-    are computed as numpy did them in the loop this replaces (``rel @ n``, then the norm of
-    ``rel - h n``)."""
+    """:func:`pad_fits`: a point counts when its squared distance is within ``reach2``; then
+    its height above the tangent plane, ``h = rel · n``, and its distance from the normal
+    line through the contact, ``|rel - h n|`` (the formulas of the per-contact loop this
+    replaced, which gave the same answer on every contact of the dataset)."""
     ok = np.ones(len(contacts), dtype=np.bool_)
     for i in range(len(contacts)):
         c0, c1, c2 = contacts[i, 0], contacts[i, 1], contacts[i, 2]

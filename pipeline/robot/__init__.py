@@ -30,3 +30,15 @@ def tight_gjk(req: Any) -> Any:
         warnings.simplefilter("ignore", DeprecationWarning)
         req.enable_cached_gjk_guess = False
     return req
+
+
+def boolean_requests(pool: Any) -> Any:
+    """Set every request of a pinocchio pool (``GeometryPool`` or a broad-phase pool) for the
+    planner's yes/no queries: no contacts, no security margin, :func:`tight_gjk`. Returns the
+    pool."""
+    for gd in pool.getGeometryDatas():
+        for req in gd.collisionRequests:
+            req.enable_contact = False
+            req.security_margin = 0.0
+            tight_gjk(req)
+    return pool

@@ -46,7 +46,7 @@ import numpy as np
 import pinocchio as pin
 
 from pipeline.geometry.obstacles import Obstacle
-from pipeline.robot import MIN_ROWS_PER_THREAD, tight_gjk
+from pipeline.robot import MIN_ROWS_PER_THREAD, boolean_requests
 from pipeline.robot.broadphase import (
     AABB_MARGIN_M,
     any_overlap,
@@ -295,12 +295,7 @@ class CollisionScene:
             pool = pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager(self.model, g, size)
         else:
             pool = pin.GeometryPool(self.model, g, size)
-        for gd in pool.getGeometryDatas():
-            for req in gd.collisionRequests:
-                req.enable_contact = False
-                req.security_margin = 0.0
-                tight_gjk(req)
-        return pool
+        return boolean_requests(pool)
 
     # ------------------------------------------------------------------ objects
     def add_object(self, name: str, parts: list[tuple[np.ndarray, np.ndarray]]) -> None:

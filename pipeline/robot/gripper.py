@@ -35,7 +35,7 @@ import numpy as np
 import pinocchio as pin
 
 from pipeline.errors import ConfigError
-from pipeline.robot import tight_gjk
+from pipeline.robot import boolean_requests
 from pipeline.robot.rotation import as_quat
 
 SHAPE_NAMES = ("palm", "finger_left", "finger_right", "pad_left", "pad_right")
@@ -220,12 +220,9 @@ class GripperObjectChecker:
         for i in range(len(boxes)):
             for k in range(len(parts)):
                 geom.addCollisionPair(pin.CollisionPair(i, len(boxes) + k))
-        self._pool = pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager(model, geom, 1)
-        for gd in self._pool.getGeometryDatas():
-            for req in gd.collisionRequests:
-                req.enable_contact = False
-                req.security_margin = 0.0
-                tight_gjk(req)
+        self._pool = boolean_requests(
+            pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager(model, geom, 1)
+        )
 
     def collides(self, obj_T_tcp: np.ndarray, jaw_width_m: np.ndarray) -> np.ndarray:
         """Whether the gripper opened to ``jaw_width_m`` at ``obj_T_tcp`` touches the object.
