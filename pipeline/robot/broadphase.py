@@ -24,7 +24,9 @@ therefore the ones coal gives on every row. A scene with a joint type it does no
 (anything but revolute, prismatic, unbounded revolute, free-flyer) sends every row to coal.
 
 These are the kernels (numba) and their numpy front-ends; :mod:`pipeline.robot.collision` calls
-them.
+them. A scene with more than one thread (the online stages: ``queries``, ``plan``) splits a
+batch of at least 2 x :data:`ROWS_PER_THREAD` rows over numba's threads; each row is computed
+alone, so the boxes and answers are the serial kernels' bytes.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ import numpy as np
 import pinocchio as pin
 
 AABB_MARGIN_M = 1e-3  # broad-phase boxes are inflated by this much (metres)
+ROWS_PER_THREAD = 128  # the box kernels cost ~3-5 us a row; a parallel region ~10 us
 
 
 def boxes_may_touch(
@@ -132,24 +135,29 @@ def _boxes_apart(ca, Ua, ha, cb, Ub, hb, R, A, t) -> bool:  # noqa: ANN001
 
 
 @nb.njit(cache=True, nogil=True)
-def _overlaps(box_a, box_b, ia, ib, pairs, half_a, half_b, mask):  # noqa: ANN001, ANN202
-    """The kernel of :func:`any_overlap` and :func:`near_pairs`: sets ``mask[r, t]`` where
-    pair t may overlap in row r (mask (n, k) bool), or only ``mask[r, 0]`` at the first such
-    pair of row r (mask (n, 1)). Returns mask."""
-    n, k, m = ia.shape[0], pairs.shape[0], box_a.shape[0]
-    every = mask.shape[1] > 1
-    Rs, As, ts = np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
+def _union(box_a, pairs):  # noqa: ANN001, ANN202
+    """(m, 2, 3): per configuration of a, the AABB of its boxes that appear in ``pairs``."""
+    m = box_a.shape[0]
     a_ids = np.unique(pairs[:, 0])
-    union = np.empty((m, 2, 3))  # per configuration of a, the AABB of its boxes in pairs
+    union = np.empty((m, 2, 3))
     union[:, 0], union[:, 1] = np.inf, -np.inf
     for c in range(m):
         for p in a_ids:
             for d in range(3):
                 union[c, 0, d] = min(union[c, 0, d], box_a[c, p, 0, d])
                 union[c, 1, d] = max(union[c, 1, d], box_a[c, p, 1, d])
-    for r in range(n):
+    return union
+
+
+@nb.njit(cache=True, nogil=True)
+def _overlap_rows(lo, hi, box_a, box_b, ia, ib, pairs, half_a, half_b, mask, union):  # noqa: ANN001
+    """Rows lo..hi-1 of :func:`_overlaps`."""
+    k = pairs.shape[0]
+    every = mask.shape[1] > 1
+    Rs, As, ts = np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
+    for r in range(lo, hi):
         A, B = box_a[ia[r]], box_b[ib[r]]
-        lo, hi = union[ia[r], 0], union[ia[r], 1]
+        lo_u, hi_u = union[ia[r], 0], union[ia[r], 1]
         last, near_union = -1, False
         for t in range(k):
             p, q = pairs[t, 0], pairs[t, 1]
@@ -157,7 +165,7 @@ def _overlaps(box_a, box_b, ia, ib, pairs, half_a, half_b, mask):  # noqa: ANN00
                 last = q
                 near_union = True
                 for d in range(3):
-                    if B[q, 0, d] > hi[d] or lo[d] > B[q, 1, d]:
+                    if B[q, 0, d] > hi_u[d] or lo_u[d] > B[q, 1, d]:
                         near_union = False
             if not near_union:
                 continue
@@ -175,7 +183,36 @@ def _overlaps(box_a, box_b, ia, ib, pairs, half_a, half_b, mask):  # noqa: ANN00
                 else:
                     mask[r, 0] = True
                     break
+
+
+@nb.njit(cache=True, nogil=True)
+def _overlaps(box_a, box_b, ia, ib, pairs, half_a, half_b, mask):  # noqa: ANN001, ANN202
+    """The kernel of :func:`any_overlap` and :func:`near_pairs`: sets ``mask[r, t]`` where
+    pair t may overlap in row r (mask (n, k) bool), or only ``mask[r, 0]`` at the first such
+    pair of row r (mask (n, 1)). Returns mask."""
+    union = _union(box_a, pairs)
+    _overlap_rows(0, ia.shape[0], box_a, box_b, ia, ib, pairs, half_a, half_b, mask, union)
     return mask
+
+
+@nb.njit(cache=True, nogil=True, parallel=True)
+def _overlaps_threads(box_a, box_b, ia, ib, pairs, half_a, half_b, mask, chunks):  # noqa: ANN001, ANN202
+    """:func:`_overlaps` with the rows in ``chunks`` blocks over numba's threads (each row
+    alone: the same mask)."""
+    union = _union(box_a, pairs)
+    n = ia.shape[0]
+    step = (n + chunks - 1) // chunks
+    for c in nb.prange(chunks):
+        lo, hi = c * step, min(n, (c + 1) * step)
+        _overlap_rows(lo, hi, box_a, box_b, ia, ib, pairs, half_a, half_b, mask, union)
+    return mask
+
+
+def _overlap_kernel(box_a, box_b, ia, ib, pairs, half_a, half_b, mask, threads):  # noqa: ANN001, ANN202
+    if threads > 1:
+        nb.set_num_threads(threads)
+        return _overlaps_threads(box_a, box_b, ia, ib, pairs, half_a, half_b, mask, threads)
+    return _overlaps(box_a, box_b, ia, ib, pairs, half_a, half_b, mask)
 
 
 def any_overlap(
@@ -186,6 +223,7 @@ def any_overlap(
     pairs: np.ndarray,
     half_a: np.ndarray,
     half_b: np.ndarray,
+    threads: int = 1,
 ) -> np.ndarray:
     """(n,) bool: for row r, some pair (p, q) of ``pairs`` (k, 2), sorted by q, whose boxes of
     configurations ``ia[r]`` of ``box_a`` and ``ib[r]`` of ``box_b`` may overlap: their world
@@ -194,10 +232,10 @@ def any_overlap(
 
     box_a, box_b: (m, g, 6, 3) per configuration and geometry, as
     :meth:`CollisionScene.world_boxes` returns; half_a, half_b: (g, 3) their oriented boxes'
-    half extents.
+    half extents. threads: numba threads over the rows (:func:`threads_for`); the same answer.
     """
     mask = np.zeros((len(ia), 1), dtype=bool)
-    return _overlaps(box_a, box_b, ia, ib, pairs, half_a, half_b, mask)[:, 0]
+    return _overlap_kernel(box_a, box_b, ia, ib, pairs, half_a, half_b, mask, threads)[:, 0]
 
 
 def near_pairs(
@@ -208,11 +246,13 @@ def near_pairs(
     pairs: np.ndarray,
     half_a: np.ndarray,
     half_b: np.ndarray,
+    threads: int = 1,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Every (row, pair) of :func:`any_overlap` that may overlap, not only the first per row:
     (rows (m,), pair indices into ``pairs`` (m,)), by row then pair. Arguments as there."""
     mask = np.zeros((len(ia), len(pairs)), dtype=bool)  # near rows only: (n, k) bytes
-    rows, which = np.nonzero(_overlaps(box_a, box_b, ia, ib, pairs, half_a, half_b, mask))
+    found = _overlap_kernel(box_a, box_b, ia, ib, pairs, half_a, half_b, mask, threads)
+    rows, which = np.nonzero(found)
     return rows.astype(np.int64), which.astype(np.int64)
 
 
@@ -227,28 +267,42 @@ def _mul4(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
 
 
 @nb.njit(cache=True, nogil=True)
-def geometry_boxes(
-    Q: np.ndarray,
-    parents: np.ndarray,
-    kinds: np.ndarray,
-    axes: np.ndarray,
-    joint_placement: np.ndarray,
-    idx_q: np.ndarray,
-    geom_joint: np.ndarray,
-    geom_placement: np.ndarray,
-    local: np.ndarray,
-    margin: float,
-) -> np.ndarray:
+def geometry_boxes(Q: np.ndarray, tree: tuple, geoms: tuple, margin: float) -> np.ndarray:
     """(n, g, 6, 3) broad-phase bounds (see :meth:`CollisionScene.world_boxes`) of geometries
-    on joints ``geom_joint`` (g,) at ``geom_placement`` (g, 4, 4) with local AABBs ``local``
-    (g, 2, 3), for configurations Q (n, nq) of a tree of joints: parents (J,), kinds (J,)
-    (0 fixed, 1 revolute, 2 prismatic, 3 free-flyer), unit axes (J, 3), joint placements
-    (J, 4, 4), first q index (J,); 4: unbounded revolute, q = (cos, sin)."""
-    n, J, g = Q.shape[0], parents.shape[0], geom_joint.shape[0]
-    out = np.empty((n, g, 6, 3))
+    ``geoms`` = (joints (g,), placements (g, 4, 4), local AABBs (g, 2, 3)), for configurations
+    Q (n, nq) of a tree of joints ``tree`` = (parents (J,), kinds (J,) (0 fixed, 1 revolute,
+    2 prismatic, 3 free-flyer, 4 unbounded revolute with q = (cos, sin)), unit axes (J, 3),
+    joint placements (J, 4, 4), first q index (J,))."""
+    out = np.empty((Q.shape[0], geoms[0].shape[0], 6, 3))
+    _box_rows(0, Q.shape[0], Q, tree, geoms, margin, out)
+    return out
+
+
+@nb.njit(cache=True, nogil=True, parallel=True)
+def geometry_boxes_threads(
+    Q: np.ndarray, tree: tuple, geoms: tuple, margin: float, chunks: int
+) -> np.ndarray:
+    """:func:`geometry_boxes` with the rows in ``chunks`` blocks over numba's threads (each row
+    alone: the same boxes)."""
+    n = Q.shape[0]
+    out = np.empty((n, geoms[0].shape[0], 6, 3))
+    step = (n + chunks - 1) // chunks
+    for c in nb.prange(chunks):
+        _box_rows(c * step, min(n, (c + 1) * step), Q, tree, geoms, margin, out)
+    return out
+
+
+@nb.njit(cache=True, nogil=True)
+def _box_rows(
+    lo: int, hi: int, Q: np.ndarray, tree: tuple, geoms: tuple, margin: float, out: np.ndarray
+) -> None:
+    """Rows lo..hi-1 of :func:`geometry_boxes` into ``out``."""
+    parents, kinds, axes, joint_placement, idx_q = tree
+    geom_joint, geom_placement, local = geoms
+    J, g = parents.shape[0], geom_joint.shape[0]
     oMi = np.zeros((J, 4, 4))
     M, W, T = np.zeros((4, 4)), np.zeros((4, 4)), np.zeros((4, 4))
-    for r in range(n):
+    for r in range(lo, hi):
         for d in range(4):
             oMi[0, d, d] = 1.0
         for j in range(1, J):
@@ -294,4 +348,10 @@ def geometry_boxes(
                 out[r, k, 0, d], out[r, k, 1, d], out[r, k, 2, d] = c - e, c + e, c
                 for t in range(3):
                     out[r, k, 3 + t, d] = T[d, t]
-    return out
+
+
+def threads_for(n_rows: int, n_threads: int) -> int:
+    """Numba threads for a broad-phase kernel over ``n_rows`` rows: at most ``n_threads`` and
+    numba's, one per :data:`ROWS_PER_THREAD` rows (1: the calling thread)."""
+    most = int(nb.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+    return max(1, min(n_threads, most, n_rows // ROWS_PER_THREAD))

@@ -42,6 +42,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import coal
+import numba as nb
 import numpy as np
 import pinocchio as pin
 
@@ -51,9 +52,11 @@ from pipeline.robot.broadphase import (
     AABB_MARGIN_M,
     any_overlap,
     geometry_boxes,
+    geometry_boxes_threads,
     joint_kind,
     local_boxes,
     near_pairs,
+    threads_for,
 )
 from pipeline.robot.gripper import SHAPE_NAMES, Gripper, convex_shape, gripper_boxes, tcp_T_shapes
 from pipeline.robot.model import BODY, RobotModel
@@ -379,7 +382,7 @@ class CollisionScene:
         joints, placements, local, half, pairs = self._object_broad[key]
         box = self._boxes(Q, joints, placements, local)  # (n, g + parts, 6, 3)
         idx = np.arange(len(Q))
-        return any_overlap(box, box, idx, idx, pairs, half, half)
+        return any_overlap(box, box, idx, idx, pairs, half, half, self._threads(len(Q)))
 
     # ------------------------------------------------------------------ queries
     def extended_q(
@@ -597,6 +600,7 @@ class CollisionScene:
                     self._object_pairs[(name, giver, True, frozenset({receiver}))],
                     (parts[:, 1] - parts[:, 0]) / 2.0 + AABB_MARGIN_M,
                     self._half,
+                    self._threads(len(todo)),
                 )
             if near.any():
                 sub = self._run(pool, combined(todo[near]))
@@ -618,7 +622,9 @@ class CollisionScene:
         head = Q[:PAIR_PROBE_ROWS]
         box, idx = self.world_boxes(head), np.arange(len(head))
         pairs = np.ascontiguousarray(np.concatenate([self._cat_pairs(c) for c in cats]))
-        rows, _ = near_pairs(box, box, idx, idx, pairs, self._half, self._half)
+        rows, _ = near_pairs(
+            box, box, idx, idx, pairs, self._half, self._half, self._threads(len(head))
+        )
         return len(rows) <= MAX_NEAR_PAIRS * len(head)
 
     def _near_collides(
@@ -651,12 +657,14 @@ class CollisionScene:
         ib = idx if ib is None else ib
         pairs = np.ascontiguousarray(pairs[np.argsort(pairs[:, 1], kind="stable")])
         h = self._half
-        near = np.flatnonzero(any_overlap(box_a, box_b, ia, ib, pairs, h, h))
+        near = np.flatnonzero(any_overlap(box_a, box_b, ia, ib, pairs, h, h, self._threads(n)))
         hit = np.zeros(n, dtype=bool)
         if len(near) == 0:
             return hit
         pairs = pairs if coal_pairs is None else np.ascontiguousarray(coal_pairs)
-        r, which = near_pairs(box_a, box_b, ia[near], ib[near], pairs, h, h)
+        r, which = near_pairs(
+            box_a, box_b, ia[near], ib[near], pairs, h, h, self._threads(len(near))
+        )
         Qn = Q(near) if callable(Q) else Q[near]
         found = np.zeros(len(near), dtype=bool)
         order = np.argsort(which, kind="stable")
@@ -730,7 +738,15 @@ class CollisionScene:
         if tree is None:
             raise NotImplementedError("broad phase: the scene has joints of unsupported types")
         Q = np.ascontiguousarray(np.asarray(Q, dtype=np.float64).reshape(-1, self.nq))
-        return geometry_boxes(Q, *tree, joints, placements, local, AABB_MARGIN_M)
+        threads, geoms = self._threads(len(Q)), (joints, placements, local)
+        if threads > 1:
+            nb.set_num_threads(threads)
+            return geometry_boxes_threads(Q, tree, geoms, AABB_MARGIN_M, threads)
+        return geometry_boxes(Q, tree, geoms, AABB_MARGIN_M)
+
+    def _threads(self, n_rows: int) -> int:
+        """Numba threads for a broad-phase kernel over ``n_rows`` rows (the same answers)."""
+        return threads_for(n_rows, self.n_threads)
 
     def _tree(self) -> _Tree | None:
         """The scene model's joints as arrays for

@@ -365,3 +365,35 @@ def test_a_touching_pair_gets_the_same_answer_whatever_was_checked_before(
             assert statuses(X[[k]], pairs) == [want[k]]
             for m in range(len(X)):
                 assert statuses(X[[m, k]], pairs)[1] == want[k]
+
+
+def test_threaded_broad_phase_kernels_equal_the_serial_ones(robots: dict[str, Robot]) -> None:
+    """The box and overlap kernels split over numba's threads give the serial kernels' bytes:
+    each row is computed alone (the chunking only decides which thread computes it)."""
+    from pipeline.robot import broadphase as bp
+
+    robot = robots["nextage"]
+    scene = robot.scene
+    arm_q, jaw, rows = _random_pairs(robot, 40, 700, seed=5)
+    Q = scene.extended_q(
+        robot.full_q({a: arm_q[a][rows[a]] for a in arm_q}), {a: jaw[a][rows[a]] for a in jaw}
+    )
+    gos = scene.geom.geometryObjects
+    joints = np.array([int(go.parentJoint) for go in gos], dtype=np.int64)
+    placements = np.array([go.placement.homogeneous for go in gos])
+    args = (np.ascontiguousarray(Q), scene._tree(), (joints, placements, scene._local_box), 1e-3)
+    serial = bp.geometry_boxes(*args)
+    assert serial.tobytes() == bp.geometry_boxes_threads(*args, 3).tobytes()
+    pairs = np.array(scene._pair_sets["arm"], dtype=np.int64)
+    pairs = np.ascontiguousarray(pairs[np.argsort(pairs[:, 1], kind="stable")])
+    idx, h = np.arange(len(Q)), scene._half
+    one = bp.any_overlap(serial, serial, idx, idx, pairs, h, h)
+    assert 0 < one.sum() < len(Q)  # the case is not trivial
+    np.testing.assert_array_equal(one, bp.any_overlap(serial, serial, idx, idx, pairs, h, h, 2))
+    for got, want in zip(
+        bp.near_pairs(serial, serial, idx, idx, pairs, h, h, 2),
+        bp.near_pairs(serial, serial, idx, idx, pairs, h, h),
+        strict=True,
+    ):
+        np.testing.assert_array_equal(got, want)
+    assert bp.threads_for(bp.ROWS_PER_THREAD - 1, 2) == 1 and bp.threads_for(10**6, 1) == 1
