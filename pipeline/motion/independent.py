@@ -32,7 +32,7 @@ point is within ``rest_tol_m`` of the table top (lifted from / put down on it); 
 is not checked against the table.
 
 Distances: signed coal distances (negative = penetration depth). A bounding sphere per shape
-gives every (state, pair) a lower bound on its distance in numpy; coal computes the exact
+gives every (state, pair) a lower bound on its distance (numba); coal computes the exact
 distance where the bound is below ``exact_within_m``; the minimum clearance is then made exact by
 evaluating the remaining (state, pair) in increasing order of their bound until the bound exceeds
 the minimum found (best first), so a skipped pair can never hide a smaller clearance.
@@ -40,6 +40,7 @@ the minimum found (best first), so a skipped pair can never hide a smaller clear
 
 from __future__ import annotations
 
+import bisect
 import logging
 import weakref
 import xml.etree.ElementTree as ET
@@ -48,6 +49,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import coal
+import numba as nb
 import numpy as np
 from scipy.spatial import ConvexHull
 
@@ -577,23 +579,21 @@ class CollisionModel:
     def centres(self, T: np.ndarray) -> np.ndarray:
         """(m, n_shapes, 3) world bounding-sphere centres at shape poses T, metres."""
         centre = np.array([s.centre for s in self.shapes])
-        return np.einsum("msij,sj->msi", T[:, :, :3, :3], centre) + T[:, :, :3, 3]
+        return _centres(np.ascontiguousarray(T), centre)
 
     def lower_bounds(self, c: np.ndarray) -> np.ndarray:
         """(m, P) lower bounds on each pair's distance from the bounding spheres at centres c
         (m, n_shapes, 3) (the table: the exact distance from the other centre to its box)."""
         radius = np.array([s.radius for s in self.shapes])
         i, j = self.pairs[:, 0], self.pairs[:, 1]
-        d = c[:, i] - c[:, j]
-        lb = np.sqrt(np.einsum("mpk,mpk->mp", d, d)) - radius[i] - radius[j]
+        box_c, half = np.zeros(3), np.zeros(3)
+        on_table = np.zeros(len(j), dtype=bool)
         if self.table_index >= 0:
             t = self.table
-            on = np.flatnonzero(j == self.table_index)
+            on_table = j == self.table_index
             box_c = np.array([*t.center_xy_m, t.height_m - t.thickness_m / 2.0])
             half = np.array([*t.size_xy_m, t.thickness_m]) / 2.0
-            out = np.maximum(np.abs(c[:, i[on]] - box_c) - half, 0.0)
-            lb[:, on] = np.sqrt(np.einsum("mpk,mpk->mp", out, out)) - radius[i[on]]
-        return lb
+        return _sphere_bounds(np.ascontiguousarray(c), radius, i, j, on_table, box_c, half)
 
     def motion_bounds(self, T: np.ndarray, c: np.ndarray) -> np.ndarray:
         """(m, P) for each pair, how far its two shapes may have moved towards each other
@@ -637,8 +637,10 @@ class CollisionModel:
                 cache[s, k] = _tf(T[s, k])
             return cache[s, k]
 
+        pairs = self.pairs.tolist()
+
         def dist(s: int, p: int) -> float:
-            i, j = self.pairs[p]
+            i, j = pairs[p]
             res.clear()
             return float(self._functors[p](tf(s, i), tf(s, j), req, res))
 
@@ -647,16 +649,24 @@ class CollisionModel:
         for p in (int(v) for v in np.flatnonzero(near.any(axis=0))):
             cand = np.flatnonzero(near[:, p])
             reach = cum[cand, p]
-            k = 0
-            while k < len(cand):
-                s = int(cand[k])
-                e = exact[s, p] = dist(s, p)
+            order, walk = cand.tolist(), reach.tolist()  # the walk in Python floats
+            k, jumps = 0, []
+            while k < len(order):
+                e = exact[order[k], p] = dist(order[k], p)
                 nxt = k + 1
                 if e > exact_within_m:
-                    nxt = max(nxt, int(np.searchsorted(reach, reach[k] + e - exact_within_m)))
-                    skip = cand[k + 1 : nxt]
-                    lb[skip, p] = np.maximum(lb[skip, p], e - (reach[k + 1 : nxt] - reach[k]))
+                    nxt = max(nxt, bisect.bisect_left(walk, walk[k] + e - exact_within_m))
+                    if nxt > k + 1:
+                        jumps.append((k, nxt, e))
                 k = nxt
+            if jumps:  # the states jumped over get bounds from the exact distance before them
+                at, end, e_at = (np.array(v) for v in zip(*jumps, strict=True))
+                n_skip = end - at - 1
+                from_k = np.repeat(at, n_skip)
+                first = np.repeat(np.cumsum(n_skip) - n_skip, n_skip)  # each jump's first slot
+                skip = from_k + 1 + np.arange(len(from_k)) - first  # k+1 .. nxt-1 per jump
+                bound = np.repeat(e_at, n_skip) - (reach[skip] - reach[from_k])
+                lb[cand[skip], p] = np.maximum(lb[cand[skip], p], bound)
         states, ps = np.nonzero(np.isfinite(exact))
         d = exact[states, ps]
         n_exact = len(d)
@@ -686,6 +696,45 @@ class CollisionModel:
     def pair_names(self, p: int) -> tuple[str, str]:
         i, j = self.pairs[p]
         return self.shapes[i].name, self.shapes[j].name
+
+
+# The bound kernels sum the three products of a dot product as (x + z) + y: the order numpy's
+# einsum takes for these arrays (measured), so that the bounds keep the numpy version's bits.
+# They are lower bounds either way, and what the validator reports (collisions, depths, the
+# minimum clearance) are coal's exact distances, which the bounds only choose where to compute.
+@nb.njit(cache=True, nogil=True)
+def _centres(T: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """(m, S, 3): T[s, k, :3, :3] @ centre[k] + T[s, k, :3, 3] for shape poses T (m, S, 4, 4)."""
+    m, n = T.shape[0], T.shape[1]
+    out = np.empty((m, n, 3))
+    for s in range(m):
+        for k in range(n):
+            for r in range(3):
+                x, y = T[s, k, r, 0] * centre[k, 0], T[s, k, r, 1] * centre[k, 1]
+                z = T[s, k, r, 2] * centre[k, 2]
+                out[s, k, r] = ((x + z) + y) + T[s, k, r, 3]
+    return out
+
+
+@nb.njit(cache=True, nogil=True)
+def _sphere_bounds(c, radius, i, j, on_table, box_c, half):  # noqa: ANN001, ANN202
+    """(m, P) lower bounds of :meth:`CollisionModel.lower_bounds`: |c_i - c_j| - r_i - r_j, or
+    for a pair with the table (``on_table``) the distance from c_i to the box (centre box_c,
+    half extents half) minus r_i."""
+    m, n = c.shape[0], i.shape[0]
+    lb = np.empty((m, n))
+    for s in range(m):
+        for p in range(n):
+            a, b = i[p], j[p]
+            if on_table[p]:
+                x = max(abs(c[s, a, 0] - box_c[0]) - half[0], 0.0)
+                y = max(abs(c[s, a, 1] - box_c[1]) - half[1], 0.0)
+                z = max(abs(c[s, a, 2] - box_c[2]) - half[2], 0.0)
+                lb[s, p] = np.sqrt((x * x + z * z) + y * y) - radius[a]
+            else:
+                x, y, z = c[s, a, 0] - c[s, b, 0], c[s, a, 1] - c[s, b, 1], c[s, a, 2] - c[s, b, 2]
+                lb[s, p] = np.sqrt((x * x + z * z) + y * y) - radius[a] - radius[b]
+    return lb
 
 
 def _maker_disabled(sources: tuple[tuple[str, str], ...]) -> set[frozenset[str]]:

@@ -406,3 +406,101 @@ def test_the_validator_sees_the_scene_obstacles():
     assert validate(robot, *args).ok
     v = validate(in_cell, *args)
     assert not v.ok and any("obstacle/post" in r for r in v.reasons), v.reasons
+
+
+def _reference_check(model, T, active, counted, within, tol):  # noqa: ANN001, ANN202
+    """CollisionModel.check as it was first written, in numpy (bounds by einsum, the walk with
+    searchsorted): the numba bounds and the Python walk that replaced it must agree."""
+    import coal
+
+    from pipeline.motion.independent import StateCheck, _tf
+
+    radius = np.array([s.radius for s in model.shapes])
+    centre = np.array([s.centre for s in model.shapes])
+    c = np.einsum("msij,sj->msi", T[:, :, :3, :3], centre) + T[:, :, :3, 3]
+    i, j = model.pairs[:, 0], model.pairs[:, 1]
+    d = c[:, i] - c[:, j]
+    lb = np.sqrt(np.einsum("mpk,mpk->mp", d, d)) - radius[i] - radius[j]
+    t = model.table
+    on = np.flatnonzero(j == model.table_index)
+    box_c = np.array([*t.center_xy_m, t.height_m - t.thickness_m / 2.0])
+    out = np.maximum(np.abs(c[:, i[on]] - box_c) - np.array([*t.size_xy_m, t.thickness_m]) / 2, 0)
+    lb[:, on] = np.sqrt(np.einsum("mpk,mpk->mp", out, out)) - radius[i[on]]
+    lb[~active] = np.inf
+    cum = model.motion_bounds(T, c)
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+
+    def dist(s: int, p: int) -> float:
+        a, b = model.pairs[p]
+        res.clear()
+        return float(model._functors[p](_tf(T[s, a]), _tf(T[s, b]), req, res))
+
+    exact = np.full(lb.shape, np.nan)
+    near = lb < within
+    for p in np.flatnonzero(near.any(axis=0)):
+        cand = np.flatnonzero(near[:, p])
+        reach = cum[cand, p]
+        k = 0
+        while k < len(cand):
+            s = int(cand[k])
+            e = exact[s, p] = dist(s, p)
+            nxt = k + 1
+            if e > within:
+                nxt = max(nxt, int(np.searchsorted(reach, reach[k] + e - within)))
+                skip = cand[k + 1 : nxt]
+                lb[skip, p] = np.maximum(lb[skip, p], e - (reach[k + 1 : nxt] - reach[k]))
+            k = nxt
+    states, ps = np.nonzero(np.isfinite(exact))
+    d = exact[states, ps]
+    n_exact = len(d)
+    colliding = [
+        (int(states[k]), str(model.category[ps[k]]), *model.pair_names(int(ps[k])), -d[k])
+        for k in np.flatnonzero(d < -tol)
+    ]
+    best, where = np.inf, (-1, -1)
+    cnt = counted[states, ps]
+    if cnt.any():
+        k = int(np.flatnonzero(cnt)[np.argmin(d[cnt])])
+        best, where = float(d[k]), (int(states[k]), int(ps[k]))
+    rest = np.where(counted & np.isnan(exact), lb, np.inf).ravel()
+    flat = np.flatnonzero(rest < best)
+    for f in flat[np.argsort(rest[flat])]:
+        if rest[f] >= best:
+            break
+        s, p = divmod(int(f), lb.shape[1])
+        n_exact += 1
+        if (v := dist(s, p)) < best:
+            best, where = v, (s, p)
+    pair = model.pair_names(where[1]) if where[1] >= 0 else None
+    max_pen = float(max(0.0, -d.min())) if len(d) else 0.0
+    return StateCheck(colliding, best, pair, where[0], max_pen, n_exact, int(active.sum()))
+
+
+def test_the_exact_walk_and_the_bounds_are_the_numpy_versions():
+    """The validator's bounds (numba) and its walk along each pair (Python floats, bisect)
+    give the numpy version's answer, exact-distance count included, on a smooth motion of both
+    arms near home past the block resting on the table (the walk jumps)."""
+    robot, mesh = scene()
+    model = collision_model(robot, "block", mesh.vertices)
+    rng = np.random.default_rng(2)
+    ends = np.tile(robot.q_home, (2, 1))
+    for a in robot.arm_names:
+        arm = robot.arm(a)
+        home = robot.q_home[arm.q_idx]
+        ends[:, arm.q_idx] = np.clip(
+            home + rng.uniform(-0.2, 0.2, (2, arm.dof)), arm.lower, arm.upper
+        )
+    q = ends[0] + np.linspace(0.0, 1.0, 400)[:, None] * (ends[1] - ends[0])
+    n = len(q)
+    obj_T = np.tile(np.eye(4), (n, 1, 1))
+    obj_T[:, :3, 3] = (0.45, 0.0, robot.table.height_m - mesh.bounds[0][2])
+    T = model.shape_poses(q, np.full((n, 2), JAW), np.full(n, -1), obj_T)
+    active = np.ones((n, len(model.pairs)), dtype=bool)
+    resting = (model.pairs == model.table_index).any(1) & (model.pairs == model.object_index).any(1)
+    active[:, resting] = False
+    counted = active & (np.arange(n) % 3 > 0)[:, None]
+    for within in (0.05, 0.002):  # 2 mm: no pair comes that near, so the best-first pass
+        got = model.check(T, active, counted, within, 1e-4)  # reads the bounds of the
+        assert got == _reference_check(model, T, active, counted, within, 1e-4)  # jumped-over
+        assert 200 < got.n_exact < 0.1 * n * len(model.pairs)  # states
+    assert got.min_clearance_m > within and not got.colliding
