@@ -350,6 +350,15 @@ def _box_rows(
                     out[r, k, 3 + t, d] = T[d, t]
 
 
+def boxes(Q: np.ndarray, tree: tuple, geoms: tuple, margin: float, threads: int = 1) -> np.ndarray:
+    """:func:`geometry_boxes`, over ``threads`` numba threads (:func:`threads_for`) when more
+    than one: the same boxes."""
+    if threads > 1:
+        nb.set_num_threads(threads)
+        return geometry_boxes_threads(Q, tree, geoms, margin, threads)
+    return geometry_boxes(Q, tree, geoms, margin)
+
+
 def threads_for(n_rows: int, n_threads: int) -> int:
     """Numba threads for a broad-phase kernel over ``n_rows`` rows: at most ``n_threads`` and
     numba's, one per :data:`ROWS_PER_THREAD` rows (1: the calling thread)."""

@@ -42,7 +42,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import coal
-import numba as nb
 import numpy as np
 import pinocchio as pin
 
@@ -51,8 +50,7 @@ from pipeline.robot import MIN_ROWS_PER_THREAD, boolean_requests
 from pipeline.robot.broadphase import (
     AABB_MARGIN_M,
     any_overlap,
-    geometry_boxes,
-    geometry_boxes_threads,
+    boxes,
     joint_kind,
     local_boxes,
     near_pairs,
@@ -738,11 +736,7 @@ class CollisionScene:
         if tree is None:
             raise NotImplementedError("broad phase: the scene has joints of unsupported types")
         Q = np.ascontiguousarray(np.asarray(Q, dtype=np.float64).reshape(-1, self.nq))
-        threads, geoms = self._threads(len(Q)), (joints, placements, local)
-        if threads > 1:
-            nb.set_num_threads(threads)
-            return geometry_boxes_threads(Q, tree, geoms, AABB_MARGIN_M, threads)
-        return geometry_boxes(Q, tree, geoms, AABB_MARGIN_M)
+        return boxes(Q, tree, (joints, placements, local), AABB_MARGIN_M, self._threads(len(Q)))
 
     def _threads(self, n_rows: int) -> int:
         """Numba threads for a broad-phase kernel over ``n_rows`` rows (the same answers)."""
