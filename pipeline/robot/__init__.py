@@ -9,6 +9,16 @@ import coal
 # batch runs in the calling thread (a parallel region costs ~10 µs)
 MIN_ROWS_PER_THREAD = 16
 
+
+def numba_threads(n_rows: int, n_threads: int, rows_per_thread: int = MIN_ROWS_PER_THREAD) -> int:
+    """Threads for a numba kernel over ``n_rows`` independent rows: at most ``n_threads`` and
+    numba's own, one per ``rows_per_thread`` rows; 1 means the calling thread."""
+    import numba as nb
+
+    most = int(nb.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+    return max(1, min(n_threads, most, n_rows // rows_per_thread))
+
+
 # coal's GJK stops at this tolerance (metres). Its default, 1e-6, lets a boolean query
 # (enable_contact off) report no collision for boxes that overlap by up to ~1.2 mm: measured on
 # 60 000 hand-over release rows of nextage x ttube at paper scale, 12 rows whose exact signed

@@ -35,6 +35,8 @@ import numba as nb
 import numpy as np
 import pinocchio as pin
 
+from pipeline.robot import numba_threads
+
 AABB_MARGIN_M = 1e-3  # broad-phase boxes are inflated by this much (metres)
 ROWS_PER_THREAD = 128  # the box kernels cost ~3-5 us a row; a parallel region ~10 us
 
@@ -362,5 +364,4 @@ def boxes(Q: np.ndarray, tree: tuple, geoms: tuple, margin: float, threads: int 
 def threads_for(n_rows: int, n_threads: int) -> int:
     """Numba threads for a broad-phase kernel over ``n_rows`` rows: at most ``n_threads`` and
     numba's, one per :data:`ROWS_PER_THREAD` rows (1: the calling thread)."""
-    most = int(nb.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
-    return max(1, min(n_threads, most, n_rows // ROWS_PER_THREAD))
+    return numba_threads(n_rows, n_threads, ROWS_PER_THREAD)

@@ -24,7 +24,7 @@ import numba as nb
 import numpy as np
 from scipy.spatial import cKDTree
 
-from pipeline.robot import MIN_ROWS_PER_THREAD
+from pipeline.robot import numba_threads
 from pipeline.robot.chain import REVOLUTE, SerialChain, fk, fk_jacobian, pose_error
 from pipeline.robot.rotation import as_quat
 
@@ -285,8 +285,7 @@ class IKSolver:
 
     def _batch(self, n_rows: int):  # type: ignore[no-untyped-def]
         """The batch kernel for ``n_rows`` rows: threaded when there are threads to share."""
-        most = int(nb.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
-        threads = min(self.n_threads, most, n_rows // MIN_ROWS_PER_THREAD)
+        threads = numba_threads(n_rows, self.n_threads)
         if threads <= 1:
             return _solve_batch
         nb.set_num_threads(threads)
