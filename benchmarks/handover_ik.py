@@ -64,7 +64,7 @@ def main() -> None:
         tempfile.TemporaryDirectory() as tmp,
         initialize_config_dir(config_dir=str(CONF_DIR), version_base=None),
     ):
-        for name in args.robots:
+        for i, name in enumerate(args.robots):
             common = [
                 f"robot={name}",
                 f"object={args.object}",
@@ -74,7 +74,7 @@ def main() -> None:
                 f"paths.reports={tmp}/reports",
                 "progress=false",
             ]
-            for stage in ("mesh", "grasps"):
+            for stage in ("mesh", "grasps") if i == 0 else ("grasps",):  # grasps: per gripper
                 cfg = to_config(
                     compose(config_name="config", overrides=[f"stage={stage}", *common])
                 )
@@ -122,11 +122,6 @@ def main() -> None:
                 }
                 per_arm[arm] = row
                 print(name, arm, json.dumps(row), flush=True)
-            lattice = int(np.prod(cfg.scale.handover_lattice))
-            per_arm["lattice_points"] = lattice
-            per_arm["grasp_ik_cpu_s_per_stage"] = round(
-                lattice * sum(per_arm[a]["cpu_s_all"] for a in ("left", "right")), 1
-            )
             result["robots"][name] = per_arm  # type: ignore[index]
     result["machine"] = machine(start)
     OUT.write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
