@@ -43,10 +43,12 @@ stages:
     - pipeline/geometry/mesh.py
     - pipeline/stages/mesh.py
     - pipeline/catalog.py
-    - pipeline/common.py
     - pipeline/errors.py
     - pipeline/io.py
+    - pipeline/memory.py
+    - pipeline/paths.py
     - pipeline/schemas.py
+    - pipeline/timing.py
     params:
     - conf/stage/mesh.yaml:
     - conf/config.yaml:
@@ -65,10 +67,12 @@ stages:
     - pipeline/inputs/mesh.py
     - pipeline/stages/placements.py
     - pipeline/catalog.py
-    - pipeline/common.py
     - pipeline/errors.py
     - pipeline/io.py
+    - pipeline/memory.py
+    - pipeline/paths.py
     - pipeline/schemas.py
+    - pipeline/timing.py
     params:
     - conf/stage/placements.yaml:
     - conf/config.yaml:
@@ -89,14 +93,18 @@ stages:
     - pipeline/inputs/__init__.py
     - pipeline/inputs/mesh.py
     - pipeline/robot/__init__.py
+    - pipeline/robot/gjk.py
     - pipeline/robot/gripper.py
     - pipeline/robot/rotation.py
     - pipeline/stages/grasps.py
     - pipeline/catalog.py
-    - pipeline/common.py
     - pipeline/errors.py
     - pipeline/io.py
+    - pipeline/memory.py
+    - pipeline/paths.py
     - pipeline/schemas.py
+    - pipeline/seeds.py
+    - pipeline/timing.py
     params:
     - conf/stage/grasps.yaml:
     - conf/scale/default.yaml:
@@ -115,16 +123,33 @@ stages:
       - conf/robot/${item.robot.name}.yaml
       - conf/gripper/${item.robot.gripper}.yaml
       - pipeline/geometry/__init__.py
-      - pipeline/geometry/obstacles.py
       - pipeline/geometry/poses.py
-      - pipeline/robot
+      - pipeline/inputs/__init__.py
+      - pipeline/inputs/robot.py
+      - pipeline/robot/__init__.py
+      - pipeline/robot/broadphase.py
+      - pipeline/robot/cell.py
+      - pipeline/robot/chain.py
+      - pipeline/robot/collision.py
+      - pipeline/robot/gjk.py
+      - pipeline/robot/gripper.py
+      - pipeline/robot/hand.py
+      - pipeline/robot/ik.py
+      - pipeline/robot/meshes.py
+      - pipeline/robot/model.py
+      - pipeline/robot/obstacles.py
+      - pipeline/robot/pairs.py
+      - pipeline/robot/robot.py
+      - pipeline/robot/rotation.py
+      - pipeline/robot/threads.py
       - pipeline/stages/poses.py
       - pipeline/catalog.py
-      - pipeline/common.py
       - pipeline/errors.py
       - pipeline/io.py
-      - pipeline/robots.py
+      - pipeline/memory.py
+      - pipeline/paths.py
       - pipeline/schemas.py
+      - pipeline/timing.py
       - pipeline/vocab.py
       params:
       - conf/stage/poses.yaml:
@@ -144,22 +169,42 @@ stages:
       - data/raw/robots/${item.robot.name}
       - conf/robot/${item.robot.name}.yaml
       - conf/gripper/${item.robot.gripper}.yaml
-      - pipeline/feasibility
-      - pipeline/geometry/__init__.py
-      - pipeline/geometry/obstacles.py
+      - pipeline/feasibility/__init__.py
+      - pipeline/feasibility/grips.py
+      - pipeline/feasibility/handover.py
+      - pipeline/feasibility/waves.py
       - pipeline/inputs/__init__.py
+      - pipeline/inputs/feasibility.py
       - pipeline/inputs/mesh.py
       - pipeline/inputs/robot.py
-      - pipeline/robot
+      - pipeline/robot/__init__.py
+      - pipeline/robot/broadphase.py
+      - pipeline/robot/cell.py
+      - pipeline/robot/chain.py
+      - pipeline/robot/collision.py
+      - pipeline/robot/diagnose.py
+      - pipeline/robot/gjk.py
+      - pipeline/robot/gripper.py
+      - pipeline/robot/hand.py
+      - pipeline/robot/ik.py
+      - pipeline/robot/meshes.py
+      - pipeline/robot/model.py
+      - pipeline/robot/obstacles.py
+      - pipeline/robot/pairs.py
+      - pipeline/robot/robot.py
+      - pipeline/robot/rotation.py
+      - pipeline/robot/threads.py
       - pipeline/stages/ikcd.py
       - pipeline/catalog.py
-      - pipeline/common.py
+      - pipeline/columns.py
       - pipeline/errors.py
-      - pipeline/frames.py
       - pipeline/io.py
+      - pipeline/memory.py
       - pipeline/parallel.py
-      - pipeline/robots.py
+      - pipeline/paths.py
+      - pipeline/progress.py
       - pipeline/schemas.py
+      - pipeline/timing.py
       - pipeline/vocab.py
       params:
       - conf/stage/ikcd.yaml:
@@ -178,23 +223,44 @@ stages:
       - data/raw/robots/${item.robot.name}
       - conf/robot/${item.robot.name}.yaml
       - conf/gripper/${item.robot.gripper}.yaml
-      - pipeline/feasibility
+      - pipeline/feasibility/__init__.py
+      - pipeline/feasibility/grips.py
+      - pipeline/feasibility/handover.py
+      - pipeline/feasibility/waves.py
       - pipeline/geometry/__init__.py
-      - pipeline/geometry/obstacles.py
       - pipeline/geometry/poses.py
       - pipeline/inputs/__init__.py
+      - pipeline/inputs/feasibility.py
       - pipeline/inputs/mesh.py
       - pipeline/inputs/robot.py
-      - pipeline/robot
+      - pipeline/robot/__init__.py
+      - pipeline/robot/broadphase.py
+      - pipeline/robot/cell.py
+      - pipeline/robot/chain.py
+      - pipeline/robot/collision.py
+      - pipeline/robot/diagnose.py
+      - pipeline/robot/gjk.py
+      - pipeline/robot/gripper.py
+      - pipeline/robot/hand.py
+      - pipeline/robot/ik.py
+      - pipeline/robot/meshes.py
+      - pipeline/robot/model.py
+      - pipeline/robot/obstacles.py
+      - pipeline/robot/pairs.py
+      - pipeline/robot/robot.py
+      - pipeline/robot/rotation.py
+      - pipeline/robot/threads.py
       - pipeline/stages/handover.py
       - pipeline/catalog.py
-      - pipeline/common.py
+      - pipeline/columns.py
       - pipeline/errors.py
-      - pipeline/frames.py
       - pipeline/io.py
+      - pipeline/memory.py
       - pipeline/parallel.py
-      - pipeline/robots.py
+      - pipeline/paths.py
+      - pipeline/progress.py
       - pipeline/schemas.py
+      - pipeline/timing.py
       - pipeline/vocab.py
       params:
       - conf/stage/handover.yaml:
@@ -214,28 +280,42 @@ stages:
       - data/processed/grasps/${item.robot.gripper}/${item.object}
       - conf/robot/${item.robot.name}.yaml
       - conf/gripper/${item.robot.gripper}.yaml
-      - pipeline/feasibility
+      - pipeline/feasibility/__init__.py
+      - pipeline/feasibility/grips.py
+      - pipeline/feasibility/handover.py
+      - pipeline/feasibility/waves.py
       - pipeline/geometry/__init__.py
-      - pipeline/geometry/obstacles.py
       - pipeline/geometry/poses.py
-      - pipeline/regrasp
+      - pipeline/regrasp/__init__.py
+      - pipeline/regrasp/blacklist.py
+      - pipeline/regrasp/kinds.py
+      - pipeline/regrasp/partial.py
+      - pipeline/regrasp/search.py
+      - pipeline/regrasp/search_graph.py
+      - pipeline/regrasp/steps.py
+      - pipeline/regrasp/super_graph.py
       - pipeline/robot/__init__.py
       - pipeline/robot/broadphase.py
       - pipeline/robot/chain.py
       - pipeline/robot/collision.py
+      - pipeline/robot/gjk.py
       - pipeline/robot/gripper.py
       - pipeline/robot/ik.py
       - pipeline/robot/meshes.py
       - pipeline/robot/model.py
+      - pipeline/robot/obstacles.py
       - pipeline/robot/robot.py
       - pipeline/robot/rotation.py
+      - pipeline/robot/threads.py
       - pipeline/stages/graph.py
       - pipeline/catalog.py
-      - pipeline/common.py
+      - pipeline/columns.py
       - pipeline/errors.py
-      - pipeline/frames.py
       - pipeline/io.py
+      - pipeline/memory.py
+      - pipeline/paths.py
       - pipeline/schemas.py
+      - pipeline/timing.py
       - pipeline/vocab.py
       params:
       - conf/stage/graph.yaml:
@@ -258,27 +338,62 @@ stages:
       - data/raw/robots/${item.robot.name}
       - conf/robot/${item.robot.name}.yaml
       - conf/gripper/${item.robot.gripper}.yaml
-      - pipeline/feasibility
+      - pipeline/feasibility/__init__.py
+      - pipeline/feasibility/grips.py
+      - pipeline/feasibility/handover.py
+      - pipeline/feasibility/waves.py
       - pipeline/geometry/__init__.py
-      - pipeline/geometry/obstacles.py
       - pipeline/geometry/poses.py
       - pipeline/inputs/__init__.py
+      - pipeline/inputs/feasibility.py
       - pipeline/inputs/mesh.py
       - pipeline/inputs/online.py
       - pipeline/inputs/robot.py
       - pipeline/inputs/scene.py
-      - pipeline/motion
-      - pipeline/regrasp
-      - pipeline/robot
+      - pipeline/motion/__init__.py
+      - pipeline/motion/ddrrt.py
+      - pipeline/motion/independent.py
+      - pipeline/motion/params.py
+      - pipeline/motion/planner.py
+      - pipeline/motion/replanning.py
+      - pipeline/motion/segments.py
+      - pipeline/motion/validate.py
+      - pipeline/regrasp/__init__.py
+      - pipeline/regrasp/blacklist.py
+      - pipeline/regrasp/kinds.py
+      - pipeline/regrasp/partial.py
+      - pipeline/regrasp/search.py
+      - pipeline/regrasp/search_graph.py
+      - pipeline/regrasp/steps.py
+      - pipeline/regrasp/super_graph.py
+      - pipeline/robot/__init__.py
+      - pipeline/robot/broadphase.py
+      - pipeline/robot/cell.py
+      - pipeline/robot/chain.py
+      - pipeline/robot/collision.py
+      - pipeline/robot/gjk.py
+      - pipeline/robot/gripper.py
+      - pipeline/robot/hand.py
+      - pipeline/robot/ik.py
+      - pipeline/robot/meshes.py
+      - pipeline/robot/model.py
+      - pipeline/robot/obstacles.py
+      - pipeline/robot/pairs.py
+      - pipeline/robot/robot.py
+      - pipeline/robot/rotation.py
+      - pipeline/robot/threads.py
       - pipeline/stages/queries.py
       - pipeline/catalog.py
-      - pipeline/common.py
+      - pipeline/columns.py
       - pipeline/errors.py
-      - pipeline/frames.py
       - pipeline/io.py
+      - pipeline/memory.py
       - pipeline/parallel.py
-      - pipeline/robots.py
+      - pipeline/paths.py
+      - pipeline/progress.py
       - pipeline/schemas.py
+      - pipeline/seeds.py
+      - pipeline/timing.py
       - pipeline/vocab.py
       params:
       - conf/stage/queries.yaml:
@@ -302,11 +417,10 @@ stages:
       - data/raw/robots/${item.name}
       - conf/robot/${item.name}.yaml
       - conf/gripper/${item.gripper}.yaml
-      - pipeline/geometry/__init__.py
-      - pipeline/geometry/obstacles.py
       - pipeline/inputs/__init__.py
       - pipeline/inputs/mesh.py
       - pipeline/inputs/plan_view.py
+      - pipeline/inputs/robot.py
       - pipeline/inputs/scene.py
       - pipeline/motion/__init__.py
       - pipeline/motion/independent.py
@@ -316,14 +430,30 @@ stages:
       - pipeline/report/geometry.py
       - pipeline/report/scene.py
       - pipeline/report/strips.py
-      - pipeline/robot
+      - pipeline/robot/__init__.py
+      - pipeline/robot/broadphase.py
+      - pipeline/robot/cell.py
+      - pipeline/robot/chain.py
+      - pipeline/robot/collision.py
+      - pipeline/robot/gjk.py
+      - pipeline/robot/gripper.py
+      - pipeline/robot/hand.py
+      - pipeline/robot/ik.py
+      - pipeline/robot/meshes.py
+      - pipeline/robot/model.py
+      - pipeline/robot/obstacles.py
+      - pipeline/robot/pairs.py
+      - pipeline/robot/robot.py
+      - pipeline/robot/rotation.py
+      - pipeline/robot/threads.py
       - pipeline/stages/render.py
       - pipeline/catalog.py
-      - pipeline/common.py
       - pipeline/errors.py
       - pipeline/io.py
-      - pipeline/robots.py
+      - pipeline/memory.py
+      - pipeline/paths.py
       - pipeline/schemas.py
+      - pipeline/timing.py
       - pipeline/vocab.py
       params:
       - conf/stage/render.yaml:

@@ -27,12 +27,12 @@ from pathlib import Path
 from hydra import compose, initialize_config_dir
 from machine import load, machine
 
-from pipeline.common import rng
 from pipeline.config import CONF_DIR, register_configs
 from pipeline.geometry.grasps import closing_clear
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.robot.gripper import Gripper, GripperObjectChecker
 from pipeline.runner import to_config
+from pipeline.seeds import rng
 from pipeline.stages import grasps
 
 ROOT = Path(__file__).resolve().parent.parent

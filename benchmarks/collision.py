@@ -37,9 +37,9 @@ from tqdm import tqdm
 
 from pipeline import io
 from pipeline.config import CONF_DIR, register_configs
+from pipeline.inputs.robot import build_from_config, description_path, full_geometry, load_robot
 from pipeline.robot import meshes
 from pipeline.robot.pairs import collision_filter, srdf_pairs
-from pipeline.robots import build_from_config, description_path, full_geometry, load_robot
 from pipeline.runner import to_config
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

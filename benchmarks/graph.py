@@ -27,7 +27,6 @@ import scipy
 from machine import machine
 from scipy.sparse.csgraph import dijkstra
 
-from pipeline.regrasp.contract import contract
 from pipeline.regrasp.search import (
     Query,
     augmented_csr,
@@ -36,6 +35,7 @@ from pipeline.regrasp.search import (
     plan_with,
     query_edges,
 )
+from pipeline.regrasp.search_graph import contract
 from pipeline.regrasp.super_graph import GraphConfig, Grips, HandoverPairs, build_super_graph
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -18,12 +18,12 @@ from hydra import compose, initialize_config_dir
 from machine import machine
 
 from pipeline import io
-from pipeline.common import rng
 from pipeline.config import CONF_DIR, register_configs
 from pipeline.geometry.grasps import force_closure
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.robot.gripper import Gripper
 from pipeline.runner import to_config
+from pipeline.seeds import rng
 from pipeline.stages import grasps, placements
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -53,8 +53,8 @@ def main() -> None:
     from pipeline.feasibility.grips import approach_in_cone
     from pipeline.geometry import poses as gp
     from pipeline.inputs.mesh import load_mesh_outputs
+    from pipeline.inputs.robot import load_robot
     from pipeline.registry import COMMANDS
-    from pipeline.robots import load_robot
     from pipeline.runner import to_config
 
     register_configs()

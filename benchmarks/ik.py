@@ -21,8 +21,8 @@ from tqdm import tqdm
 
 from pipeline import io
 from pipeline.config import CONF_DIR, register_configs
+from pipeline.inputs.robot import load_robot
 from pipeline.robot.chain import pose_error
-from pipeline.robots import load_robot
 from pipeline.runner import to_config
 
 ROOT = Path(__file__).resolve().parent.parent

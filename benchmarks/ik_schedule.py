@@ -40,8 +40,9 @@ from pipeline import catalog, io
 from pipeline.config import CONF_DIR, register_configs
 from pipeline.feasibility.grips import KeyPoseParams, table_feasibility
 from pipeline.feasibility.waves import table_feasibility_in_waves
+from pipeline.inputs.feasibility import key_pose_params
 from pipeline.inputs.mesh import load_mesh_outputs
-from pipeline.inputs.robot import key_pose_params, robot_with_object
+from pipeline.inputs.robot import robot_with_object
 from pipeline.robot.gripper import Gripper
 from pipeline.robot.ik import IKParams
 from pipeline.runner import to_config

@@ -36,12 +36,12 @@ import numpy as np
 from hydra import compose, initialize_config_dir
 from machine import load, machine
 
-from pipeline.common import rng
 from pipeline.config import CONF_DIR, register_configs
 from pipeline.inputs.online import load_online
 from pipeline.inputs.robot import online_threads
 from pipeline.regrasp.partial import partial_graphs, solve
 from pipeline.runner import to_config
+from pipeline.seeds import rng
 from pipeline.stages.queries import sample_feasible
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -28,13 +28,13 @@ from pathlib import Path
 from hydra import compose, initialize_config_dir
 from machine import load, machine
 
-from pipeline.common import rng
 from pipeline.config import CONF_DIR, register_configs
 from pipeline.feasibility.grips import rest_status
 from pipeline.inputs.online import OnlineInputs, load_task_inputs, table_bounds
 from pipeline.regrasp.partial import PartialGraph, partial_graph
 from pipeline.regrasp.search import CONDITIONS
 from pipeline.runner import to_config
+from pipeline.seeds import rng
 from pipeline.stages.queries import sample_feasible, sample_pose
 
 ROOT = Path(__file__).resolve().parent.parent

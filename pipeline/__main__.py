@@ -10,9 +10,9 @@ import sys
 import hydra
 from omegaconf import DictConfig
 
+from pipeline.cli import check_argv
 from pipeline.config import CONF_DIR, register_configs
 from pipeline.errors import PipelineError
-from pipeline.names import check_argv
 
 register_configs()
 

@@ -152,7 +152,7 @@ class RobotConfig:
 
 @dataclass
 class ObstacleConfig:
-    """One obstacle of a scene (pipeline/geometry/obstacles.py)."""
+    """One obstacle of a scene (pipeline/robot/obstacles.py)."""
 
     name: str = MISSING
     shape: str = MISSING  # box | cylinder | mesh

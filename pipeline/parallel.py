@@ -24,9 +24,9 @@ import numpy as np
 from joblib import Parallel, delayed, effective_n_jobs, parallel_config
 
 from pipeline import io
-from pipeline.common import Progress
 from pipeline.config import ComputeConfig
 from pipeline.errors import ConfigError
+from pipeline.progress import Progress
 
 log = logging.getLogger(__name__)
 T = TypeVar("T")
@@ -108,7 +108,7 @@ def map_chunks(
 ) -> list[T]:
     """Run ``fn(lo, hi, chunk_seed, *args)`` over chunks of ``range(n_items)``, in order.
 
-    ``progress``: report ``done/total, rate, ETA`` (:class:`pipeline.common.Progress`: a bar on a
+    ``progress``: report ``done/total, rate, ETA`` (:class:`pipeline.progress.Progress`: a bar on a
     terminal, a plain line every 30 s in a log). ``skip(index)`` may return an already-finished
     chunk's result (resuming a killed run); such chunks are not recomputed.
     ``on_result(index, result)`` sees each computed chunk as it arrives (to store it for resuming).

@@ -50,6 +50,7 @@ STAGES: dict[str, Command] = {
 }
 TOOLS: dict[str, Command] = {
     "make_objects": _tool("make_objects", ("object",), "generate the parametric objects' STLs"),
+    "make_robots": _tool("make_robots", ("robot",), "author the project's robot URDFs"),
     "plan": _tool("plan", RO, "plan one task (task.init, task.goal)"),
     "view": _tool("view", RO, "interactive 3-D replay of a plan (viser)"),
     "show_robot": _tool("show_robot", ("robot",), "PNG of a robot at home with its table"),

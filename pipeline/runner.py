@@ -23,9 +23,9 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import MissingMandatoryValue
 
-from pipeline.common import duration
 from pipeline.config import Config
 from pipeline.errors import ConfigError
+from pipeline.progress import duration
 from pipeline.registry import COMMANDS
 
 log = logging.getLogger(__name__)

@@ -73,8 +73,8 @@ def test_hydra_writes_nothing_into_repo(tmp_path):
     ],
 )
 def test_unknown_parameter_is_an_error_listing_the_valid_keys(args, message):
+    from pipeline.cli import check_argv
     from pipeline.errors import ConfigError
-    from pipeline.names import check_argv
 
     with pytest.raises(ConfigError, match=re.escape(message)) as exc:
         check_argv(args)
@@ -86,7 +86,7 @@ def test_unknown_parameter_is_an_error_listing_the_valid_keys(args, message):
 
 
 def test_valid_parameters_pass_the_check():
-    from pipeline.names import check_argv
+    from pipeline.cli import check_argv
 
     check_argv(["stage=ikcd", "ikcd.lift_m=0.07", "robot=nextage", "gripper.clearance_m=0.02"])
     check_argv(["robot.arms.right.home=[0,0,0,0,0,0]", "robot.locked.HEAD_JOINT0=0.1"])

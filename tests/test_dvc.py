@@ -23,7 +23,7 @@ from pipeline.runner import build_stages
 from tests.conftest import ROOT, imports_of, module_file
 
 DISPATCH = {"pipeline", "pipeline.config", "pipeline.__main__", "pipeline.runner"}
-DISPATCH |= {"pipeline.names", "pipeline.registry"}
+DISPATCH |= {"pipeline.cli", "pipeline.registry"}
 # config sections whose values live in a params file, and that file
 SECTION_FILES = {"scale": "conf/scale/default.yaml", "motion": "conf/motion/default.yaml"}
 SECTION_FILES["scene"] = "conf/scene/empty.yaml"  # the default cell (the queries' scene)

@@ -16,9 +16,13 @@ IMPURE = (
     "pipeline.io",
     "pipeline.catalog",
     "pipeline.inputs",
-    "pipeline.common",
+    "pipeline.paths",
+    "pipeline.seeds",
+    "pipeline.progress",
+    "pipeline.timing",
+    "pipeline.memory",
 )
-IMPURE += ("pipeline.stages", "pipeline.tools", "pipeline.runner", "pipeline.robots")
+IMPURE += ("pipeline.stages", "pipeline.tools", "pipeline.runner", "pipeline.cli")
 
 
 def modules_under(folder: str) -> list[str]:
@@ -91,3 +95,25 @@ def test_unknown_catalogue_key_is_one_clear_error(tmp_path):
     cfg = make_config(tmp_path, ["object=ttube"])
     with pytest.raises(ConfigError, match="no robot chosen: give robot=<name>"):
         catalog.path(cfg, "ikcd")
+
+
+def package_of(module: str) -> str:
+    """``pipeline.robot.ik`` -> ``pipeline.robot``; a top-level module is its own package."""
+    return ".".join(module.split(".")[:2])
+
+
+def test_no_package_cycle():
+    """The packages of ``pipeline`` (and its top-level modules) form a DAG: no cycle of any
+    length, counting function-level imports too."""
+    import networkx as nx
+
+    g = nx.DiGraph()
+    for path in (ROOT / "pipeline").rglob("*.py"):
+        module = ".".join(path.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
+        here = package_of(module)
+        for m in imports_of(path):
+            there = package_of(m)
+            if m.startswith("pipeline.") and there != here:
+                g.add_edge(here, there)
+    cycles = [sorted(c) for c in nx.strongly_connected_components(g) if len(c) > 1]
+    assert not cycles, f"package cycles: {cycles}"

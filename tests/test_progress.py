@@ -9,9 +9,9 @@ import sys
 
 import pytest
 
-from pipeline import common
-from pipeline.common import Progress, duration, progress
+from pipeline import progress as common
 from pipeline.parallel import map_chunks
+from pipeline.progress import Progress, duration, progress
 from pipeline.runner import build_stages
 from tests.conftest import ROOT, section
 
@@ -24,7 +24,7 @@ def _work(lo: int, hi: int, seed: int) -> int:
 
 def test_a_loop_in_a_log_prints_rate_and_eta_lines(caplog, monkeypatch):
     monkeypatch.setattr(common, "PROGRESS_EVERY_S", 0.0)  # a line for every chunk
-    with caplog.at_level(logging.INFO, logger="pipeline.common"):
+    with caplog.at_level(logging.INFO, logger="pipeline.progress"):
         out = map_chunks(
             _work,
             10,
@@ -34,17 +34,17 @@ def test_a_loop_in_a_log_prints_rate_and_eta_lines(caplog, monkeypatch):
             progress=True,
         )
     assert out == [1] * 10
-    lines = [r.getMessage() for r in caplog.records if r.name == "pipeline.common"]
+    lines = [r.getMessage() for r in caplog.records if r.name == "pipeline.progress"]
     assert lines and all(LINE.match(ln) for ln in lines), lines
     assert "ETA" in lines[0] and lines[-1].startswith("work: 10/10 chunks (100%)")
     assert "ETA" not in lines[-1]
 
 
 def test_no_lines_when_progress_is_off_and_few_when_fast(caplog):
-    with caplog.at_level(logging.INFO, logger="pipeline.common"):
+    with caplog.at_level(logging.INFO, logger="pipeline.progress"):
         list(progress(range(50), "off", enabled=False))
         list(progress(range(50), "fast"))  # under 30 s: only the closing line
-    lines = [r.getMessage() for r in caplog.records if r.name == "pipeline.common"]
+    lines = [r.getMessage() for r in caplog.records if r.name == "pipeline.progress"]
     assert len(lines) == 1 and lines[0].startswith("fast: 50/50 (100%)")
 
 

@@ -13,19 +13,20 @@ import numpy as np
 import polars as pl
 
 from pipeline import catalog
-from pipeline.common import MEMORY_FIX, check_memory
+from pipeline.columns import q_matrix
 from pipeline.config import Config, TableConfig
 from pipeline.errors import ConfigError, TableError
 from pipeline.feasibility.grips import KeyPoseParams
-from pipeline.frames import q_matrix
+from pipeline.inputs.feasibility import key_pose_params
 from pipeline.inputs.mesh import load_mesh_outputs
-from pipeline.inputs.robot import key_pose_params, online_threads, robot_with_object
+from pipeline.inputs.robot import online_threads, robot_with_object
 from pipeline.inputs.scene import Scene, load_scene, robot_in_scene
+from pipeline.memory import MEMORY_FIX, check_memory
 from pipeline.motion.replanning import ArmGrips, GripIndex
-from pipeline.regrasp.contract import SearchGraph
 from pipeline.regrasp.kinds import EdgeKind, Grips, HandoverPairs, NodeKind
 from pipeline.regrasp.partial import ObjectGrasps, TaskPose, partial_graph
 from pipeline.regrasp.search import build_search_graphs
+from pipeline.regrasp.search_graph import SearchGraph
 from pipeline.robot.gripper import Gripper
 from pipeline.robot.robot import Robot
 from pipeline.vocab import OK

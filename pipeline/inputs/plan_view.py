@@ -16,10 +16,10 @@ from pipeline import catalog
 from pipeline.config import Config
 from pipeline.errors import InputError
 from pipeline.inputs.mesh import load_mesh_outputs
+from pipeline.inputs.robot import load_robot
 from pipeline.inputs.scene import load_scene, robot_in_scene
 from pipeline.motion.validate import trajectory_from_frame
 from pipeline.report.scene import PlanView, SceneModel
-from pipeline.robots import load_robot
 
 
 def load_plan(cfg: Config) -> PlanView:

@@ -15,13 +15,13 @@ import coal
 import numpy as np
 
 from pipeline import io
-from pipeline.common import project_path
 from pipeline.config import Config, ObstacleConfig, SceneConfig
 from pipeline.errors import ConfigError, InputError
-from pipeline.geometry.obstacles import KINDS, Obstacle, pose
-from pipeline.robot import tight_gjk
+from pipeline.paths import project_path
 from pipeline.robot.collision import TableSpec, obstacle_shape
+from pipeline.robot.gjk import tight_gjk
 from pipeline.robot.gripper import convex_shape
+from pipeline.robot.obstacles import KINDS, Obstacle, pose
 from pipeline.robot.robot import Robot
 
 UNITS = {"m": 1.0, "mm": 1e-3, "cm": 1e-2}

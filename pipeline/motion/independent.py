@@ -260,7 +260,7 @@ def mesh_model(vertices: np.ndarray, faces: np.ndarray) -> coal.BVHModelOBBRSS:
 
 
 def _obstacle_geometry(ob: Any) -> tuple[coal.CollisionGeometry, tuple[np.ndarray, float]]:
-    """A scene obstacle (:class:`~pipeline.geometry.obstacles.Obstacle`, plain data) as a coal
+    """A scene obstacle (:class:`~pipeline.robot.obstacles.Obstacle`, plain data) as a coal
     shape in its own frame and its bounding sphere."""
     if ob.kind == "box":
         box = coal.Box(*ob.size_m)

@@ -5,17 +5,17 @@ paper                                          module
 =============================================  ===========================================
 node and edge kinds, planner inputs            :mod:`~pipeline.regrasp.kinds`
 the super regrasp graph (compact, hub nodes)   :mod:`~pipeline.regrasp.super_graph`
-its contraction for fast search                :mod:`~pipeline.regrasp.contract`
+its contraction for fast search                :mod:`~pipeline.regrasp.search_graph`
 the five connections, Dijkstra, conditions     :mod:`~pipeline.regrasp.search`
 partial graphs G_i / G_g of a task, solve      :mod:`~pipeline.regrasp.partial`
 a path as pick / transfer / regrasp / place    :mod:`~pipeline.regrasp.steps`
 =============================================  ===========================================
 """
 
-from pipeline.regrasp.contract import SearchGraph, contract
 from pipeline.regrasp.kinds import EdgeKind, GraphConfig, Grips, HandoverPairs, NodeKind
 from pipeline.regrasp.partial import PartialGraph, TaskPose, partial_graph, partial_graphs, solve
 from pipeline.regrasp.search import CONDITIONS, PlanResult, Query, build_search_graphs, plan
+from pipeline.regrasp.search_graph import SearchGraph, contract
 from pipeline.regrasp.steps import Step, format_plan, path_steps
 from pipeline.regrasp.super_graph import SuperGraph, build_super_graph
 

@@ -43,8 +43,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from pipeline.regrasp.contract import BIG, SearchGraph
 from pipeline.regrasp.kinds import N_QUERY_EDGE_TYPES
+from pipeline.regrasp.search_graph import BIG, SearchGraph
 from pipeline.regrasp.super_graph import (
     EdgeKind,
     IntArray,

@@ -25,7 +25,6 @@ from scipy.sparse.csgraph import dijkstra
 
 from pipeline.feasibility.grips import KeyPoseParams, rest_status, table_feasibility
 from pipeline.geometry.poses import world_T_table_obj
-from pipeline.regrasp.contract import LIMIT, SearchGraph
 from pipeline.regrasp.search import (
     CONDITIONS,
     PlanResult,
@@ -35,6 +34,7 @@ from pipeline.regrasp.search import (
     plan_with,
     query_csr,
 )
+from pipeline.regrasp.search_graph import LIMIT, SearchGraph
 from pipeline.regrasp.steps import Step
 from pipeline.regrasp.super_graph import ARM_NAMES, FloatArray, IntArray, arm_codes
 from pipeline.robot.collision import OK

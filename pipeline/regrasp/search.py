@@ -15,7 +15,7 @@ as a possible waypoint (the object may be put down at the initial or goal pose m
 ``single`` supports only ``ir-gr`` (right graph) and ``il-gl`` (left graph).
 
 The search is a multi-source Dijkstra (``scipy.sparse.csgraph``) on the contracted search graph
-(:mod:`pipeline.regrasp.contract`); query costs are written into a copy of its data array only.
+(:mod:`pipeline.regrasp.search_graph`); query costs are written into a copy of its data array only.
 """
 
 from __future__ import annotations
@@ -36,8 +36,8 @@ from pipeline.regrasp.blacklist import (
     restricted_csr,
     step_transitions,
 )
-from pipeline.regrasp.contract import LIMIT, SearchGraph, contract
 from pipeline.regrasp.kinds import Prepared, input_selection, prepare_inputs
+from pipeline.regrasp.search_graph import LIMIT, SearchGraph, contract
 from pipeline.regrasp.steps import Step, path_steps
 from pipeline.regrasp.super_graph import (
     ARMS,

@@ -57,8 +57,8 @@ The weight is ``w = 1 / (6 (N + M))`` with ``N`` offline nodes and ``M = 4 G + 4
 0.5 + 0.5, so the base part of every start-to-goal path is an integer, its count ``c`` (regrasps +
 hand-overs). Let ``c*`` be the fewest count and ``P`` a simple path achieving it (removing a cycle
 never raises ``c``). ``P`` has fewer than ``N + M`` edges, so ``tie(P) < w (N + M) = 1/6``. The
-search graph (:mod:`pipeline.regrasp.contract`) has at most ``N + M`` nodes and an arc carries at
-most three compact ties, so there ``tie < 3 w (N + M) = 1/2``. Any path of count ``>= c* + 1``
+search graph (:mod:`pipeline.regrasp.search_graph`) has at most ``N + M`` nodes and an arc carries
+at most three compact ties, so there ``tie < 3 w (N + M) = 1/2``. Any path of count ``>= c* + 1``
 costs ``>= c* + 1 > c* + 1/2 > cost(P)``: the optimum has count ``c*`` and
 ``count == floor(path_cost)``.
 """

@@ -1,54 +1,19 @@
-"""robot."""
+"""The robot: kinematics, IK and collision of a dual-arm robot in its cell (pure).
 
-import warnings
-from typing import Any
-
-import coal
-
-# IK and collision batches get a thread per this many rows, at most their n_threads; below it a
-# batch runs in the calling thread (a parallel region costs ~10 µs)
-MIN_ROWS_PER_THREAD = 16
-
-
-def numba_threads(n_rows: int, n_threads: int, rows_per_thread: int = MIN_ROWS_PER_THREAD) -> int:
-    """Threads for a numba kernel over ``n_rows`` independent rows: at most ``n_threads`` and
-    numba's own, one per ``rows_per_thread`` rows; 1 means the calling thread."""
-    import numba as nb
-
-    most = int(nb.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
-    return max(1, min(n_threads, most, n_rows // rows_per_thread))
-
-
-# coal's GJK stops at this tolerance (metres). Its default, 1e-6, lets a boolean query
-# (enable_contact off) report no collision for boxes that overlap by up to ~1.2 mm: measured on
-# 60 000 hand-over release rows of nextage x ttube at paper scale, 12 rows whose exact signed
-# distance is -0.0001 to -1.17 mm passed; at 1e-8 and 1e-9 every one of them is caught, nothing
-# else changes (tests/robot/test_collision.py). No cost measured (13.8 vs 13.8 us per row).
-GJK_TOLERANCE = 1e-9
-
-
-def tight_gjk(req: Any) -> Any:
-    """A coal ``CollisionRequest`` for the planner's queries (every one goes through this):
-    GJK to :data:`GJK_TOLERANCE`, and started from coal's default guess, not from the last
-    query of the same pair (pinocchio's requests cache it). With the cache, a touching pair
-    (|distance| <= ~2 um) was reported colliding or free depending on which row the pool had
-    checked before: measured on hrp5p's waist box against a shoulder cylinder, 8 of 2.2 M
-    paper-scale hand-over rows flipped with the batch. Returns ``req``."""
-    req.gjk_tolerance = GJK_TOLERANCE
-    req.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
-    with warnings.catch_warnings():  # deprecated in coal 3, still read by its GJK solver
-        warnings.simplefilter("ignore", DeprecationWarning)
-        req.enable_cached_gjk_guess = False
-    return req
-
-
-def boolean_requests(pool: Any) -> Any:
-    """Set every request of a pinocchio pool (``GeometryPool`` or a broad-phase pool) for the
-    planner's yes/no queries: no contacts, no security margin, :func:`tight_gjk`. Returns the
-    pool."""
-    for gd in pool.getGeometryDatas():
-        for req in gd.collisionRequests:
-            req.enable_contact = False
-            req.security_margin = 0.0
-            tight_gjk(req)
-    return pool
+| concept | module |
+|---|---|
+| the robot stages use: kinematics, IK per arm, collision checks | ``robot`` (:class:`Robot`) |
+| the description: one URDF as published, edited by the config | ``cell`` |
+| the reduced pinocchio model: arms, TCP frames, links | ``model`` |
+| collision meshes of a URDF and their coal shapes | ``meshes`` |
+| serial-chain FK, Jacobian, damped least squares (numba) | ``chain`` |
+| batched IK per arm, seeded from a table | ``ik`` |
+| parallel-jaw grippers as data; a robot's own hand as one | ``gripper``, ``hand`` |
+| batched collision checks (pinocchio pools over coal) | ``collision`` |
+| boxes that prove shapes apart before coal | ``broadphase`` |
+| disabled collision pairs, made as MoveIt's assistant does | ``pairs`` |
+| obstacles of a cell and the table (boxes, cylinders, meshes) | ``obstacles`` |
+| why nothing is feasible: dominant status and a hint | ``diagnose`` |
+| coal's request settings; numba thread counts | ``gjk``, ``threads`` |
+| rotation matrices to quaternions (numba) | ``rotation`` |
+"""

@@ -35,7 +35,7 @@ import numba as nb
 import numpy as np
 import pinocchio as pin
 
-from pipeline.robot import numba_threads
+from pipeline.robot.threads import numba_threads
 
 AABB_MARGIN_M = 1e-3  # broad-phase boxes are inflated by this much (metres)
 ROWS_PER_THREAD = 128  # the box kernels cost ~3-5 us a row; a parallel region ~10 us

@@ -45,8 +45,6 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from pipeline.geometry.obstacles import Obstacle
-from pipeline.robot import MIN_ROWS_PER_THREAD, boolean_requests
 from pipeline.robot.broadphase import (
     AABB_MARGIN_M,
     any_overlap,
@@ -56,9 +54,12 @@ from pipeline.robot.broadphase import (
     near_pairs,
     threads_for,
 )
+from pipeline.robot.gjk import boolean_requests
 from pipeline.robot.gripper import SHAPE_NAMES, Gripper, convex_shape, gripper_boxes, tcp_T_shapes
 from pipeline.robot.model import BODY, RobotModel
+from pipeline.robot.obstacles import Obstacle
 from pipeline.robot.rotation import as_quat
+from pipeline.robot.threads import MIN_ROWS_PER_THREAD
 from pipeline.vocab import COLLISIONS as CATEGORIES
 from pipeline.vocab import OK
 

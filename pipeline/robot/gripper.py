@@ -35,7 +35,7 @@ import numpy as np
 import pinocchio as pin
 
 from pipeline.errors import ConfigError
-from pipeline.robot import boolean_requests
+from pipeline.robot.gjk import boolean_requests
 from pipeline.robot.rotation import as_quat
 
 SHAPE_NAMES = ("palm", "finger_left", "finger_right", "pad_left", "pad_right")

@@ -24,9 +24,9 @@ import numba as nb
 import numpy as np
 from scipy.spatial import cKDTree
 
-from pipeline.robot import numba_threads
 from pipeline.robot.chain import REVOLUTE, SerialChain, fk, fk_jacobian, pose_error
 from pipeline.robot.rotation import as_quat
+from pipeline.robot.threads import numba_threads
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from pipeline.errors import RobotModelError
-from pipeline.robot import tight_gjk
+from pipeline.robot.gjk import tight_gjk
 from pipeline.robot.model import urdf_adjacent_links
 
 

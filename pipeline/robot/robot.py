@@ -1,7 +1,7 @@
 """The :class:`Robot` that stages use: kinematics, batched IK per arm and collision checks.
 
-Pure: build it from the URDF text and plain arrays (``pipeline.robots.load_robot`` does that from
-a config). Heavy members (IK seed tables, collision pools) are built lazily, once per process;
+Pure: build it from the URDF text and plain arrays (``pipeline.inputs.robot.load_robot`` does that
+from a config). Heavy members (IK seed tables, collision pools) are built lazily, once per process;
 never pickle a Robot: ship the config and rebuild it in the worker.
 """
 
@@ -12,12 +12,12 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.geometry.obstacles import Obstacle
 from pipeline.robot.chain import fk
 from pipeline.robot.collision import CATEGORIES, OK, STATUS_DTYPE, CollisionScene, TableSpec
 from pipeline.robot.gripper import Gripper
 from pipeline.robot.ik import IKParams, IKSolver
 from pipeline.robot.model import Arm, RobotModel
+from pipeline.robot.obstacles import Obstacle
 from pipeline.vocab import IK_FAIL, OUT_OF_REACH
 
 
@@ -54,7 +54,7 @@ class Robot:
         self._ik: dict[tuple[str, IKParams], IKSolver] = {}
         self._scene: CollisionScene | None = None
         self._reach = {a: _reach_bound(arm) for a, arm in model.arms.items()}
-        # folders of package:// mesh paths (set by pipeline.robots; read by the validator)
+        # folders of package:// mesh paths (set by pipeline.inputs.robot; read by the validator)
         self.package_dirs: tuple[Path, ...] = ()
         self.dropped_links: tuple[str, ...] = ()  # links without collision (robot.drop_links)
         # the robot maker's SRDFs and the link-name prefix of each (robot.srdf, cell parts)

@@ -21,9 +21,9 @@ import numpy as np
 import polars as pl
 
 from pipeline import catalog, io, schemas
-from pipeline.common import MEMORY_FIX, check_memory, current_rss_bytes, timed
+from pipeline.columns import q_matrix, q_series
 from pipeline.config import Config
-from pipeline.frames import q_matrix, q_series
+from pipeline.memory import MEMORY_FIX, check_memory, current_rss_bytes
 from pipeline.regrasp.kinds import prepare_inputs
 from pipeline.regrasp.super_graph import (
     GraphConfig,
@@ -35,6 +35,7 @@ from pipeline.regrasp.super_graph import (
     rest_groups,
 )
 from pipeline.robot.gripper import Gripper
+from pipeline.timing import timed
 from pipeline.vocab import OK
 
 log = logging.getLogger(__name__)

@@ -18,12 +18,13 @@ import polars as pl
 import trimesh
 
 from pipeline import catalog, io, schemas
-from pipeline.common import rng, timed
 from pipeline.config import Config, GraspsStageConfig, ScaleConfig
 from pipeline.errors import ConfigError
 from pipeline.geometry.grasps import GraspParams, GraspSet, plan_grasps
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.robot.gripper import Gripper
+from pipeline.seeds import rng
+from pipeline.timing import timed
 
 log = logging.getLogger(__name__)
 

@@ -31,7 +31,7 @@ import numpy as np
 import polars as pl
 
 from pipeline import catalog, io, schemas
-from pipeline.common import MEMORY_FIX, MemoryBudget, held_bytes, show_progress, timed
+from pipeline.columns import q_series
 from pipeline.config import Config, GripperConfig, RobotConfig
 from pipeline.errors import ConfigError
 from pipeline.feasibility.handover import (
@@ -44,15 +44,17 @@ from pipeline.feasibility.handover import (
     pair_clearance_rows,
     solve_poses,
 )
-from pipeline.frames import q_series
 from pipeline.geometry import poses as gp
+from pipeline.inputs.feasibility import key_pose_params
 from pipeline.inputs.mesh import load_mesh_outputs
-from pipeline.inputs.robot import key_pose_params, robot_with_object
+from pipeline.inputs.robot import load_robot, robot_with_object
+from pipeline.memory import MEMORY_FIX, MemoryBudget, held_bytes
 from pipeline.parallel import ResumableChunks, chunk_bounds, fingerprint, map_chunks
+from pipeline.progress import show_progress
 from pipeline.robot.collision import OK
 from pipeline.robot.diagnose import why_empty
 from pipeline.robot.gripper import Gripper
-from pipeline.robots import load_robot
+from pipeline.timing import timed
 from pipeline.vocab import APPROACH_CONE, ARM_NAMES
 
 log = logging.getLogger(__name__)

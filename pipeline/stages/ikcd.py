@@ -20,19 +20,20 @@ import numpy as np
 import polars as pl
 
 from pipeline import catalog, io, schemas
-from pipeline.common import show_progress, timed
+from pipeline.columns import q_series
 from pipeline.config import Config, GripperConfig, RobotConfig
 from pipeline.errors import ConfigError
 from pipeline.feasibility.grips import KeyPoseParams, rest_status
 from pipeline.feasibility.waves import table_feasibility_in_waves
-from pipeline.frames import q_series
+from pipeline.inputs.feasibility import key_pose_params
 from pipeline.inputs.mesh import load_mesh_outputs
-from pipeline.inputs.robot import key_pose_params, robot_with_object
+from pipeline.inputs.robot import load_robot, robot_with_object
 from pipeline.parallel import ResumableChunks, fingerprint, map_chunks
+from pipeline.progress import show_progress
 from pipeline.robot.diagnose import why_empty
 from pipeline.robot.gripper import Gripper
 from pipeline.robot.robot import Robot
-from pipeline.robots import load_robot
+from pipeline.timing import timed
 from pipeline.vocab import OK
 
 log = logging.getLogger(__name__)

@@ -20,10 +20,11 @@ import polars as pl
 import trimesh
 
 from pipeline import catalog, io, schemas
-from pipeline.common import project_path, timed
 from pipeline.config import CONF_DIR, Config, MeshStageConfig, ObjectConfig
 from pipeline.errors import InputError
 from pipeline.geometry import mesh as gm
+from pipeline.paths import project_path
+from pipeline.timing import timed
 
 log = logging.getLogger(__name__)
 RECORDED = "# Recorded by stage=mesh"

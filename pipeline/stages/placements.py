@@ -17,11 +17,11 @@ import polars as pl
 import trimesh
 
 from pipeline import catalog, io, schemas
-from pipeline.common import timed
 from pipeline.config import Config, PlacementsStageConfig
 from pipeline.errors import ConfigError
 from pipeline.geometry.placements import PlacementSet, plan_placements
 from pipeline.inputs.mesh import load_mesh_outputs
+from pipeline.timing import timed
 
 log = logging.getLogger(__name__)
 

@@ -16,12 +16,12 @@ import numpy as np
 import polars as pl
 
 from pipeline import catalog, io, schemas
-from pipeline.common import timed
 from pipeline.config import Config
 from pipeline.errors import ConfigError
 from pipeline.geometry import poses as gp
+from pipeline.inputs.robot import load_robot
 from pipeline.robot.gripper import Gripper
-from pipeline.robots import load_robot
+from pipeline.timing import timed
 
 log = logging.getLogger(__name__)
 

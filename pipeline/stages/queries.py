@@ -43,12 +43,10 @@ import numpy as np
 import polars as pl
 
 from pipeline import catalog, io, schemas
-from pipeline.common import progress, rng, show_progress, timed
+from pipeline.columns import steps_frame
 from pipeline.config import Config
 from pipeline.errors import ConfigError
 from pipeline.feasibility.grips import rest_status
-from pipeline.frames import steps_frame
-from pipeline.geometry.obstacles import Obstacle, random_boxes
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.online import (
     OnlineInputs,
@@ -56,9 +54,11 @@ from pipeline.inputs.online import (
     load_online,
     table_bounds,
 )
+from pipeline.inputs.robot import load_robot
 from pipeline.motion.replanning import GripIndex, TaskMotion, plan_task_motion
 from pipeline.motion.validate import trajectory_frame
 from pipeline.parallel import fingerprint, map_chunks
+from pipeline.progress import progress, show_progress
 from pipeline.regrasp.partial import (
     PartialGraph,
     TaskPlan,
@@ -71,7 +71,9 @@ from pipeline.regrasp.partial import (
     step_poses,
 )
 from pipeline.regrasp.search import CONDITIONS, graph_key
-from pipeline.robots import load_robot
+from pipeline.robot.obstacles import Obstacle, random_boxes
+from pipeline.seeds import rng
+from pipeline.timing import timed
 from pipeline.vocab import ARM_NAMES, NOT_APPLICABLE, OK
 
 log = logging.getLogger(__name__)

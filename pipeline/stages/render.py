@@ -23,11 +23,11 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from pipeline import io
-from pipeline.common import timed
 from pipeline.config import Config
 from pipeline.inputs.plan_view import load_plan
 from pipeline.report.scene import PlanView
 from pipeline.report.strips import animation_frames, keyframe_rows, strip_figure
+from pipeline.timing import timed
 
 log = logging.getLogger(__name__)
 

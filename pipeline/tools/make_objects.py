@@ -11,10 +11,10 @@ import logging
 import trimesh
 
 from pipeline import io
-from pipeline.common import project_path
 from pipeline.config import Config
 from pipeline.errors import ConfigError
 from pipeline.geometry.objects import OBJECT_BUILDERS, build_object, to_trimesh
+from pipeline.paths import project_path
 
 log = logging.getLogger(__name__)
 

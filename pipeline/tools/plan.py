@@ -23,9 +23,9 @@ import math
 from dataclasses import replace
 
 from pipeline import catalog, io
+from pipeline.columns import steps_frame
 from pipeline.config import Config, TableConfig
 from pipeline.errors import ConfigError
-from pipeline.frames import steps_frame
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.online import grip_index, load_online, table_bounds
 from pipeline.inputs.scene import blocking_obstacle

@@ -19,8 +19,7 @@ from pathlib import Path
 from pipeline import io
 from pipeline.config import CONF_DIR, Config, GripperConfig
 from pipeline.errors import ConfigError
-from pipeline.robot.pairs import collision_filter, srdf_pairs
-from pipeline.robots import (
+from pipeline.inputs.robot import (
     build_from_config,
     full_geometry,
     load_robot,
@@ -28,6 +27,7 @@ from pipeline.robots import (
     same_gripper,
     srdf_sources,
 )
+from pipeline.robot.pairs import collision_filter, srdf_pairs
 
 log = logging.getLogger(__name__)
 FILE = "disabled_pairs.txt"
@@ -90,7 +90,8 @@ def _home_clear(name: str, hits: list[tuple[str, str, str]], out: Path) -> None:
 
 def _write_hand(cfg: Config, robot: dict) -> dict | None:
     """With ``arms.<arm>.hand``: write the robot's own hand as ``conf/gripper/<name>_hand.yaml``
-    (:func:`pipeline.robots.own_hands`) and return it; None for a robot with mounted grippers."""
+    (:func:`pipeline.inputs.robot.own_hands`) and return it; None for a robot with mounted
+    grippers."""
     hands = own_hands(robot, GripperConfig.clearance_m)
     if not hands:
         return None

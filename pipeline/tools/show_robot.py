@@ -13,8 +13,8 @@ from pathlib import Path
 
 from pipeline import io
 from pipeline.config import Config
+from pipeline.inputs.robot import load_robot
 from pipeline.report.scene import SceneModel, robot_figure
-from pipeline.robots import load_robot
 
 log = logging.getLogger(__name__)
 

@@ -10,10 +10,10 @@ import numpy as np
 import trimesh
 
 from pipeline.feasibility.grips import KeyPoseParams, handover_feasibility, table_feasibility
+from pipeline.inputs.robot import load_robot
 from pipeline.motion.segments import Grip, KeyStep, Segment
 from pipeline.motion.validate import validate
 from pipeline.regrasp.blacklist import Transition
-from pipeline.robots import load_robot
 from tests.conftest import make_config, section
 
 BLOCK = (0.04, 0.04, 0.12)  # box object, metres

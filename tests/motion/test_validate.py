@@ -391,7 +391,7 @@ def test_the_object_is_its_mesh_not_its_hull():
 def test_the_validator_sees_the_scene_obstacles():
     """A planned pick-and-place is valid in the empty cell; with a post standing where the
     holding gripper passes mid-transfer it is rejected, naming the obstacle."""
-    from pipeline.geometry.obstacles import Obstacle, pose
+    from pipeline.robot.obstacles import Obstacle, pose
 
     traj, a, b = planned("pick")
     robot, mesh = scene()

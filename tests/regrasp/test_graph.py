@@ -11,7 +11,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pipeline.regrasp.blacklist import Blacklist, handover_carry
-from pipeline.regrasp.contract import contract
 from pipeline.regrasp.search import (
     DISCONNECTED,
     NO_GOAL_GRASP,
@@ -23,6 +22,7 @@ from pipeline.regrasp.search import (
     plan_with,
     replan,
 )
+from pipeline.regrasp.search_graph import contract
 from pipeline.regrasp.super_graph import (
     EdgeKind,
     GraphConfig,
@@ -599,7 +599,7 @@ def test_pairs_in_any_order_build_the_same_graph() -> None:
 
 
 def test_first_least_cost_row_per_group_is_the_stable_sorts() -> None:
-    from pipeline.regrasp.contract import _first_min
+    from pipeline.regrasp.search_graph import _first_min
 
     rng = np.random.default_rng(4)
     group = rng.permutation(np.r_[np.arange(300), rng.integers(0, 300, 5000)])
@@ -617,7 +617,7 @@ def test_chunked_build_equals_one_chunk_and_sorted_groups(monkeypatch: pytest.Mo
 
     import pipeline.regrasp.kinds as kinds
 
-    contract_mod = importlib.import_module("pipeline.regrasp.contract")
+    contract_mod = importlib.import_module("pipeline.regrasp.search_graph")
     table, hand, pairs, _ = random_instance(
         np.random.default_rng(8), n_handover=5, p_hand=0.6, p_pair=0.6
     )

@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 import trimesh
 
+from pipeline.inputs.robot import load_robot
 from pipeline.inputs.scene import load_scene, robot_in_scene
 from pipeline.motion.validate import Trajectory
 from pipeline.report import geometry
 from pipeline.report.scene import Part, PlanView, SceneModel, clip_parts, robot_figure
 from pipeline.report.strips import strip_figure
-from pipeline.robots import load_robot
 from tests.conftest import make_config
 
 EXTENTS = np.array([0.03, 0.09, 0.06])  # the object: a box about the ttube's size, metres

@@ -8,8 +8,8 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from pipeline.config import CONF_DIR, GripperConfig, RobotConfig, register_configs
+from pipeline.inputs.robot import load_robot
 from pipeline.robot.robot import Robot
-from pipeline.robots import load_robot
 
 ROOT = Path(__file__).resolve().parents[2]
 ROBOTS = ("nextage", "hrp2kai", "hrp5p")

@@ -15,10 +15,10 @@ from omegaconf import OmegaConf
 
 from pipeline.config import CONF_DIR, GripperConfig
 from pipeline.errors import ConfigError
+from pipeline.inputs.robot import build_from_config, description_path, own_hands, same_gripper
 from pipeline.motion.independent import CollisionModel, _maker_disabled
 from pipeline.robot.cell import CellPart, compose, drop_collisions
 from pipeline.robot.gripper import flange_T_tcp, rpy_to_matrix
-from pipeline.robots import build_from_config, description_path, own_hands, same_gripper
 
 from .helpers import load, robot_config, robot_gripper
 

@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 
 from pipeline.config import CONF_DIR, GripperConfig, group_options, register_configs
 from pipeline.errors import ConfigError
-from pipeline.robot import tight_gjk
+from pipeline.robot.gjk import tight_gjk
 from pipeline.robot.gripper import (
     SHAPE_NAMES,
     Gripper,

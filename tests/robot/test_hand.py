@@ -13,9 +13,9 @@ import pinocchio as pin
 import pytest
 
 from pipeline.errors import ConfigError
+from pipeline.inputs.robot import full_geometry
 from pipeline.robot.gripper import Gripper, flange_T_tcp, shape_sizes, tcp_T_shapes
 from pipeline.robot.hand import hand_gripper
-from pipeline.robots import full_geometry
 
 SHARE = importlib.metadata.distribution("example-robot-data").locate_file(
     "cmeel.prefix/share/example-robot-data/robots"

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from pipeline.errors import ConfigError, RobotModelError
+from pipeline.inputs.robot import build_from_config, load_robot
 from pipeline.robot.model import urdf_adjacent_links
 from pipeline.robot.robot import Robot
-from pipeline.robots import build_from_config, load_robot
 
 from .helpers import ROBOTS, ROOT, USER_GRIPPER, gripper_config, load, robot_config, user_config
 

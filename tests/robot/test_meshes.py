@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 from pipeline.errors import ConfigError, PipelineError
+from pipeline.inputs.robot import build_from_config, load_robot
 from pipeline.robot import meshes
 from pipeline.robot.gripper import convex_shape
-from pipeline.robots import build_from_config, load_robot
 
 from .helpers import ROOT, USER_GRIPPER, gripper_config, user_config
 from .meshy import PKG, meshy_config, write_meshy

@@ -178,8 +178,8 @@ def test_check_with_per_pair_coal_equals_one_pool_per_category(
     may touch, one call per pair; forced here on any batch) give the statuses of one pool per
     category on every row, in a cell with obstacles, for every category subset; the sample
     holds every status."""
-    from pipeline.geometry.obstacles import Obstacle, pose
     from pipeline.robot import collision
+    from pipeline.robot.obstacles import Obstacle, pose
 
     monkeypatch.setattr(collision, "PAIR_ROWS", 1)
     monkeypatch.setattr(collision, "MAX_NEAR_PAIRS", np.inf)

@@ -14,8 +14,8 @@ import pinocchio as pin
 import pytest
 
 from pipeline.errors import ConfigError
+from pipeline.inputs.robot import build_from_config, full_geometry
 from pipeline.robot.pairs import collision_filter, parse_pairs, random_configurations, srdf_pairs
-from pipeline.robots import build_from_config, full_geometry
 from pipeline.runner import to_config
 from pipeline.tools import robot_setup
 

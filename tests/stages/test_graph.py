@@ -10,9 +10,9 @@ import polars as pl
 import pytest
 
 from pipeline import catalog, io
-from pipeline.common import timing_path
 from pipeline.config import Config
 from pipeline.inputs.online import load_search_graphs
+from pipeline.paths import timing_path
 from pipeline.regrasp.super_graph import EdgeKind, NodeKind
 from pipeline.stages.graph import compute, ok_grips, ok_pairs, table_grips
 from tests.conftest import ensure_graph
@@ -112,7 +112,7 @@ def test_cross_arm_switch_must_match_the_built_graph(graph_data):
 def test_a_graph_that_will_not_fit_in_memory_stops_before_building(graph_data, monkeypatch):
     """Hand-over pairs times the build's bytes per edge above what is available: one line
     naming the pair, the count and the fix, raised before anything is built or written."""
-    import pipeline.common as common
+    import pipeline.memory as common
     from pipeline.errors import ResourceError
     from pipeline.registry import COMMANDS
     from tests.conftest import SMOKE, make_config

@@ -8,8 +8,8 @@ import pytest
 
 from pipeline import catalog, io
 from pipeline.feasibility.handover import gripper_pair_clear
+from pipeline.inputs.robot import load_robot
 from pipeline.robot.gripper import Gripper
-from pipeline.robots import load_robot
 from tests.conftest import make_config, run_stage
 from tests.robot.helpers import gripper_config
 
@@ -111,8 +111,9 @@ def test_grippers_known_apart_leave_the_statuses_unchanged(handover_data, monkey
     pairs in the arm check's broad phase: fewer rows reach coal, and every output is the one
     without the skip."""
     from pipeline.feasibility.handover import HandoverSpec, ik_gripper_margin_m, solve_poses
+    from pipeline.inputs.feasibility import key_pose_params
     from pipeline.inputs.mesh import load_mesh_outputs
-    from pipeline.inputs.robot import key_pose_params, robot_with_object
+    from pipeline.inputs.robot import robot_with_object
     from pipeline.robot import collision
     from pipeline.stages.handover import pair_clearance
 
@@ -400,7 +401,7 @@ def test_a_cap_keeps_the_fewest_regrasps_on_99_percent_of_tasks(smoke_data):
 def test_a_run_that_will_not_fit_in_memory_stops_early_with_one_line(smoke_data, monkeypatch):
     """With (pretend) 1 MB available the stage stops after its first chunks, names the job,
     the projection and the fix, writes no table, and keeps the finished chunks to resume."""
-    import pipeline.common as common
+    import pipeline.memory as common
     from pipeline.errors import ResourceError
 
     tmp, _ = smoke_data
@@ -429,8 +430,8 @@ def test_a_run_that_will_not_fit_in_memory_stops_early_with_one_line(smoke_data,
 
 
 def test_the_memory_budget_projects_from_the_chunks_done() -> None:
-    from pipeline.common import MemoryBudget
     from pipeline.errors import ResourceError
+    from pipeline.memory import MemoryBudget
 
     have = {"bytes": 10_000}
     b = MemoryBudget("job", 20, 2.0, "fix it", min_fraction=0.2, available=lambda: have["bytes"])

@@ -18,7 +18,7 @@ from pipeline import catalog, io
 from pipeline.errors import ConfigError
 from pipeline.feasibility.grips import offset_local_z, offset_world_z
 from pipeline.inputs.mesh import load_mesh_outputs
-from pipeline.robots import load_robot
+from pipeline.inputs.robot import load_robot
 from tests.conftest import ROOT, run_stage
 
 

@@ -141,8 +141,8 @@ def test_online_timings_per_task(queries):
 
 def test_a_stored_trajectory_passes_a_second_validation(queries):
     from pipeline.inputs.mesh import load_mesh_outputs
+    from pipeline.inputs.robot import load_robot
     from pipeline.motion.validate import trajectory_from_frame, validate
-    from pipeline.robots import load_robot
 
     cfg, tasks, results, _, _ = queries
     d = catalog.output_dir(cfg, "queries", robot="nextage", object="ttube")
@@ -183,7 +183,7 @@ def test_conditions_in_two_processes_give_the_same_tables(smoke_data, tmp_path):
     import json
     import shutil
 
-    from pipeline.common import timing_path
+    from pipeline.paths import timing_path
     from tests.conftest import SMOKE, ensure_graph, make_config, run_cli
 
     tmp, _ = smoke_data

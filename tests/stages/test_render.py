@@ -17,11 +17,11 @@ from PIL import Image
 from pipeline import catalog, io
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.plan_view import load_plan
+from pipeline.inputs.robot import load_robot
 from pipeline.motion.planner import plan_segment
 from pipeline.motion.segments import Segment, build_trajectory
 from pipeline.motion.validate import trajectory_frame
 from pipeline.report.strips import keyframe_rows
-from pipeline.robots import load_robot
 from tests.conftest import make_config, run_cli, run_stage
 
 SEL = ["robot=nextage", "object=ttube", "render.task_id=0", "render.planner=auto"]

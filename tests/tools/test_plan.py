@@ -254,7 +254,7 @@ def test_online_threads_share_the_cores_among_the_query_processes(online, overri
 def test_search_graphs_that_will_not_fit_are_one_line_before_reading(online, monkeypatch):
     """The graph's hand-over edge count (its metadata) times the load's bytes per edge above
     what is available: one line naming the pair and the fix, before the tables are read."""
-    import pipeline.common as common
+    import pipeline.memory as common
     from pipeline.errors import ResourceError
 
     _, cfg, _ = online

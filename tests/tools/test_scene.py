@@ -7,12 +7,12 @@ import pytest
 
 from pipeline.config import ObstacleConfig
 from pipeline.errors import ConfigError
-from pipeline.geometry.obstacles import Obstacle, pose, random_boxes
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.online import grip_index, load_online
 from pipeline.inputs.scene import Scene, blocking_obstacle, robot_in_scene
 from pipeline.motion.replanning import grip_lookup, scene_blocked, search_in_scene
 from pipeline.regrasp.partial import TaskPose, partial_graph, solve
+from pipeline.robot.obstacles import Obstacle, pose, random_boxes
 from tests.conftest import SMOKE, ensure_graph, make_config, run_cli
 
 

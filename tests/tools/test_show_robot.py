@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline.inputs.robot import load_robot
 from pipeline.report.geometry import COLOURS
 from pipeline.report.scene import SceneModel, parts_limits
-from pipeline.robots import load_robot
 from tests.conftest import make_config, run_stage
 
 

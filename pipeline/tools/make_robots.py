@@ -1,26 +1,32 @@
-"""Author the project's robot descriptions (URDF + disabled collision pairs) from the facts file.
+"""``make_robots`` tool: author the project's robot descriptions (URDF) from the facts file.
 
-``python data/raw/robots/author_urdfs.py`` rewrites ``<name>/<name>.urdf`` for nextage, hrp2kai and
-hrp5p. The numbers come from ``shared/facts/robots-and-objects.md``: Nextage §1.1 (joint table,
-exact) and §1.2 (link extents), HRP-2Kai §2.1 and HRP-5P §2.2 (the authors' simplified kinematics).
-Body geometry of the HRP robots is not published: their torso/legs/head boxes are our estimates.
-No third-party URDF or mesh is used. Collision geometry is primitives only; a ``<collision>`` whose
-name starts with ``capsule`` is a cylinder that the loader (``pipeline/robot/model.py``) turns into
-a capsule of the same radius and segment length (URDF has no capsule element). Each arm ends in a
-``*_flange`` link whose z axis points out of the tool (the gripper's approach) and y is its
-closing axis. After editing, rewrite the disabled pairs: ``python -m pipeline.robots <name>``.
+``python -m pipeline stage=make_robots robot=<name>`` rewrites
+``data/raw/robots/<name>/<name>.urdf`` (``robot.urdf``) for nextage, hrp2kai and hrp5p (these small
+files are committed; a test keeps them equal to :func:`compute`). The numbers come from
+``shared/facts/robots-and-objects.md``: Nextage §1.1 (joint table, exact) and §1.2 (link extents),
+HRP-2Kai §2.1 and HRP-5P §2.2 (the authors' simplified kinematics). Body geometry of the HRP robots
+is not published: their torso/legs/head boxes are our estimates. No third-party URDF or mesh is
+used. Collision geometry is primitives only; a ``<collision>`` whose name starts with ``capsule`` is
+a cylinder that the loader (``pipeline/robot/model.py``) turns into a capsule of the same radius and
+segment length (URDF has no capsule element). Each arm ends in a ``*_flange`` link whose z axis
+points out of the tool (the gripper's approach) and y is its closing axis. After editing, rewrite
+the disabled pairs: ``python -m pipeline stage=robot_setup robot=<name>``.
 """
 
 from __future__ import annotations
 
+import logging
 import math
-import sys
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
+from pipeline import io
+from pipeline.config import Config
+from pipeline.errors import ConfigError
+from pipeline.paths import project_path
+
+log = logging.getLogger(__name__)
 D = math.pi / 180.0
 
 
@@ -487,13 +493,26 @@ def hrp5p() -> str:
     )
 
 
-def main() -> None:
-    for name, build in (("nextage", nextage), ("hrp2kai", hrp2kai), ("hrp5p", hrp5p)):
-        out = HERE / name / f"{name}.urdf"
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(build())
-        print(f"wrote {out}", file=sys.stderr)
+AUTHORED = {"nextage": nextage, "hrp2kai": hrp2kai, "hrp5p": hrp5p}
 
 
-if __name__ == "__main__":
-    main()
+def compute(name: str) -> str:
+    """The URDF text of authored robot ``name``."""
+    return AUTHORED[name]()
+
+
+def run(cfg: Config) -> None:
+    assert cfg.robot is not None
+    name = cfg.robot.name
+    if name not in AUTHORED:
+        raise ConfigError(
+            f"robot '{name}' is not authored here; authored robots are: {', '.join(AUTHORED)}"
+        )
+    path = project_path(cfg.robot.urdf)
+    text = compute(name)
+    if path.exists() and path.read_text() == text:
+        log.info("make_robots %s: %s is up to date", name, path)
+        return
+    with io.atomic_path(path) as tmp:
+        tmp.write_text(text)
+    log.info("make_robots %s: wrote %s", name, path)
