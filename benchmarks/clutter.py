@@ -6,9 +6,8 @@ same tasks for every K, each box clear of the task's initial and goal footprints
 motion-planned and checked by the independent validator, obstacles included), reading the
 offline tables from ``DIR`` (e.g. a clone built by ``benchmarks/rebuild.py --keep``; without it
 the offline stages run first into a scratch folder). Writes ``reports/benchmarks/clutter.json``
-and the report section ``reports/clutter.md`` with ``reports/figures/clutter.png``. ``--scale
-paper`` runs every stage at that scale and writes ``clutter_paper.{json,md,png}`` beside them
-instead.
+and, beside it, the report section ``clutter.md`` with its figure ``clutter.png``. ``--scale
+paper`` runs every stage at that scale and writes ``clutter_paper.{json,md,png}`` instead.
 """
 
 from __future__ import annotations
@@ -26,8 +25,8 @@ from machine import load, machine
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "reports/benchmarks/clutter.json"
-MD = ROOT / "reports/clutter.md"
-FIG = ROOT / "reports/figures/clutter.png"
+MD = ROOT / "reports/benchmarks/clutter.md"
+FIG = ROOT / "reports/benchmarks/clutter.png"
 OFFLINE = ("mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph")
 
 

@@ -1,4 +1,4 @@
-"""The published example robots end to end -> reports/examples.md, benchmarks/examples.json.
+"""The published example robots end to end -> reports/benchmarks/examples.{md,json}.
 
 ``python benchmarks/examples.py`` runs ``robot_setup`` and then every stage from ``mesh`` to
 ``queries`` for the robots of ``conf/robot/`` that come from ``example-robot-data`` unedited
@@ -21,7 +21,7 @@ from machine import load, machine, pipeline_run
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT_JSON = ROOT / "reports/benchmarks/examples.json"
-OUT_MD = ROOT / "reports/examples.md"
+OUT_MD = ROOT / "reports/benchmarks/examples.md"
 ROBOTS = ["talos", "dualpanda"]
 STAGES = ["mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph", "queries"]
 
