@@ -2,7 +2,8 @@
 # A group left null (object, robot, gripper) makes a stage run for every name in `dataset`.
 defaults:
   - base_config
-  - stage: mesh  # the stage to run: conf/stage/<name>.yaml
+  - stage: mesh  # the stage to run (conf/stage/<name>.yaml): the command line must name it
+  # (python -m pipeline refuses a run without stage=); mesh only fills compose() in tests
   # every stage's parameters, each in its own section (mesh.coacd_threshold=0.05, ...): the values
   # live only in conf/stage/<stage>.yaml, where dvc.yaml's params: sees them
   - stage@mesh: mesh

@@ -10,7 +10,7 @@ import sys
 import hydra
 from omegaconf import DictConfig
 
-from pipeline.cli import check_argv
+from pipeline.cli import check_argv, check_stage_given
 from pipeline.config import CONF_DIR, register_configs
 from pipeline.errors import PipelineError
 
@@ -44,7 +44,8 @@ examples:
 
 def usage() -> str:
     """``--help``: the stages and tools, the config groups with their choices, examples."""
-    from pipeline.config import GROUPS, group_options
+    from pipeline.cli import config_groups
+    from pipeline.config import group_options
     from pipeline.registry import STAGES, TOOLS
 
     width = max(len(n) for n in (*STAGES, *TOOLS))
@@ -56,13 +57,14 @@ def usage() -> str:
             lines.append(f"  {name:<{width}}  {c.doc}{axes}")
         lines.append("")
     lines.append("config groups (conf/<group>/<choice>.yaml):")
-    for group in GROUPS:
-        choices = "(stage names)" if group == "stage" else ", ".join(group_options(group))
-        lines.append(f"  {group:<8} {choices}")
+    for group in config_groups():
+        choices = "the stages and tools above" if group == "stage" else group_options(group)
+        lines.append(f"  {group:<8} {choices if isinstance(choices, str) else ', '.join(choices)}")
     lines += [
         "",
-        "A stage without object= (robot=, gripper=) runs for every name of dataset.* in",
-        "conf/config.yaml. Parameters of a stage: <stage>.<key>=value (conf/stage/<stage>.yaml).",
+        "stage= is required. A stage without object= (robot=, gripper=) runs for every name of",
+        "dataset.* in conf/config.yaml. Parameters of a stage: <stage>.<key>=value",
+        "(conf/stage/<stage>.yaml).",
         "",
         EXAMPLES,
     ]
@@ -75,6 +77,7 @@ def entry() -> None:
         return
     try:
         check_argv(sys.argv[1:])
+        check_stage_given(sys.argv[1:])
     except PipelineError as exc:
         _fail(exc)
     main()

@@ -1,7 +1,9 @@
-"""Check the command line before Hydra composes anything: config-group names and parameter keys.
+"""Check the command line before Hydra composes anything: the stage, config-group names and
+parameter keys.
 
 Hydra's own message for an unknown group option is a screenful, and ``+section.typo=1`` adds the
-typo silently; users get one line listing the valid names instead, and exit code 2.
+typo silently; users get one line listing the valid names instead, and exit code 2. A command
+without ``stage=`` is refused the same way (it would otherwise run the config's default stage).
 """
 
 from __future__ import annotations
@@ -10,9 +12,19 @@ import dataclasses
 from types import UnionType
 from typing import Any, Union, get_args, get_origin, get_type_hints
 
-from pipeline.config import Config, group_options
+from pipeline.config import CONF_DIR, Config, group_options
 from pipeline.errors import ConfigError
 from pipeline.registry import COMMANDS
+
+# flags after which Hydra prints something and runs no stage
+_NO_RUN_FLAGS = ("--cfg", "-c", "--info", "-i", "--shell-completion", "-sc", "--hydra-help")
+
+
+def config_groups() -> list[str]:
+    """The config groups: every folder of ``conf/`` holding ``<choice>.yaml`` files, ``stage``
+    first (read from ``conf/``, so a new group is listed and checked without code changes)."""
+    groups = sorted(p.name for p in CONF_DIR.iterdir() if p.is_dir() and any(p.glob("*.yaml")))
+    return sorted(groups, key=lambda g: g != "stage")
 
 
 def check_name(group: str, name: str) -> None:
@@ -22,8 +34,8 @@ def check_name(group: str, name: str) -> None:
 
 
 def check_argv(argv: list[str]) -> None:
-    """Validate ``group=name`` overrides of the groups we own (stage, object, robot, ...)."""
-    groups = {"stage", "object", "robot", "gripper", "scale", "compute"}
+    """Validate ``group=name`` overrides of every config group and the parameter keys."""
+    groups = set(config_groups())
     for arg in argv:
         if arg.startswith("-") or "=" not in arg:
             continue
@@ -32,6 +44,16 @@ def check_argv(argv: list[str]) -> None:
         if key in groups and value not in ("", "null"):
             check_name(key, value)
     check_keys(argv)
+
+
+def check_stage_given(argv: list[str]) -> None:
+    """A run must say which stage: ``python -m pipeline robot=hrp2kai`` is an error, not the
+    default stage for every object. ``--cfg``, ``--info`` (print, run nothing) need none."""
+    if any(a.split("=", 1)[0] in _NO_RUN_FLAGS for a in argv):
+        return
+    if not any(a.split("=", 1)[0].lstrip("+") == "stage" for a in argv if "=" in a):
+        stages = ", ".join(COMMANDS)
+        raise ConfigError(f"no stage given (stage=<name> ...); stages are: {stages}")
 
 
 def check_keys(argv: list[str]) -> None:

@@ -11,7 +11,12 @@ from tests.conftest import ROOT, run_cli
 
 @pytest.mark.parametrize(
     ("arg", "group"),
-    [("stage=bogus", "stage"), ("object=bogus", "object"), ("robot=bogus", "robot")],
+    [
+        ("stage=bogus", "stage"),
+        ("object=bogus", "object"),
+        ("robot=bogus", "robot"),
+        ("scene=bogus", "scene"),
+    ],
 )
 def test_unknown_name_one_line_exit_2(arg, group):
     r = run_cli(arg)
@@ -36,6 +41,62 @@ def test_help_lists_stages_tools_groups_and_examples():
         assert f"\n  {name} " in text
     assert "robot    dualpanda, hrp2kai, hrp5p, nextage, talos" in text and "examples:" in text
     assert "powered by Hydra" not in text
+
+
+def _conf_groups() -> list[str]:
+    from pipeline.config import CONF_DIR
+
+    return [p.name for p in CONF_DIR.iterdir() if p.is_dir() and any(p.glob("*.yaml"))]
+
+
+def test_help_lists_every_config_group_of_conf_with_its_choices():
+    from pipeline.__main__ import usage
+    from pipeline.config import CONF_DIR
+
+    text = usage()
+    groups = _conf_groups()
+    assert {"stage", "scene", "motion", "compute"} <= set(groups)
+    for group in groups:
+        line = next((ln for ln in text.splitlines() if ln.startswith(f"  {group} ")), None)
+        assert line is not None, f"--help omits the config group {group}"
+        if group != "stage":
+            for choice in (p.stem for p in (CONF_DIR / group).glob("*.yaml")):
+                assert choice in line, (group, choice)
+
+
+def test_every_group_rejects_an_unknown_choice_listing_the_valid_ones():
+    from pipeline.cli import check_argv
+    from pipeline.config import group_options
+    from pipeline.errors import ConfigError
+
+    for group in _conf_groups():
+        with pytest.raises(ConfigError, match=f"^unknown {group} 'bogus'; valid {group} names"):
+            check_argv(["stage=mesh", f"{group}=bogus"])
+    with pytest.raises(ConfigError) as exc:
+        check_argv(["stage=plan", "scene=shelff"])
+    assert str(exc.value).endswith(", ".join(group_options("scene")))
+
+
+def test_a_command_without_stage_is_refused_listing_the_stages():
+    from pipeline.cli import check_stage_given
+    from pipeline.errors import ConfigError
+    from pipeline.registry import COMMANDS
+
+    for argv in (["robot=hrp2kai"], [], ["object=ttube", "mesh.coacd_threshold=0.05"]):
+        with pytest.raises(ConfigError, match=r"^no stage given") as exc:
+            check_stage_given(argv)
+        assert str(exc.value).endswith(", ".join(COMMANDS))
+        assert exc.value.exit_code == 2
+    check_stage_given(["--cfg", "job", "object=ttube"])  # prints the config, runs nothing
+    check_stage_given(["+stage=mesh", "object=ttube"])
+
+
+def test_no_stage_exits_2_with_one_line_and_runs_nothing(tmp_path):
+    r = run_cli("robot=hrp2kai", tmp_path=tmp_path)
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines() == [r.stderr.strip()]
+    assert r.stderr.startswith("error: no stage given") and "mesh, placements" in r.stderr
+    assert not (tmp_path / "processed").exists()
 
 
 def test_help_and_cfg_job():
