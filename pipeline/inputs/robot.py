@@ -27,7 +27,7 @@ from pipeline import io
 from pipeline.config import ComputeConfig, GripperConfig, RobotConfig
 from pipeline.errors import ConfigError, RobotModelError
 from pipeline.robot.cell import CellPart, compose, drop_collisions
-from pipeline.robot.collision import TableSpec
+from pipeline.robot.collision_scene import TableSpec
 from pipeline.robot.gripper import Gripper, flange_T_tcp, rpy_to_matrix
 from pipeline.robot.hand import hand_gripper
 from pipeline.robot.meshes import resolve, search_dirs, with_resolved_meshes

@@ -18,7 +18,7 @@ from pipeline import io
 from pipeline.config import Config, ObstacleConfig, SceneConfig
 from pipeline.errors import ConfigError, InputError
 from pipeline.paths import project_path
-from pipeline.robot.collision import TableSpec, obstacle_shape
+from pipeline.robot.collision_scene import TableSpec, obstacle_shape
 from pipeline.robot.gjk import tight_gjk
 from pipeline.robot.gripper import convex_shape
 from pipeline.robot.obstacles import KINDS, Obstacle, pose

@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.robot.chain import fk
-from pipeline.robot.collision import CATEGORIES, OK, STATUS_DTYPE, CollisionScene, TableSpec
+from pipeline.robot.collision import CATEGORIES, OK, STATUS_DTYPE, CollisionScene
+from pipeline.robot.collision_scene import TableSpec
 from pipeline.robot.gripper import Gripper
 from pipeline.robot.ik import IKParams, IKSolver
 from pipeline.robot.model import Arm, RobotModel

@@ -113,10 +113,10 @@ def test_object_broad_phase_drops_no_collision(
     robots: dict[str, Robot], name: str, max_near: float, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """``check`` with an object (held, or resting near the TCP) equals coal on every row."""
-    from pipeline.robot import collision
+    from pipeline.robot import collision_objects
 
-    monkeypatch.setattr(collision, "MAX_NEAR_FRACTION", max_near)
-    monkeypatch.setattr(collision, "PROBE_ROWS", 64)
+    monkeypatch.setattr(collision_objects, "MAX_NEAR_FRACTION", max_near)
+    monkeypatch.setattr(collision_objects, "PROBE_ROWS", 64)
     import trimesh
 
     robot = robots[name]
