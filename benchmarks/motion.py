@@ -45,7 +45,7 @@ from pipeline.inputs.mesh import load_mesh_outputs  # noqa: E402
 from pipeline.inputs.robot import load_robot  # noqa: E402
 from pipeline.motion.planner import SegmentChecker, plan_motion  # noqa: E402
 from pipeline.motion.segments import Grip, KeyStep, Segment  # noqa: E402
-from pipeline.motion.validate import validate  # noqa: E402
+from pipeline.motion.validator.verdict import validate  # noqa: E402
 from pipeline.vocab import MOTION_PLANNERS as PLANNERS  # noqa: E402
 
 SHAPES = ("transfer", "regrasp", "handover")

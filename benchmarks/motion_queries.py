@@ -47,7 +47,7 @@ UPSTREAM = ("mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph"
 PHASES = {  # profile_per_plan_s: phase -> (module path, function) of pipeline code
     "plan_segment": ("pipeline/motion/planner.py", "plan_segment"),
     "final_check": ("pipeline/motion/planner.py", "path_status"),
-    "validator": ("pipeline/motion/validate.py", "validate"),
+    "validator": ("pipeline/motion/validator/verdict.py", "validate"),
     "replan_search": ("pipeline/motion/replanning.py", "replan"),
     "task_motion": ("pipeline/motion/replanning.py", "plan_task_motion"),
 }

@@ -18,7 +18,7 @@ from pipeline.errors import InputError
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.robot import load_robot
 from pipeline.inputs.scene import load_scene, robot_in_scene
-from pipeline.motion.validate import trajectory_from_frame
+from pipeline.motion.validator.trajectory import trajectory_from_frame
 from pipeline.report.scene import PlanView, SceneModel
 
 

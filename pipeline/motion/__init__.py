@@ -7,7 +7,9 @@ key configurations and the segments between    :mod:`~pipeline.motion.segments`
 DD-RRT-Connect (ours) and OMPL RRTConnect      :mod:`~pipeline.motion.ddrrt`
 one segment's motion, a whole plan's motion    :mod:`~pipeline.motion.planner`
 Alg. 1: block the failed edge, search again    :mod:`~pipeline.motion.replanning`
-the validator every counted trajectory passes  :mod:`~pipeline.motion.validate`
+the motion config (resolutions, limits)        :mod:`~pipeline.motion.params`
+the validator every counted trajectory passes  :mod:`~pipeline.motion.validator` (a package:
+                                               its own URDF model, the walk, the verdict)
 =============================================  ===========================================
 """
 
@@ -26,7 +28,8 @@ if TYPE_CHECKING:
         plan_with_replanning,
     )
     from pipeline.motion.segments import Grip, KeyStep, Segment, expand, key_steps
-    from pipeline.motion.validate import Trajectory, Validation
+    from pipeline.motion.validator.trajectory import Trajectory
+    from pipeline.motion.validator.verdict import Validation
 
 # Loaded on first use, so that ``pipeline.config`` can import ``motion.params`` without
 # pinocchio and coal (the command line's help and errors stay fast).
@@ -44,10 +47,10 @@ _EXPORTS = {
     "Segment": "segments",
     "expand": "segments",
     "key_steps": "segments",
-    "Trajectory": "validate",
-    "Validation": "validate",
+    "Trajectory": "validator.trajectory",
+    "Validation": "validator.verdict",
 }
-# the validator is pipeline.motion.validate.validate (the module shares its name)
+# the validator is pipeline.motion.validator.verdict.validate
 __all__ = [
     "Grip",
     "KeyStep",

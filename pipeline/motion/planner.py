@@ -10,8 +10,8 @@
   segments as straight TCP lines (IK along the line, collision and joint-continuity checks);
   events (grasp / release / preshape) as a check of the jaw moving.
 * :func:`plan_motion`: every segment of a plan (:func:`pipeline.motion.segments.expand`) and
-  the :class:`~pipeline.motion.validate.Trajectory`, or the first blocked segment and the
-  transition to blacklist. :func:`plan_with_replanning`: Alg. 1 around it.
+  the :class:`~pipeline.motion.validator.trajectory.Trajectory`, or the first blocked segment
+  and the transition to blacklist. :func:`plan_with_replanning`: Alg. 1 around it.
 
 Deterministic for a seed: each segment reseeds OMPL's RNG and a numpy generator from
 ``(seed, segment index)``, so a segment's result does not depend on the ones before it.
@@ -30,7 +30,7 @@ from scipy.spatial.transform import Rotation, Slerp
 from pipeline.motion.ddrrt import DDRRTParams, ddrrt_connect, rrt_connect
 from pipeline.motion.params import MotionParams
 from pipeline.motion.segments import KeyStep, Segment, build_trajectory, expand
-from pipeline.motion.validate import Trajectory
+from pipeline.motion.validator.trajectory import Trajectory
 from pipeline.regrasp.blacklist import Transition
 from pipeline.robot.ik import IKParams
 from pipeline.robot.robot import Robot

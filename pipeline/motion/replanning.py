@@ -18,7 +18,7 @@ import numpy as np
 
 from pipeline.motion.planner import MotionParams, MotionResult, plan_motion
 from pipeline.motion.segments import Grip, key_steps
-from pipeline.motion.validate import Validation, validate
+from pipeline.motion.validator.verdict import Validation, validate
 from pipeline.regrasp import search
 from pipeline.regrasp.blacklist import Blacklist, Transition, grip_edges
 from pipeline.regrasp.kinds import ARM_NAMES, NodeKind

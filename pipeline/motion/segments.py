@@ -38,7 +38,7 @@ from typing import Protocol
 
 import numpy as np
 
-from pipeline.motion.validate import NONE, Trajectory
+from pipeline.motion.validator.trajectory import NONE, Trajectory
 from pipeline.regrasp.blacklist import Transition, handover_carry
 from pipeline.regrasp.steps import Step
 from pipeline.vocab import ARM_NAMES

@@ -17,7 +17,7 @@ import numpy as np
 import trimesh
 from matplotlib.figure import Figure
 
-from pipeline.motion.validate import Trajectory
+from pipeline.motion.validator.trajectory import Trajectory
 from pipeline.report.geometry import colour, legend_handles, legend_keys, shape_mesh
 from pipeline.robot.robot import Robot
 

@@ -20,7 +20,7 @@ import trimesh
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from pipeline.motion.validate import Trajectory
+from pipeline.motion.validator.trajectory import Trajectory
 from pipeline.report.geometry import COLOURS, legend_handles, legend_keys
 from pipeline.report.scene import Part, PlanView, draw, draw_box, scene_limits, states_along
 

@@ -56,7 +56,7 @@ from pipeline.inputs.online import (
 )
 from pipeline.inputs.robot import load_robot
 from pipeline.motion.replanning import GripIndex, TaskMotion, plan_task_motion
-from pipeline.motion.validate import trajectory_frame
+from pipeline.motion.validator.trajectory import trajectory_frame
 from pipeline.parallel import fingerprint, map_chunks
 from pipeline.progress import progress, show_progress
 from pipeline.regrasp.partial import (

@@ -12,7 +12,7 @@ import trimesh
 from pipeline.feasibility.grips import KeyPoseParams, handover_feasibility, table_feasibility
 from pipeline.inputs.robot import load_robot
 from pipeline.motion.segments import Grip, KeyStep, Segment
-from pipeline.motion.validate import validate
+from pipeline.motion.validator.verdict import validate
 from pipeline.regrasp.blacklist import Transition
 from tests.conftest import make_config, section
 

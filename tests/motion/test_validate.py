@@ -1,5 +1,5 @@
 """The plan validator accepts planned trajectories and rejects corrupted ones, with a reason;
-its collision model (pipeline/motion/independent.py) is checked against its own oracles."""
+its collision model (pipeline/motion/validator/model.py) is checked against its own oracles."""
 
 from __future__ import annotations
 
@@ -10,15 +10,11 @@ import numpy as np
 import pytest
 
 from pipeline import io
-from pipeline.motion.independent import collision_model, gripper_boxes
 from pipeline.motion.planner import plan_motion
-from pipeline.motion.validate import (
-    Trajectory,
-    ValidateParams,
-    trajectory_frame,
-    trajectory_from_frame,
-    validate,
-)
+from pipeline.motion.validator.model import collision_model
+from pipeline.motion.validator.shapes import gripper_boxes
+from pipeline.motion.validator.trajectory import Trajectory, trajectory_frame, trajectory_from_frame
+from pipeline.motion.validator.verdict import ValidateParams, validate
 from pipeline.robot.gripper import tcp_T_shapes
 from tests.motion.conftest import (
     FAST,
@@ -278,14 +274,15 @@ def test_clearance_below_the_margin_warns_only():
 
 
 def test_checker_is_independent_of_the_planners_collision_code(monkeypatch):
-    """No import of pipeline.robot.collision, and validation never calls the Robot's checks."""
+    """No import of the planner's collision code (pipeline.robot.collision and the modules it
+    is made of, its pair filter, the Robot), and validation never calls the Robot's checks."""
     import subprocess
     import sys
 
     code = (
-        "import sys, pipeline.motion.independent, pipeline.motion.validate; "
-        "bad = [m for m in sys.modules if m in "
-        "('pipeline.robot.collision', 'pipeline.robot.pairs', 'pipeline.robot.robot')]; "
+        "import sys, pipeline.motion.validator.verdict; "
+        "bad = [m for m in sys.modules if m.startswith('pipeline.robot.collision') or m in "
+        "('pipeline.robot.pairs', 'pipeline.robot.robot')]; "
         "assert not bad, bad"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
@@ -351,7 +348,7 @@ def test_the_object_is_its_mesh_not_its_hull():
     import coal
     import trimesh
 
-    from pipeline.motion.independent import convex_hull, mesh_model
+    from pipeline.motion.validator.shapes import convex_hull, mesh_model
 
     bars = [
         trimesh.creation.box(
@@ -413,7 +410,8 @@ def _reference_check(model, T, active, counted, within, tol):  # noqa: ANN001, A
     searchsorted): the numba bounds and the Python walk that replaced it must agree."""
     import coal
 
-    from pipeline.motion.independent import StateCheck, _tf
+    from pipeline.motion.validator.model import StateCheck
+    from pipeline.motion.validator.shapes import coal_tf
 
     radius = np.array([s.radius for s in model.shapes])
     centre = np.array([s.centre for s in model.shapes])
@@ -433,7 +431,7 @@ def _reference_check(model, T, active, counted, within, tol):  # noqa: ANN001, A
     def dist(s: int, p: int) -> float:
         a, b = model.pairs[p]
         res.clear()
-        return float(model._functors[p](_tf(T[s, a]), _tf(T[s, b]), req, res))
+        return float(model._functors[p](coal_tf(T[s, a]), coal_tf(T[s, b]), req, res))
 
     exact = np.full(lb.shape, np.nan)
     near = lb < within

@@ -13,7 +13,7 @@ import trimesh
 
 from pipeline.inputs.robot import load_robot
 from pipeline.inputs.scene import load_scene, robot_in_scene
-from pipeline.motion.validate import Trajectory
+from pipeline.motion.validator.trajectory import Trajectory
 from pipeline.report import geometry
 from pipeline.report.scene import Part, PlanView, SceneModel, clip_parts, robot_figure
 from pipeline.report.strips import strip_figure

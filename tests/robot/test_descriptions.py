@@ -16,7 +16,8 @@ from omegaconf import OmegaConf
 from pipeline.config import CONF_DIR, GripperConfig
 from pipeline.errors import ConfigError
 from pipeline.inputs.robot import build_from_config, description_path, own_hands, same_gripper
-from pipeline.motion.independent import CollisionModel, _maker_disabled
+from pipeline.motion.validator.model import CollisionModel
+from pipeline.motion.validator.urdf import maker_disabled
 from pipeline.robot.cell import CellPart, compose, drop_collisions
 from pipeline.robot.gripper import flange_T_tcp, rpy_to_matrix
 
@@ -117,7 +118,7 @@ def test_validator_reads_the_makers_srdf_with_the_cell_prefix(tmp_path: Path) ->
     srdf.write_text(
         '<robot name="a"><disable_collisions link1="l5" link2="ft" reason="Never"/></robot>'
     )
-    assert _maker_disabled(((str(srdf), "r_"),)) == {frozenset(("r_l5", "r_ft"))}
+    assert maker_disabled(((str(srdf), "r_"),)) == {frozenset(("r_l5", "r_ft"))}
     robot = load("dualpanda")
     assert [p for _, p in robot.srdf_sources] == ["r_", "l_"]
 

@@ -142,7 +142,8 @@ def test_online_timings_per_task(queries):
 def test_a_stored_trajectory_passes_a_second_validation(queries):
     from pipeline.inputs.mesh import load_mesh_outputs
     from pipeline.inputs.robot import load_robot
-    from pipeline.motion.validate import trajectory_from_frame, validate
+    from pipeline.motion.validator.trajectory import trajectory_from_frame
+    from pipeline.motion.validator.verdict import validate
 
     cfg, tasks, results, _, _ = queries
     d = catalog.output_dir(cfg, "queries", robot="nextage", object="ttube")

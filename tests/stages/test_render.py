@@ -20,7 +20,7 @@ from pipeline.inputs.plan_view import load_plan
 from pipeline.inputs.robot import load_robot
 from pipeline.motion.planner import plan_segment
 from pipeline.motion.segments import Segment, build_trajectory
-from pipeline.motion.validate import trajectory_frame
+from pipeline.motion.validator.trajectory import trajectory_frame
 from pipeline.report.strips import keyframe_rows
 from tests.conftest import make_config, run_cli, run_stage
 
