@@ -7,6 +7,8 @@ node and edge kinds, planner inputs            :mod:`~pipeline.regrasp.kinds`
 the super regrasp graph (compact, hub nodes)   :mod:`~pipeline.regrasp.super_graph`
 its contraction for fast search                :mod:`~pipeline.regrasp.search_graph`
 the five connections, Dijkstra, conditions     :mod:`~pipeline.regrasp.search`
+Alg. 1's blacklist: the exact transitions a    :mod:`~pipeline.regrasp.blacklist`
+failed motion removes, honoured in the search
 partial graphs G_i / G_g of a task, solve      :mod:`~pipeline.regrasp.partial`
 a path as pick / transfer / regrasp / place    :mod:`~pipeline.regrasp.steps`
 =============================================  ===========================================

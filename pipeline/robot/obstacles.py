@@ -3,7 +3,7 @@
 The offline stages know only the robot and its table; a scene (``conf/scene/<name>.yaml``,
 loaded by :mod:`pipeline.inputs.scene`) adds obstacles and may change the table at query time.
 An :class:`Obstacle` is plain data (numpy, metres), so the planner's collision scene
-(:mod:`pipeline.robot.collision`), the independent validator (:mod:`pipeline.motion.independent`)
+(:mod:`pipeline.robot.collision`), the independent validator (:mod:`pipeline.motion.validator`)
 and the pictures each build their own geometry from it.
 
 :func:`random_boxes` draws seeded boxes on a table for the clutter experiments: each box stands
