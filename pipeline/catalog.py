@@ -38,6 +38,7 @@ class Entry:
 
 
 _O, _RO, _GO = ("object",), ("robot", "object"), ("gripper", "object")
+_ROT = ("robot", "object", "task")
 TABLES: dict[str, Entry] = {
     "objects": Entry("mesh", _O, "objects.parquet"),
     "convex_parts": Entry("mesh", _O, "convex_parts.parquet"),
@@ -52,7 +53,7 @@ TABLES: dict[str, Entry] = {
     "handover_pairs": Entry("handover", _RO, "handover_pairs.parquet"),
     "nodes": Entry("graph", _RO, "nodes.parquet"),
     "edges": Entry("graph", _RO, "edges.parquet"),
-    "plan": Entry("plan", _RO, "plan.parquet"),
+    "plan": Entry("plan", _ROT, "plan.parquet"),  # task: the plan tool's task_key
     "tasks": Entry("queries", _RO, "tasks.parquet"),
     "results": Entry("queries", _RO, "results.parquet"),
     "plans": Entry("queries", _RO, "plans.parquet"),
@@ -60,7 +61,10 @@ TABLES: dict[str, Entry] = {
     "online_timings": Entry("queries", _RO, "", under="reports"),
 }
 # files of a stage's output folder that are not tables
-FILES: dict[str, Entry] = {"mesh.stl": Entry("mesh", _O, "mesh.stl")}
+FILES: dict[str, Entry] = {
+    "mesh.stl": Entry("mesh", _O, "mesh.stl"),
+    "plan.png": Entry("plan", _ROT, "plan.png"),  # the plan's keyframe strip
+}
 
 
 def _key(cfg: Config, axis: str, keys: dict[str, str]) -> str:

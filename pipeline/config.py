@@ -347,6 +347,7 @@ class TaskConfig:
     goal: list[float] | None = MISSING
     planner: str = MISSING  # single | dual | auto
     condition: str | None = MISSING  # ir-gr | il-gl | ir-gl | il-gr | null (any arms)
+    motion: bool = MISSING  # plan and validate the plan's motion (Alg. 1) and draw it
 
 
 @dataclass

@@ -9,7 +9,7 @@ from pipeline import catalog, schemas
 from pipeline.registry import STAGES, TOOLS
 from tests.conftest import ROOT, imports_of, make_config, module_file
 
-PURE = ("geometry", "robot", "feasibility", "regrasp", "motion", "report")
+PURE = ("geometry", "robot", "feasibility", "regrasp", "motion", "online", "report")
 # what a pure package may not import: configs, files, the command line, the stages
 IMPURE = (
     "pipeline.config",

@@ -23,10 +23,11 @@ from pipeline.inputs.robot import online_threads, robot_with_object
 from pipeline.inputs.scene import Scene, load_scene, robot_in_scene
 from pipeline.memory import MEMORY_FIX, check_memory
 from pipeline.motion.replanning import ArmGrips, GripIndex
+from pipeline.online.cell import Cell
 from pipeline.regrasp.kinds import EdgeKind, Grips, HandoverPairs, NodeKind
-from pipeline.regrasp.partial import ObjectGrasps, TaskPose, partial_graph
 from pipeline.regrasp.search import build_search_graphs
 from pipeline.regrasp.search_graph import SearchGraph
+from pipeline.regrasp.task_graphs import ObjectGrasps, TaskPose, partial_graph
 from pipeline.robot.gripper import Gripper
 from pipeline.robot.robot import Robot
 from pipeline.vocab import OK
@@ -39,13 +40,12 @@ HAND_COLS = ("src", "dst")  # what the rebuild reads of the edges table
 
 
 @dataclass
-class OnlineInputs:
-    """Everything online planning of one robot x object needs, loaded once."""
+class OnlineInputs(Cell):
+    """Everything online planning of one robot x object needs, loaded once: the cell
+    (:class:`~pipeline.online.cell.Cell`: robot in the scene, object, its parts, IK schedule),
+    the search graphs, the table, the graph's poses and the scene."""
 
-    robot: Robot
     graphs: dict[str, SearchGraph]
-    obj: ObjectGrasps
-    params: KeyPoseParams
     table: TableConfig  # the scene's table (the robot's unless the scene changes it)
     pose_T: np.ndarray  # (n, 4, 4) the graph's table poses (poses.world_T_obj)
     handover_T: np.ndarray  # (h, 4, 4) hand-over poses
@@ -114,6 +114,7 @@ def load_task_inputs(cfg: Config) -> OnlineInputs:
         graphs={},
         obj=obj,
         params=params,
+        parts=parts,
         table=table if scene.table != base.table else cfg.robot.table,
         pose_T=np.zeros((0, 4, 4)),
         handover_T=np.zeros((0, 4, 4)),
@@ -129,12 +130,6 @@ def warm_up(robot: Robot, obj: ObjectGrasps, params: KeyPoseParams, xy: list[flo
         tiny = replace(obj, accessible=np.isin(np.arange(obj.accessible.shape[1]), g)[None])
         pose = TaskPose(0, float(xy[0]), float(xy[1]), 0.0)
         partial_graph(robot, replace(tiny, table_T_obj=obj.table_T_obj[[pid]]), pose, params)
-
-
-def table_bounds(table: TableConfig, margin_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """(lo, hi) xy corners of the table top inset by ``margin_m``: (2,) each, metres."""
-    centre, half = np.asarray(table.center_xy_m), np.asarray(table.size_xy_m) / 2.0 - margin_m
-    return centre - half, centre + half
 
 
 def load_search_graphs(cfg: Config) -> dict[str, SearchGraph]:

@@ -22,8 +22,8 @@ from pipeline.motion.validator.verdict import Validation, validate
 from pipeline.regrasp import search
 from pipeline.regrasp.blacklist import Blacklist, Transition, grip_edges
 from pipeline.regrasp.kinds import ARM_NAMES, NodeKind
-from pipeline.regrasp.partial import ObjectGrasps, PartialGraph, make_query, rest_failure
 from pipeline.regrasp.search import PlanResult, SearchGraph
+from pipeline.regrasp.task_graphs import ObjectGrasps, PartialGraph, make_query, rest_failure
 from pipeline.robot.robot import Robot
 
 log = logging.getLogger(__name__)

@@ -6,8 +6,8 @@ An :class:`Obstacle` is plain data (numpy, metres), so the planner's collision s
 (:mod:`pipeline.robot.collision`), the independent validator (:mod:`pipeline.motion.validator`)
 and the pictures each build their own geometry from it.
 
-:func:`random_boxes` draws seeded boxes on a table for the clutter experiments: each box stands
-on the table top and keeps clear of given discs (the task's initial and goal footprints).
+The clutter experiments' random boxes on a table are drawn by
+:func:`pipeline.online.tasks.random_boxes`.
 """
 
 from __future__ import annotations
@@ -73,45 +73,3 @@ def disc_overlaps(ob: Obstacle, xy: np.ndarray, radius_m: float, below_z: float)
     dx = max(lo[0] - xy[0], 0.0, xy[0] - hi[0])
     dy = max(lo[1] - xy[1], 0.0, xy[1] - hi[1])
     return bool(np.hypot(dx, dy) < radius_m)
-
-
-def random_boxes(
-    rng: np.random.Generator,
-    table_center_xy: tuple[float, float],
-    table_size_xy: tuple[float, float],
-    table_height_m: float,
-    k: int,
-    keep_clear: list[tuple[np.ndarray, float]],
-    size_range_m: tuple[float, float] = (0.03, 0.08),
-    height_range_m: tuple[float, float] = (0.04, 0.15),
-    max_tries: int = 200,
-) -> list[Obstacle]:
-    """``k`` boxes standing on the table top (random size, position and yaw), each clear of the
-    discs ``keep_clear`` [(xy (2,), radius m)] and of the other boxes' bounds. Fewer than ``k``
-    when the table is too full (after ``max_tries`` draws per box)."""
-    out: list[Obstacle] = []
-    cx, cy = table_center_xy
-    sx, sy = table_size_xy
-    for i in range(k):
-        for _ in range(max_tries):
-            size = (*rng.uniform(*size_range_m, 2), rng.uniform(*height_range_m))
-            xy = rng.uniform([cx - sx / 2, cy - sy / 2], [cx + sx / 2, cy + sy / 2])
-            yaw = rng.uniform(-np.pi, np.pi)
-            T = pose((xy[0], xy[1], table_height_m + size[2] / 2.0), (0.0, 0.0, yaw))
-            box = Obstacle(f"box{i}", "box", T, (float(size[0]), float(size[1]), float(size[2])))
-            lo, hi = box.bounds()
-            inside = lo[0] >= cx - sx / 2 and hi[0] <= cx + sx / 2
-            inside &= lo[1] >= cy - sy / 2 and hi[1] <= cy + sy / 2
-            if not inside:
-                continue
-            if any(disc_overlaps(box, c, r, np.inf) for c, r in keep_clear):
-                continue
-            if any(_bounds_overlap(box.bounds(), o.bounds()) for o in out):
-                continue
-            out.append(box)
-            break
-    return out
-
-
-def _bounds_overlap(a: np.ndarray, b: np.ndarray) -> bool:
-    return bool(np.all(a[0] <= b[1]) and np.all(b[0] <= a[1]))

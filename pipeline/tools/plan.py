@@ -1,4 +1,4 @@
-"""``plan`` stage: plan one task and print it.
+"""``plan`` tool: plan one task, print it and draw it.
 
     python -m pipeline stage=plan robot=nextage object=ttube \\
         task.init=[0,0.40,-0.10,0.0] task.goal=[1,0.45,0.12,1.57] task.planner=auto
@@ -6,47 +6,59 @@
 A task pose is ``[placement_id, x, y, yaw]`` (metres, radians, world frame), anywhere on the
 table. ``task.planner``: single | dual | auto; ``task.condition``: ir-gr | il-gl | ir-gl | il-gr
 or null (any arms). Reads the graph (``graph/<robot>/<object>``), the placements, the grasps
-and their table clearance (``poses``), the table and hand-over poses; computes G_i and G_g online
-and searches. Prints the plan (pick / transfer / regrasp / hand-over / place, arm, grasp, pose)
-and writes ``data/processed/plan/<robot>/<object>/plan.parquet``.
+and their table clearance (``poses``), the table and hand-over poses, and solves the task as the
+``queries`` stage solves each of its tasks (:func:`pipeline.online.solve.solve`): G_i and G_g
+online, the search, and with ``task.motion`` (on by default) the motion of the plan (Alg. 1:
+a blocked segment removes its edge and the graph is searched again) and its validation; with it
+off and a scene with obstacles, the plan's grips are checked against them instead.
+
+Prints the plan (pick / transfer / regrasp / hand-over / place, arm, grasp, pose), the online
+timings and the motion's verdict (and the plan Alg. 1 ended with, when it replanned), and writes
+``data/processed/plan/<robot>/<object>/<task>/``: ``plan.parquet`` (the executed plan's steps)
+and, for a validated trajectory, ``plan.png`` (its keyframe strip, drawn as the ``render``
+stage draws one: :mod:`pipeline.report.strips`, ``render.n_keyframes`` and ``render.dpi``).
+``<task>`` names the task (:func:`task_key`: planner, condition, both poses, and the scene
+unless empty), so planning another task never overwrites this one's outputs, and planning the
+same task again replaces them.
 
 Outcomes: a plan (exit 0); no plan (``no plan: <reason>`` on stdout, exit 0: an unreachable task,
-or one whose object touches the robot at rest at either pose, is data, not an error; an older
-``plan.parquet`` is removed so none is mistaken for this task's); a bad task (placement id out
-of range, pose off the table, unknown planner/condition): one line ``error: ...`` and exit 2.
+or one whose object touches the robot at rest at either pose, is data, not an error; the task's
+older outputs are removed so none is mistaken for this run's); a bad task (placement id out of
+range, pose off the table, unknown planner/condition): one line ``error: ...`` and exit 2.
 """
 
 from __future__ import annotations
 
 import logging
 import math
-from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import trimesh
 
 from pipeline import catalog, io
 from pipeline.columns import steps_frame
-from pipeline.config import Config, TableConfig
+from pipeline.config import Config, TaskConfig
 from pipeline.errors import ConfigError
 from pipeline.inputs.mesh import load_mesh_outputs
-from pipeline.inputs.online import grip_index, load_online, table_bounds
+from pipeline.inputs.online import OnlineInputs, grip_index, load_online
 from pipeline.inputs.scene import blocking_obstacle
-from pipeline.motion.replanning import search_in_scene
-from pipeline.regrasp.partial import (
-    TaskPlan,
-    TaskPose,
-    partial_graphs,
-    rest_failure,
-    solve,
-    step_poses,
-)
-from pipeline.regrasp.search import graph_key
+from pipeline.online.search import TaskPlan, step_poses
+from pipeline.online.solve import MotionInputs, Row, Solved, solve
+from pipeline.online.tasks import Task, table_bounds
+from pipeline.regrasp.search import PlanResult
 from pipeline.regrasp.steps import format_plan
+from pipeline.regrasp.task_graphs import TaskPose, rest_failure
+from pipeline.report.scene import PlanView, SceneModel
+from pipeline.report.strips import keyframe_rows, strip_figure
+from pipeline.robot.collision_scene import TableSpec
 from pipeline.vocab import ARM_NAMES, CONDITIONS, PLANNERS, START_IN_COLLISION
 
 log = logging.getLogger(__name__)
 
 
 def parse_task_pose(
-    values: list[float] | None, which: str, n_placements: int, table: TableConfig
+    values: list[float] | None, which: str, n_placements: int, table: TableSpec
 ) -> TaskPose:
     """``task.<which>`` as a TaskPose; a :class:`ConfigError` naming what is wrong."""
     if values is None:
@@ -73,10 +85,23 @@ def check_planner(planner: str, condition: str | None) -> None:
         raise ConfigError(f"unknown condition '{condition}'; conditions are: {valid}, null")
 
 
-def summary(tp: TaskPlan) -> str:
+def task_key(task: TaskConfig, scene: str = "empty") -> str:
+    """The folder of a task's outputs: ``<planner>_<condition|any>_<init>_to_<goal>`` with a
+    pose as ``<placement>_<x>_<y>_<yaw>`` (shortest round-trip decimals), then ``_in_<scene>``
+    unless the scene is empty; e.g. ``auto_ir-gl_3_0.4_-0.1_0.0_to_2_0.45_0.12_1.57``."""
+
+    def pose(values: list[float] | None) -> str:
+        pid, *rest = values or [0.0, 0.0, 0.0, 0.0]
+        return "_".join([str(int(pid)), *(repr(float(v)) for v in rest)])
+
+    key = f"{task.planner}_{task.condition or 'any'}_{pose(task.init)}_to_{pose(task.goal)}"
+    return key if scene == "empty" else f"{key}_in_{scene}"
+
+
+def summary(tp: TaskPlan | PlanResult, planner: str, condition: str | None) -> str:
     """One line: planner, condition, counts, arms, cost."""
-    r = tp.result
-    head = f"{tp.planner} planner, condition {tp.condition or 'any'}"
+    r = tp.result if isinstance(tp, TaskPlan) else tp
+    head = f"{planner} planner, condition {condition or 'any'}"
     if not r.success:
         return f"{head}: no plan"
     arms = "+".join(ARM_NAMES[a] for a in r.arms_used)
@@ -94,62 +119,134 @@ def timing_line(t: dict[str, float]) -> str:
     )
 
 
+def motion_line(row: Row) -> str:
+    """One line: the motion's verdict (validated, replans, duration, clearance) or its failure."""
+    m = row.motion
+    assert m is not None
+    out = m.outcome
+    if not m.success:
+        return f"motion: {row.failure()}"
+    assert out.motion is not None and out.motion.trajectory is not None and m.validation
+    traj = out.motion.trajectory
+    return (
+        f"motion: validated, {out.n_replans} replan(s), {traj.segment.max() + 1} segments, "
+        f"{len(traj)} waypoints, planned in {out.motion_s:.2f} s; "
+        f"clearance {m.validation.min_clearance_m * 1e3:.1f} mm"
+    )
+
+
+def blocked(inputs: OnlineInputs, init: TaskPose, goal: TaskPose) -> str | None:
+    """Why the task cannot start or end (an obstacle at a pose, the object touching the robot
+    at rest), or None."""
+    if inputs.scene is not None and inputs.scene.obstacles:
+        for name, pose in (("initial", init), ("goal", goal)):
+            hit = blocking_obstacle(inputs.scene, inputs.parts, inputs.obj.world_T_obj(pose))
+            if hit is not None:
+                return f"{name} pose blocked by {hit}"
+    T_init, T_goal = (inputs.obj.world_T_obj(p) for p in (init, goal))
+    failure = rest_failure(inputs.robot, inputs.obj.name, T_init, T_goal)
+    if failure is not None:  # every plan starts and ends at rest: no motion could
+        name = "initial" if failure == START_IN_COLLISION else "goal"
+        return f"the object at the {name} pose touches the robot at rest"
+    return None
+
+
+def solve_task(cfg: Config, inputs: OnlineInputs, task: Task) -> tuple[Solved, trimesh.Trimesh]:
+    """The task solved with ``cfg.task.planner`` (and its motion with ``task.motion``); the
+    object's mesh, for drawing."""
+    assert cfg.object is not None
+    scene = inputs.scene is not None and bool(inputs.scene.obstacles)
+    mesh = load_mesh_outputs(cfg, cfg.object.name).mesh
+    index = grip_index(cfg, inputs) if cfg.task.motion or scene else None
+    motion = None
+    if cfg.task.motion and index is not None:
+        vertices = np.asarray(mesh.vertices, dtype=np.float64)
+        motion = MotionInputs(index, cfg.motion, vertices, np.asarray(mesh.faces, np.int64))
+    planners = [cfg.task.planner]
+    solved = solve(task, inputs, inputs.graphs, planners, motion, cfg.seed, index=index)
+    return solved, mesh
+
+
+def draw(
+    cfg: Config, inputs: OnlineInputs, solved: Solved, mesh: trimesh.Trimesh, png: Path, label: str
+) -> None:
+    """The keyframe strip of the validated trajectory of ``solved``'s row (as ``render``)."""
+    row = solved.rows[0]
+    assert row.motion is not None and row.motion.outcome.motion is not None
+    traj = row.motion.outcome.motion.trajectory
+    assert traj is not None
+    T = (solved.init.world_T_obj, solved.goal.world_T_obj)
+    view = PlanView(inputs.robot, SceneModel(inputs.robot, mesh), traj, *T, label)
+    fig = strip_figure(view, keyframe_rows(traj, cfg.render.n_keyframes))
+    with io.atomic_path(png) as tmp:
+        fig.savefig(tmp, format="png", dpi=cfg.render.dpi)
+
+
+def report(row: Row, task: TaskConfig) -> bool:
+    """Print the graph plan, the motion's verdict and the executed plan when Alg. 1 changed it;
+    whether there is a plan to write."""
+    tp = row.plan
+    print(summary(tp, task.planner, task.condition))
+    if not tp.success:
+        print(f"no plan: {tp.reason}")
+        print(timing_line(tp.timings))
+        return False
+    print(format_plan(tp.steps))
+    print(timing_line(tp.timings))
+    if row.motion is not None:
+        print(motion_line(row))
+        final = row.final()
+        if final.steps != tp.steps:
+            print(f"after Alg. 1: {summary(final, task.planner, task.condition)}")
+            print(format_plan(final.steps))
+    return True
+
+
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
     task = cfg.task
     check_planner(task.planner, task.condition)
     inputs = load_online(cfg)
-    init = parse_task_pose(task.init, "init", inputs.obj.n_placements, inputs.table)
-    goal = parse_task_pose(task.goal, "goal", inputs.obj.n_placements, inputs.table)
-    out = catalog.path(cfg, "plan")
+    assert inputs.robot.table is not None
+    init = parse_task_pose(task.init, "init", inputs.obj.n_placements, inputs.robot.table)
+    goal = parse_task_pose(task.goal, "goal", inputs.obj.n_placements, inputs.robot.table)
+    key = task_key(task, cfg.scene.name)
+    out, png = catalog.path(cfg, "plan", task=key), catalog.path(cfg, "plan.png", task=key)
     print(f"task {cfg.robot.name}/{cfg.object.name}: from {init.describe()} to {goal.describe()}")
-    if inputs.scene is not None and inputs.scene.obstacles:
-        parts = load_mesh_outputs(cfg, cfg.object.name).parts
-        for name, pose in (("initial", init), ("goal", goal)):
-            hit = blocking_obstacle(inputs.scene, parts, inputs.obj.world_T_obj(pose))
-            if hit is not None:
-                print(f"no plan: {name} pose blocked by {hit}")
-                out.unlink(missing_ok=True)
-                return
-    T_init, T_goal = (inputs.obj.world_T_obj(p) for p in (init, goal))
-    failure = rest_failure(inputs.robot, inputs.obj.name, T_init, T_goal)
-    if failure is not None:  # every plan starts and ends at rest: no motion could
-        name = "initial" if failure == START_IN_COLLISION else "goal"
-        print(f"no plan: the object at the {name} pose touches the robot at rest")
+    why = blocked(inputs, init, goal)
+    if why is not None:
+        print(f"no plan: {why}")
         out.unlink(missing_ok=True)
+        png.unlink(missing_ok=True)
         return
-    gi, gg = partial_graphs(inputs.robot, inputs.obj, [init, goal], inputs.params)
-    tp = solve(inputs.graphs, gi, gg, task.planner, task.condition)
-    if tp.success and inputs.scene is not None and inputs.scene.obstacles:
-        key = graph_key(task.planner, task.condition) if task.condition else task.planner
-        if task.planner == "single" and task.condition is None:
-            key = f"single-{ARM_NAMES[tp.result.arms_used[0]]}"
-        res, removed = search_in_scene(
-            inputs.robot,
-            inputs.obj,
-            inputs.graphs[key],
-            grip_index(cfg, inputs),
-            gi,
-            gg,
-            tp.result,
-            task.condition,
-        )
-        print(f"scene '{inputs.scene.name}': {removed} offline graph edges blocked by obstacles")
-        reason = "" if res.success else f"every plan's grips hit the scene ({res.failure})"
-        tp = replace(tp, result=res, reason=reason)
+    solved, mesh = solve_task(cfg, inputs, Task(init, goal, task.condition))
+    gi, gg, row = solved.init, solved.goal, solved.rows[0]
+    if row.blocked is not None and inputs.scene is not None:
+        edges = f"{row.blocked} offline graph edges blocked by obstacles"
+        print(f"scene '{inputs.scene.name}': {edges}")
     print(
         f"G_i: {gi.count(0)} right / {gi.count(1)} left grasps; "
         f"G_g: {gg.count(0)} right / {gg.count(1)} left grasps"
     )
-    print(summary(tp))
-    if not tp.success:
-        print(f"no plan: {tp.reason}")
-        print(timing_line(tp.timings))
+    if not report(row, task):
         out.unlink(missing_ok=True)
+        png.unlink(missing_ok=True)
         return
-    print(format_plan(tp.steps))
-    print(timing_line(tp.timings))
-    poses = step_poses(tp.steps, gi.world_T_obj, gg.world_T_obj, inputs.pose_T, inputs.handover_T)
+    write_plan(cfg, inputs, solved, out)
+    print(f"wrote {out}")
+    if row.motion is not None and row.motion.success:
+        draw(cfg, inputs, solved, mesh, png, f"{cfg.robot.name}_{cfg.object.name}_{key}")
+        print(f"wrote {png}")
+    else:
+        png.unlink(missing_ok=True)
+
+
+def write_plan(cfg: Config, inputs: OnlineInputs, solved: Solved, out: Path) -> None:
+    """The executed plan's steps, each with the object's pose, as table ``plan``."""
+    assert cfg.robot is not None and cfg.object is not None
+    task, row = cfg.task, solved.rows[0]
+    final, T = row.final(), (solved.init.world_T_obj, solved.goal.world_T_obj)
+    poses = step_poses(final.steps, *T, inputs.pose_T, inputs.handover_T)
     meta = {
         "robot": cfg.robot.name,
         "object": cfg.object.name,
@@ -157,10 +254,9 @@ def run(cfg: Config) -> None:
         "goal": list(task.goal or []),
         "planner": task.planner,
         "condition": task.condition,
-        "n_regrasp": tp.result.n_regrasp,
-        "n_handover": tp.result.n_handover,
-        "path_cost": tp.result.path_cost,
-        "timings": tp.timings,
+        "n_regrasp": final.n_regrasp,
+        "n_handover": final.n_handover,
+        "path_cost": final.path_cost,
+        "timings": row.plan.timings,
     }
-    io.write_table(steps_frame(tp.steps, poses), "plan", out, meta)
-    print(f"wrote {out}")
+    io.write_table(steps_frame(final.steps, poses), "plan", out, meta)

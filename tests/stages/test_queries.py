@@ -8,7 +8,7 @@ import pytest
 
 from pipeline import catalog, io
 from pipeline.geometry.poses import world_T_table_obj
-from pipeline.regrasp.partial import TaskPose
+from pipeline.regrasp.task_graphs import TaskPose
 from pipeline.vocab import RIGHT
 from tests.conftest import DRILL_CLEAR, DRILL_TOUCHING, ensure_queries
 
@@ -226,8 +226,8 @@ CLEAR = TaskPose(*DRILL_CLEAR)
 
 def test_the_sampler_redraws_an_object_that_touches_the_robot_at_rest(drill_inputs, monkeypatch):
     from pipeline.feasibility.grips import rest_status
-    from pipeline.regrasp.partial import partial_graph
-    from pipeline.stages import queries as stage
+    from pipeline.online import tasks as stage
+    from pipeline.regrasp.task_graphs import partial_graph
 
     _, inputs = drill_inputs
     graphs = {
@@ -245,8 +245,8 @@ def test_the_sampler_redraws_an_object_that_touches_the_robot_at_rest(drill_inpu
 
 def test_motion_fails_at_once_when_the_object_touches_the_robot_at_rest(drill_inputs):
     from pipeline.motion.replanning import plan_task_motion
-    from pipeline.regrasp.partial import partial_graph, rest_failure
     from pipeline.regrasp.search import PlanResult
+    from pipeline.regrasp.task_graphs import partial_graph, rest_failure
 
     cfg, inputs = drill_inputs
     touching, clear = (

@@ -10,7 +10,7 @@ import pytest
 from pipeline import catalog, io
 from pipeline.geometry.poses import table_cells
 from pipeline.inputs.online import load_online
-from pipeline.regrasp.partial import PartialGraph, TaskPose, partial_graph, solve
+from pipeline.online.search import search_task as solve
 from pipeline.regrasp.search import (
     DISCONNECTED,
     NO_START_GRASP,
@@ -18,6 +18,8 @@ from pipeline.regrasp.search import (
     build_search_graphs,
 )
 from pipeline.regrasp.super_graph import LEFT, RIGHT, Grips
+from pipeline.regrasp.task_graphs import PartialGraph, TaskPose, partial_graph
+from pipeline.tools.plan import task_key
 from tests.conftest import SMOKE, ensure_graph, make_config, run_cli
 
 
@@ -77,7 +79,11 @@ def test_plan_cli_prints_steps_and_writes_the_plan(online, partials):
     assert steps[0].split(". ", 1)[1].startswith("pick ") and " at initial pose" in steps[0]
     assert steps[-1].split(". ", 1)[1].startswith("place ") and "goal pose" in steps[-1]
     assert any(ln.startswith("online ") and "IK,CD(G_i)" in ln for ln in lines)
-    plan = io.read_table(catalog.path(cfg, "plan", robot="nextage", object="ttube"), "plan")
+    mine = make_config(
+        tmp, ["stage=plan", *SMOKE, f"task.init={task_arg(init)}", f"task.goal={task_arg(goal)}"]
+    )
+    key = task_key(mine.task)
+    plan = io.read_table(catalog.path(cfg, "plan", task=key), "plan")
     assert plan.height == len(steps)
     assert plan["kind"][0] == "pick" and plan["kind"][-1] == "place"
     assert plan["arm"][0] in ("right", "left")
@@ -86,12 +92,19 @@ def test_plan_cli_prints_steps_and_writes_the_plan(online, partials):
     T = plan["world_T_obj"].to_numpy().reshape(-1, 4, 4)
     np.testing.assert_allclose(T[0], inp.obj.world_T_obj(init), atol=1e-12)
     np.testing.assert_allclose(T[-1], inp.obj.world_T_obj(goal), atol=1e-12)
+    # its motion's verdict; a validated one is drawn beside the table
+    verdict = [ln for ln in lines if ln.startswith("motion: ")]
+    assert len(verdict) == 1
+    png = catalog.path(cfg, "plan.png", task=key)
+    assert png.exists() == verdict[0].startswith("motion: validated")
 
 
 def test_unreachable_task_says_why_and_writes_nothing(online, partials):
     tmp, cfg, _ = online
-    out = catalog.path(cfg, "plan", robot="nextage", object="ttube")
     p = partials[0].pose
+    over = [f"task.init={task_arg(p)}", f"task.goal={task_arg(p)}", "task.planner=single"]
+    over.append("task.condition=ir-gl")
+    out = catalog.path(cfg, "plan", task=task_key(make_config(tmp, ["stage=plan", *over]).task))
     r = run_cli(
         "stage=plan",
         *SMOKE,
@@ -211,7 +224,7 @@ def test_impossible_tasks_report_the_reason(online, partials):
 def test_the_two_poses_in_one_batch_give_the_same_partial_graphs(online, partials):
     """``partial_graphs`` (G_i and G_g in one batched call per arm, the threaded online path)
     gives each pose the graph ``partial_graph`` gives it alone, and shares its time by rows."""
-    from pipeline.regrasp.partial import partial_graphs
+    from pipeline.regrasp.task_graphs import partial_graphs
 
     _, _, inp = online
     assert inp.robot.n_threads >= 1

@@ -11,8 +11,10 @@ from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.online import grip_index, load_online
 from pipeline.inputs.scene import Scene, blocking_obstacle, robot_in_scene
 from pipeline.motion.replanning import grip_lookup, scene_blocked, search_in_scene
-from pipeline.regrasp.partial import TaskPose, partial_graph, solve
-from pipeline.robot.obstacles import Obstacle, pose, random_boxes
+from pipeline.online.search import search_task as solve
+from pipeline.online.tasks import random_boxes
+from pipeline.regrasp.task_graphs import TaskPose, partial_graph
+from pipeline.robot.obstacles import Obstacle, pose
 from tests.conftest import SMOKE, ensure_graph, make_config, run_cli
 
 
@@ -188,7 +190,9 @@ def test_queries_with_random_boxes_plan_and_validate_in_each_tasks_cell(base):
     stream), K boxes clear of both footprints, every counted plan validated in the task's cell."""
     import json
 
-    from pipeline.stages.queries import boxes_json, compute, footprint_radius
+    from pipeline.online.tasks import footprint_radius
+    from pipeline.query_tables import boxes_json
+    from pipeline.stages.queries import compute
 
     tmp, _, _ = base
     over = ["scale.n_queries=1", "queries.conditions=[ir-gr,il-gl]"]
