@@ -16,14 +16,13 @@ import contextlib
 import hashlib
 import json
 import logging
+import warnings
 from collections.abc import Callable, Iterator, Sequence
-from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
 from joblib import Parallel, delayed, effective_n_jobs, parallel_config
 
-from pipeline import io
 from pipeline.config import ComputeConfig
 from pipeline.errors import ConfigError
 from pipeline.progress import Progress
@@ -34,6 +33,14 @@ BACKENDS = ("loky", "dask", "ray", "sequential")
 # Backends whose joblib integration cannot stream results one by one, and the wave size there.
 WAVE_BACKENDS = ("ray",)
 WAVE_PER_WORKER = 4
+# loky's check for leaking workers: a worker whose memory grew by more than 300 MB after its
+# first task (loky.process_executor._MAX_MEMORY_LEAK_SIZE) is stopped and replaced, and loky
+# warns "A worker stopped while some jobs were given to the executor. This can be caused by a
+# too short worker timeout or by a memory leak." The hand-over stage's workers do hold that much
+# by design (each pair's robot and seed tables, built once per process and cached): the
+# replacement rebuilds them and the results are the same, so a normal run is quiet about it. A
+# worker that dies is another matter (joblib raises TerminatedWorkerError) and is not hidden.
+WORKER_REPLACED = "A worker stopped while some jobs were given to the executor"
 
 
 def chunk_bounds(n_items: int, chunk_size: int) -> list[tuple[int, int]]:
@@ -124,7 +131,7 @@ def map_chunks(
             results[i] = done
     n_done = len(bounds) - len(todo)
     bar = Progress(len(bounds), desc, enabled=progress, initial=n_done, unit="chunks")
-    with bar, backend(compute) as n_jobs:
+    with bar, backend(compute) as n_jobs, _quiet_worker_replacement():
         calls = [delayed(fn)(*bounds[i], chunk_seed(seed, i), *args) for i in todo]
         if n_jobs == 1:
             outputs: Iterator[T] = (f(*a, **kw) for f, a, kw in calls)
@@ -137,6 +144,18 @@ def map_chunks(
             bar.update(1)
     log.debug("%s: %d chunks (%d computed)", desc, len(bounds), len(todo))
     return results  # type: ignore[return-value]  # every slot is filled above
+
+
+@contextlib.contextmanager
+def _quiet_worker_replacement() -> Iterator[None]:
+    """Ignore loky's warning that it replaced a worker (:data:`WORKER_REPLACED`) inside the
+    block. Warnings filters are process-wide, so this also covers loky's manager thread, which
+    issues it."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings(
+            "ignore", message=WORKER_REPLACED, category=UserWarning, module="joblib.externals.loky"
+        )
+        yield
 
 
 def _stream(calls: list[Any], n_jobs: int, *, waves: bool) -> Iterator[Any]:
@@ -153,30 +172,6 @@ def _stream(calls: list[Any], n_jobs: int, *, waves: bool) -> Iterator[Any]:
     with Parallel(n_jobs=n_jobs) as parallel:  # one pool (one set of workers) for every wave
         for lo in range(0, len(calls), size):
             yield from parallel(calls[lo : lo + size])
-
-
-class ResumableChunks:
-    """Finished chunks of one run as ``.npz`` files, so a killed run resumes without them."""
-
-    def __init__(self, folder: Path) -> None:
-        self.folder = folder
-
-    def _path(self, index: int) -> Path:
-        return self.folder / f"chunk_{index:06d}.npz"
-
-    def load(self, index: int) -> dict[str, np.ndarray] | None:
-        path = self._path(index)
-        if not path.exists():
-            return None
-        try:
-            with np.load(path) as data:
-                return {k: data[k] for k in data.files}
-        except Exception:  # a chunk file cut short by a kill: recompute it
-            return None
-
-    def save(self, index: int, result: dict[str, np.ndarray]) -> None:
-        with io.atomic_path(self._path(index)) as tmp, open(tmp, "wb") as fh:
-            np.savez(fh, **result)
 
 
 def fingerprint(*parts: object) -> str:

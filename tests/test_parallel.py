@@ -80,3 +80,32 @@ def test_local_dask_cluster_matches_loky():
         _work, 500, compute=section("compute", n_jobs=2, chunk_size=64), seed=9, args=(3.0,)
     )
     np.testing.assert_array_equal(np.concatenate(dask_out), np.concatenate(loky_out))
+
+
+_HELD: list[np.ndarray] = []  # a worker's memory, grown on its later tasks
+
+
+def _grow(lo: int, hi: int, seed: int) -> int:
+    """Hold 400 MB more from a worker's second task on, and outlast loky's 1 s between checks."""
+    import os
+    import time
+
+    if _HELD:
+        _HELD.append(np.ones(50_000_000))
+        time.sleep(1.2)
+    _HELD.append(np.zeros(0))
+    return os.getpid()
+
+
+@pytest.mark.slow
+def test_a_worker_replaced_for_its_memory_is_not_a_warning():
+    """loky replaces a worker whose memory grew by more than 300 MB since its first task and
+    warns; map_chunks keeps that quiet (the results are the same), and only that warning."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        pids = map_chunks(_grow, 8, compute=section("compute", n_jobs=2, chunk_size=1), seed=0)
+        warnings.warn("another warning", UserWarning, stacklevel=1)
+    assert len(set(pids)) > 2, "a worker must have been replaced for the test to mean much"
+    assert [str(w.message) for w in seen] == ["another warning"]

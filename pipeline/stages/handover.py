@@ -24,8 +24,8 @@ Chunks of hand-over poses run in parallel and are kept under ``.partial/`` for r
 from __future__ import annotations
 
 import logging
-import shutil
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 import polars as pl
@@ -33,7 +33,6 @@ import polars as pl
 from pipeline import catalog, io, schemas
 from pipeline.columns import q_series
 from pipeline.config import Config, GripperConfig, RobotConfig
-from pipeline.errors import ConfigError
 from pipeline.feasibility.handover import (
     APART,
     CLEAR,
@@ -48,11 +47,11 @@ from pipeline.geometry import poses as gp
 from pipeline.inputs.feasibility import key_pose_params
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.robot import load_robot, robot_with_object
-from pipeline.memory import MEMORY_FIX, MemoryBudget, held_bytes
-from pipeline.parallel import ResumableChunks, chunk_bounds, fingerprint, map_chunks
+from pipeline.memory import MEMORY_FIX
+from pipeline.parallel import map_chunks
 from pipeline.progress import show_progress
+from pipeline.resumable import Budget, require_feasible, resumable_map, resume_folder
 from pipeline.robot.collision import OK
-from pipeline.robot.diagnose import why_empty
 from pipeline.robot.gripper import Gripper
 from pipeline.timing import timed
 from pipeline.vocab import APPROACH_CONE, ARM_NAMES
@@ -158,129 +157,151 @@ def pair_table(parts: list[dict[str, np.ndarray]]) -> pl.DataFrame:
     )
 
 
+def compute(
+    cfg: Config,
+    grasps: pl.DataFrame,
+    com_m: np.ndarray,
+    parts: list[tuple[np.ndarray, np.ndarray]],
+    resume: Path | None = None,
+) -> tuple[pl.DataFrame, pl.DataFrame, pl.DataFrame]:
+    """The ``handover_poses``, ``handover_grasps`` and ``handover_pairs`` tables of ``cfg``'s
+    robot and object from its ``grasps`` table, its centre of mass ``com_m`` (3,) object frame,
+    metres, and its convex ``parts`` ((vertices, faces) pairs). ``resume``: the folder where
+    finished chunks are kept (None: not kept). Raises :class:`ConfigError` when no checked
+    grasp is feasible for either arm (unless ``handover.allow_empty``), and
+    :class:`~pipeline.errors.ResourceError` early when the tables will not fit in memory."""
+    assert cfg.robot is not None and cfg.object is not None and cfg.gripper is not None
+    desc = f"handover {cfg.robot.name}/{cfg.object.name}"
+    robot = load_robot(cfg.robot, cfg.gripper)
+    hp = handover_poses(cfg, com_m)
+    spec = handover_spec(cfg, grasps, hp.world_T_obj)
+    chunks = resumable_map(
+        solve_chunk,
+        len(hp.position_id),
+        compute=cfg.compute,
+        seed=cfg.seed,
+        chunk_size=cfg.handover.poses_per_chunk,
+        args=(ChunkSpec(cfg.robot, cfg.gripper, cfg.object.name, parts, spec),),
+        desc=desc,
+        progress=show_progress(cfg),
+        resume=resume,
+        key=resume_key(cfg, spec),
+        budget=Budget(
+            PEAK_PER_HELD_BYTE,
+            f"{len(spec.jaw_m)} grasps at {len(hp.position_id)} hand-over poses (the finished "
+            f"chunks are kept and resumed); {MEMORY_FIX}",
+        ),
+    )
+    dof = {arm: robot.arm(arm).dof for arm in ARM_NAMES}
+    grasps_df = (
+        grasp_table(chunks, dof) if chunks else pl.DataFrame(schema=schemas.HANDOVER_GRASPS.columns)
+    )
+    pairs_df = pair_table(chunks) if chunks else pl.DataFrame(schema=schemas.HANDOVER_PAIRS.columns)
+    checked = grasps_df.filter(pl.col("status") != APPROACH_CONE)  # the prefilter's are not
+    require_feasible(
+        dict(checked.group_by("status").len().sort("status").iter_rows()),
+        robot=robot,
+        desc=desc,
+        what="hand-over grasp",
+        allow_empty=cfg.handover.allow_empty,
+        switch="handover.allow_empty=true writes the empty tables",
+    )
+    return poses_frame(hp), grasps_df, pairs_df
+
+
+def handover_poses(cfg: Config, com_m: np.ndarray) -> gp.HandoverPoses:
+    """The hand-over poses: the robot's hand-over box's lattice × icosphere directions × rolls,
+    the object's centre of mass ``com_m`` at each lattice point."""
+    assert cfg.robot is not None
+    box = cfg.robot.handover_box
+    positions = gp.lattice_positions(
+        np.asarray(box.min_m), np.asarray(box.max_m), tuple(cfg.scale.handover_lattice)
+    )  # type: ignore[arg-type]
+    orientations = gp.handover_orientations(cfg.scale.icosphere_level, cfg.scale.n_rolls)
+    return gp.handover_poses(positions, orientations, com_m)
+
+
+def poses_frame(hp: gp.HandoverPoses) -> pl.DataFrame:
+    cols = schemas.HANDOVER_POSES.columns
+    return pl.DataFrame(
+        [
+            pl.Series("handover_id", np.arange(len(hp.position_id)), dtype=cols["handover_id"]),
+            pl.Series("position_id", hp.position_id, dtype=cols["position_id"]),
+            pl.Series("orientation_id", hp.orientation_id, dtype=cols["orientation_id"]),
+            pl.Series("world_T_obj", hp.world_T_obj, dtype=cols["world_T_obj"]),
+        ]
+    )
+
+
+def handover_spec(cfg: Config, grasps: pl.DataFrame, world_T_obj: np.ndarray) -> HandoverSpec:
+    """The workers' arrays: the hand-over poses ``world_T_obj`` (n, 4, 4), the grasps, and
+    which grasp pairs can be held together (:func:`pair_clearance`)."""
+    assert cfg.robot is not None and cfg.gripper is not None
+    hcfg, params = cfg.handover, key_pose_params(cfg)
+    gripper = Gripper.from_config(cfg.gripper)
+    obj_T_grasp = grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4)
+    jaw = grasps["jaw_width_m"].to_numpy()
+    # the grippers of a pair more than twice this apart cannot touch at the arms' IK
+    ik = params.ik or load_robot(cfg.robot, cfg.gripper).ik_params
+    margin = ik_gripper_margin_m(gripper, ik)
+    pair_ok, pair_apart = pair_clearance(gripper, obj_T_grasp, jaw, cfg, margin)
+    return HandoverSpec(
+        world_T_obj=world_T_obj,
+        obj_T_grasp=obj_T_grasp,
+        jaw_m=jaw,
+        open_jaw_m=gripper.open_jaw(jaw),
+        pair_ok=pair_ok,
+        params=params,
+        cone_deg=hcfg.approach_cone_deg,
+        max_pairs_per_pose=hcfg.max_pairs_per_pose,
+        approach_object_check=hcfg.approach_object_check,
+        release_check=hcfg.release_check,
+        pair_apart=pair_apart,
+        apart_margin_m=margin,
+    )
+
+
+def resume_key(cfg: Config, spec: HandoverSpec) -> tuple[object, ...]:
+    """What the finished chunks depend on (their folder's name is its fingerprint)."""
+    assert cfg.robot is not None
+    return (
+        "status codes",  # the chunks' format: statuses as codes (older chunks: strings)
+        asdict(cfg.robot),
+        asdict(spec.params),
+        spec.approach_object_check,
+        *(("release check",) if spec.release_check else ()),  # off: the keys of before
+        spec.cone_deg,
+        spec.max_pairs_per_pose,
+        spec.world_T_obj,
+        spec.obj_T_grasp,
+        spec.jaw_m,
+    )
+
+
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
     assert cfg.gripper is not None
     robot_name, obj = cfg.robot.name, cfg.object.name
-    robot = load_robot(cfg.robot, cfg.gripper)  # fail early on a bad robot description
-    gripper = Gripper.from_config(cfg.gripper)
+    load_robot(cfg.robot, cfg.gripper)  # fail early on a bad robot description
     grasps = catalog.read(cfg, "grasps")
     mesh = load_mesh_outputs(cfg, obj)
-    out_dir = catalog.output_dir(cfg, "handover")
     hcfg = cfg.handover
-    params = key_pose_params(cfg)
-    with timed(cfg, "handover", robot_name, obj) as info:
-        box = cfg.robot.handover_box
-        positions = gp.lattice_positions(
-            np.asarray(box.min_m), np.asarray(box.max_m), tuple(cfg.scale.handover_lattice)
-        )  # type: ignore[arg-type]
-        orientations = gp.handover_orientations(cfg.scale.icosphere_level, cfg.scale.n_rolls)
-        hp = gp.handover_poses(positions, orientations, mesh.com_m)
-        pcols = schemas.HANDOVER_POSES.columns
-        poses = pl.DataFrame(
-            [
-                pl.Series(
-                    "handover_id", np.arange(len(hp.position_id)), dtype=pcols["handover_id"]
-                ),
-                pl.Series("position_id", hp.position_id, dtype=pcols["position_id"]),
-                pl.Series("orientation_id", hp.orientation_id, dtype=pcols["orientation_id"]),
-                pl.Series("world_T_obj", hp.world_T_obj, dtype=pcols["world_T_obj"]),
-            ]
-        )
-        obj_T_grasp = grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4)
-        jaw = grasps["jaw_width_m"].to_numpy()
-        # the grippers of a pair more than twice this apart cannot touch at the arms' IK
-        margin = ik_gripper_margin_m(gripper, params.ik or robot.ik_params)
-        pair_ok, pair_apart = pair_clearance(gripper, obj_T_grasp, jaw, cfg, margin)
-        spec = HandoverSpec(
-            world_T_obj=hp.world_T_obj,
-            obj_T_grasp=obj_T_grasp,
-            jaw_m=jaw,
-            open_jaw_m=gripper.open_jaw(jaw),
-            pair_ok=pair_ok,
-            params=params,
-            cone_deg=hcfg.approach_cone_deg,
-            max_pairs_per_pose=hcfg.max_pairs_per_pose,
-            approach_object_check=hcfg.approach_object_check,
-            release_check=hcfg.release_check,
-            pair_apart=pair_apart,
-            apart_margin_m=margin,
-        )
-        key = fingerprint(
-            "status codes",  # the chunks' format: statuses as codes (older chunks: strings)
-            asdict(cfg.robot),
-            asdict(params),
-            hcfg.approach_object_check,
-            *(("release check",) if hcfg.release_check else ()),  # off: the keys of before
-            hcfg.approach_cone_deg,
-            hcfg.max_pairs_per_pose,
-            hp.world_T_obj,
-            obj_T_grasp,
-            jaw,
-        )
-        chunks = ResumableChunks(out_dir / ".partial" / key)
-        budget = MemoryBudget(
-            f"handover {robot_name}/{obj}",
-            len(chunk_bounds(len(hp.position_id), hcfg.poses_per_chunk)),
-            PEAK_PER_HELD_BYTE if cfg.compute.memory_check else 0.0,
-            f"{len(obj_T_grasp)} grasps at {len(hp.position_id)} hand-over poses (the finished "
-            f"chunks are kept and resumed); {MEMORY_FIX}",
-        )
-
-        def resume(i: int) -> dict[str, np.ndarray] | None:
-            got = chunks.load(i)
-            if got is not None:
-                budget.add(held_bytes(got))
-            return got
-
-        def keep(i: int, got: dict[str, np.ndarray]) -> None:
-            chunks.save(i, got)
-            budget.add(held_bytes(got))
-
-        parts = map_chunks(
-            solve_chunk,
-            len(hp.position_id),
-            compute=cfg.compute,
-            seed=cfg.seed,
-            args=(ChunkSpec(cfg.robot, cfg.gripper, obj, mesh.parts, spec),),
-            desc=f"handover {robot_name}/{obj}",
-            progress=show_progress(cfg),
-            chunk_size=hcfg.poses_per_chunk,
-            skip=resume,
-            on_result=keep,
-        )
-        dof = {arm: robot.arm(arm).dof for arm in ARM_NAMES}
-        grasps_df = (
-            grasp_table(parts, dof)
-            if parts
-            else pl.DataFrame(schema=schemas.HANDOVER_GRASPS.columns)
-        )
-        pairs_df = (
-            pair_table(parts) if parts else pl.DataFrame(schema=schemas.HANDOVER_PAIRS.columns)
-        )
-        if (
-            (grasps_df["status"] != APPROACH_CONE).any()
-            and not (grasps_df["status"] == OK).any()
-            and not hcfg.allow_empty
-        ):
-            checked = grasps_df.filter(pl.col("status") != APPROACH_CONE)  # the prefilter's
-            counts = dict(checked.group_by("status").len().sort("status").iter_rows())
-            raise ConfigError(
-                f"handover {robot_name}/{obj}: no feasible hand-over grasp for either arm: "
-                f"{why_empty(counts, robot)} (handover.allow_empty=true writes the empty tables)"
-            )
-        meta = {
-            "robot": robot_name,
-            "object": obj,
-            "approach_cone_deg": hcfg.approach_cone_deg,
-            "max_pairs_per_pose": hcfg.max_pairs_per_pose,
-            **asdict(params),
-        }
+    meta = {
+        "robot": robot_name,
+        "object": obj,
+        "approach_cone_deg": hcfg.approach_cone_deg,
+        "max_pairs_per_pose": hcfg.max_pairs_per_pose,
+        **asdict(key_pose_params(cfg)),
+    }
+    with (
+        timed(cfg, "handover", robot_name, obj) as info,
+        resume_folder(catalog.output_dir(cfg, "handover")) as partial,
+    ):
+        poses, grasps_df, pairs_df = compute(cfg, grasps, mesh.com_m, mesh.parts, partial)
         with io.OutputSet() as out:
             out.table(poses, "handover_poses", catalog.path(cfg, "handover_poses"), meta)
             out.table(grasps_df, "handover_grasps", catalog.path(cfg, "handover_grasps"), meta)
             out.table(pairs_df, "handover_pairs", catalog.path(cfg, "handover_pairs"), meta)
-        shutil.rmtree(out_dir / ".partial", ignore_errors=True)
         n_ok = int((grasps_df["status"] == OK).sum())
         n_pairs = int((pairs_df["status"] == OK).sum())
         info.update(

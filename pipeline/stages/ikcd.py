@@ -13,8 +13,8 @@ chunks are kept under ``.partial/`` so a killed run resumes where it stopped.
 from __future__ import annotations
 
 import logging
-import shutil
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 import polars as pl
@@ -22,15 +22,13 @@ import polars as pl
 from pipeline import catalog, io, schemas
 from pipeline.columns import q_series
 from pipeline.config import Config, GripperConfig, RobotConfig
-from pipeline.errors import ConfigError
 from pipeline.feasibility.grips import KeyPoseParams, rest_status
 from pipeline.feasibility.waves import table_feasibility_in_waves
 from pipeline.inputs.feasibility import key_pose_params
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.robot import load_robot, robot_with_object
-from pipeline.parallel import ResumableChunks, fingerprint, map_chunks
 from pipeline.progress import show_progress
-from pipeline.robot.diagnose import why_empty
+from pipeline.resumable import require_feasible, resumable_map, resume_folder
 from pipeline.robot.gripper import Gripper
 from pipeline.robot.robot import Robot
 from pipeline.timing import timed
@@ -131,92 +129,127 @@ def group_bounds(grasp_id: np.ndarray) -> np.ndarray:
     return np.r_[starts, len(grasp_id)].astype(np.int64)
 
 
+def compute(
+    cfg: Config,
+    poses: pl.DataFrame,
+    placement_grasps: pl.DataFrame,
+    grasps: pl.DataFrame,
+    parts: list[tuple[np.ndarray, np.ndarray]],
+    resume: Path | None = None,
+) -> tuple[pl.DataFrame, pl.DataFrame]:
+    """The ``ikcd`` and ``table_rest`` tables of ``cfg``'s robot and object from its ``poses``,
+    ``placement_grasps`` and ``grasps`` tables and the object's convex ``parts`` ((vertices,
+    faces) pairs, object frame, metres). ``resume``: the folder where finished chunks are kept
+    (None: not kept). Raises :class:`ConfigError` when no row is feasible for either arm
+    (unless ``ikcd.allow_empty``)."""
+    assert cfg.robot is not None and cfg.object is not None and cfg.gripper is not None
+    desc = f"ikcd {cfg.robot.name}/{cfg.object.name}"
+    frames = []
+    for arm in cfg.robot.arms:
+        spec = chunk_spec(cfg, arm, poses, placement_grasps, grasps, parts)
+        chunks = resumable_map(
+            solve_chunk,
+            len(spec.group_bounds) - 1,
+            compute=cfg.compute,
+            seed=cfg.seed,
+            chunk_size=cfg.ikcd.grasps_per_chunk,
+            args=(spec,),
+            desc=f"{desc} {arm}",
+            progress=show_progress(cfg),
+            resume=resume,
+            key=(
+                asdict(cfg.robot),
+                arm,
+                asdict(spec.params),
+                spec.pose_id,
+                spec.grasp_id,
+                spec.world_T_obj,
+                spec.obj_T_grasp,
+                spec.jaw_m,
+            ),
+            label=arm,
+        )
+        frames.append(to_frame(arm, chunks))
+    table = pl.concat(frames) if frames else pl.DataFrame(schema=schemas.IKCD.columns)
+    require_feasible(
+        status_counts(table),
+        robot=load_robot(cfg.robot, cfg.gripper),
+        desc=desc,
+        what="(pose, grasp)",
+        allow_empty=cfg.ikcd.allow_empty,
+        switch="ikcd.allow_empty=true writes the empty table",
+    )
+    robot = robot_with_object(cfg.robot, cfg.gripper, cfg.object.name, parts)
+    return table, rest_frame(robot, cfg.object.name, poses)
+
+
+def chunk_spec(
+    cfg: Config,
+    arm: str,
+    poses: pl.DataFrame,
+    placement_grasps: pl.DataFrame,
+    grasps: pl.DataFrame,
+    parts: list[tuple[np.ndarray, np.ndarray]],
+) -> ChunkSpec:
+    """The workers' inputs for ``arm``: the candidate rows sorted by grasp, the table cell wave
+    and the (placement, yaw) family of each pose, the grasps' frames and openings."""
+    assert cfg.robot is not None and cfg.object is not None and cfg.gripper is not None
+    cand = candidates(poses, placement_grasps)
+    n_cells = int(poses["cell_iy"].max() or 0) + 1 if poses.height else 1
+    wave = poses["cell_ix"].to_numpy() * n_cells + poses["cell_iy"].to_numpy()
+    family = poses["placement_id"].to_numpy() * (cfg.scale.n_yaw + 1) + poses["yaw_idx"].to_numpy()
+    jaw = grasps["jaw_width_m"].to_numpy()
+    return ChunkSpec(
+        robot=cfg.robot,
+        gripper=cfg.gripper,
+        obj=cfg.object.name,
+        parts=parts,
+        arm=arm,
+        pose_id=cand.pose_id,
+        grasp_id=cand.grasp_id,
+        world_T_obj=poses["world_T_obj"].to_numpy().reshape(-1, 4, 4),
+        wave=wave.astype(int),
+        family=family.astype(np.int64),
+        obj_T_grasp=grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4),
+        jaw_m=jaw,
+        open_jaw_m=Gripper.from_config(cfg.gripper).open_jaw(jaw),
+        params=key_pose_params(cfg),
+        group_bounds=group_bounds(cand.grasp_id),
+    )
+
+
+def status_counts(table: pl.DataFrame) -> dict[str, int]:
+    """Rows per status, by status name."""
+    return dict(table.group_by("status").len().sort("status").iter_rows())
+
+
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
     assert cfg.gripper is not None
     robot_name, obj = cfg.robot.name, cfg.object.name
     load_robot(cfg.robot, cfg.gripper)  # fail early, in this process, on a bad description
-    gripper = Gripper.from_config(cfg.gripper)
     poses = catalog.read(cfg, "poses")
     placement_grasps = catalog.read(cfg, "placement_grasps")
     grasps = catalog.read(cfg, "grasps")
     mesh = load_mesh_outputs(cfg, obj)
-    out_dir = catalog.output_dir(cfg, "ikcd")
     params = key_pose_params(cfg)
-    with timed(cfg, "ikcd", robot_name, obj) as info:
-        cand = candidates(poses, placement_grasps)
-        jaw = grasps["jaw_width_m"].to_numpy()
-        n_cells = int(poses["cell_iy"].max() or 0) + 1 if poses.height else 1
-        wave = (poses["cell_ix"].to_numpy() * n_cells + poses["cell_iy"].to_numpy()).astype(int)
-        family = (
-            poses["placement_id"].to_numpy() * (cfg.scale.n_yaw + 1) + poses["yaw_idx"].to_numpy()
-        ).astype(np.int64)
-        frames = []
-        partial = out_dir / ".partial"
-        for arm in cfg.robot.arms:
-            spec = ChunkSpec(
-                robot=cfg.robot,
-                gripper=cfg.gripper,
-                obj=obj,
-                parts=mesh.parts,
-                arm=arm,
-                pose_id=cand.pose_id,
-                grasp_id=cand.grasp_id,
-                world_T_obj=poses["world_T_obj"].to_numpy().reshape(-1, 4, 4),
-                wave=wave,
-                family=family,
-                obj_T_grasp=grasps["obj_T_grasp"].to_numpy().reshape(-1, 4, 4),
-                jaw_m=jaw,
-                open_jaw_m=gripper.open_jaw(jaw),
-                params=params,
-                group_bounds=group_bounds(cand.grasp_id),
-            )
-            key = fingerprint(
-                asdict(cfg.robot),
-                arm,
-                asdict(params),
-                cand.pose_id,
-                cand.grasp_id,
-                spec.world_T_obj,
-                spec.obj_T_grasp,
-                jaw,
-            )
-            chunks = ResumableChunks(partial / f"{arm}-{key}")
-            parts = map_chunks(
-                solve_chunk,
-                len(spec.group_bounds) - 1,
-                compute=cfg.compute,
-                seed=cfg.seed,
-                args=(spec,),
-                desc=f"ikcd {robot_name}/{obj} {arm}",
-                progress=show_progress(cfg),
-                chunk_size=cfg.ikcd.grasps_per_chunk,
-                skip=chunks.load,
-                on_result=chunks.save,
-            )
-            frames.append(to_frame(arm, parts))
-        table = pl.concat(frames) if frames else pl.DataFrame(schema=schemas.IKCD.columns)
-        counts = dict(table.group_by("status").len().sort("status").iter_rows())
-        n_ok = int(counts.get("ok", 0))
-        if table.height and n_ok == 0 and not cfg.ikcd.allow_empty:
-            raise ConfigError(
-                f"ikcd {robot_name}/{obj}: no feasible (pose, grasp) for either arm: "
-                f"{why_empty(counts, load_robot(cfg.robot, cfg.gripper))} "
-                "(ikcd.allow_empty=true writes the empty table)"
-            )
-        rest = rest_frame(robot_with_object(cfg.robot, cfg.gripper, obj, mesh.parts), obj, poses)
+    with (
+        timed(cfg, "ikcd", robot_name, obj) as info,
+        resume_folder(catalog.output_dir(cfg, "ikcd")) as partial,
+    ):
+        table, rest = compute(cfg, poses, placement_grasps, grasps, mesh.parts, partial)
         meta = {"robot": robot_name, "object": obj}
         with io.OutputSet() as out:
             out.table(table, "ikcd", catalog.path(cfg, "ikcd"), {**meta, **asdict(params)})
             out.table(rest, "table_rest", catalog.path(cfg, "table_rest"), meta)
-        shutil.rmtree(partial, ignore_errors=True)
-        n_blocked = int((rest["status"] != OK).sum())
+        counts = status_counts(table)
+        n_ok = int(counts.get(OK, 0))
         info.update(
             rows=table.height,
             feasible=n_ok,
             ik_solves=ik_solves(counts),
             statuses=counts,
-            poses_touching_at_rest=n_blocked,
+            poses_touching_at_rest=int((rest["status"] != OK).sum()),
         )
     if n_ok == 0:
         log.warning(

@@ -127,7 +127,7 @@ def _empty(table: str) -> pl.DataFrame:
     return pl.DataFrame(schema={**cols, "robot": pl.String, "object": pl.String})
 
 
-def build(inputs: ReportInputs, dpi: int = 120) -> dict[str, object]:
+def compute(inputs: ReportInputs, dpi: int = 120) -> dict[str, object]:
     """Every report file's content by relative path: str, DataFrame (CSV), dict (JSON) or
     Figure (PNG). The keys of :data:`TIMED_FILES` hold wall times, the others results only."""
     cost = tables.time_cost(inputs.online, inputs.offline, inputs.dofs)
@@ -169,7 +169,7 @@ def plan_strips(reports: Path) -> str:
 def run(cfg: Config) -> None:
     processed, reports = Path(cfg.paths.processed), Path(cfg.paths.reports)
     inputs = load_inputs(processed, reports, list(cfg.dataset.robots), list(cfg.dataset.objects))
-    files = build(inputs, cfg.report.dpi)
+    files = compute(inputs, cfg.report.dpi)
     files["success.md"] = str(files["success.md"]) + plan_strips(reports)
     (reports / "figures").mkdir(parents=True, exist_ok=True)
     with io.OutputSet() as out:

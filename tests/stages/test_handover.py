@@ -6,7 +6,7 @@ import numpy as np
 import polars as pl
 import pytest
 
-from pipeline import catalog, io
+from pipeline import catalog, io, schemas
 from pipeline.feasibility.handover import gripper_pair_clear
 from pipeline.inputs.robot import load_robot
 from pipeline.robot.gripper import Gripper
@@ -344,7 +344,7 @@ def test_the_held_object_is_checked_against_the_receiver():
 
 
 def _fewest(graphs, inputs, tasks) -> list[tuple[str, bool, int | None]]:
-    from pipeline.regrasp.partial import solve
+    from pipeline.online.search import search_task as solve
 
     out = []
     for gi, gg in tasks:
@@ -360,10 +360,10 @@ def test_a_cap_keeps_the_fewest_regrasps_on_99_percent_of_tasks(smoke_data):
     same tasks: the minimal regrasp + hand-over count of auto and dual must agree on >= 99 %."""
     from pipeline.feasibility.handover import capped
     from pipeline.inputs.online import load_online
+    from pipeline.online.tasks import sample_feasible
     from pipeline.regrasp.kinds import HandoverPairs
     from pipeline.regrasp.search import build_search_graphs
     from pipeline.stages.graph import ok_grips
-    from pipeline.stages.queries import sample_feasible
     from tests.conftest import ensure_graph
 
     tmp, _ = smoke_data
@@ -449,3 +449,21 @@ def test_the_memory_budget_projects_from_the_chunks_done() -> None:
     off = MemoryBudget("job", 20, 0.0, "fix it", available=lambda: 0)
     for _ in range(20):
         off.add(10**9)  # peak_per_held 0 (compute.memory_check=false): never raises
+
+
+def test_compute_alone_gives_the_stages_tables_with_any_chunks(handover_data, smoke_data):
+    """``compute`` without files or a resume folder, with other chunks (3 hand-over poses
+    each, the stage ran with its default): the three tables the stage wrote."""
+    import dataclasses
+
+    from pipeline.inputs.mesh import load_mesh_outputs
+    from pipeline.stages.handover import compute
+
+    cfg, poses, hg, pairs, grasps = handover_data
+    mesh = load_mesh_outputs(cfg, "ttube")
+    other = dataclasses.replace(cfg, handover=dataclasses.replace(cfg.handover, poses_per_chunk=3))
+    assert other.handover.poses_per_chunk != cfg.handover.poses_per_chunk
+    got = compute(other, grasps, mesh.com_m, mesh.parts)
+    names = ("handover_poses", "handover_grasps", "handover_pairs")
+    for table, want, name in zip(got, (poses, hg, pairs), names, strict=True):
+        assert table.sort(list(schemas.TABLES[name].key)).equals(want), name

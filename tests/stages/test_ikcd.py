@@ -200,7 +200,7 @@ def test_table_rest_marks_the_poses_where_the_object_touches_the_robot_at_rest(
     """``table_rest`` holds every table pose once; on the drill, a pose against nextage's right
     hand at rest is marked and a clear one is not."""
     from pipeline.inputs.online import load_task_inputs
-    from pipeline.regrasp.partial import TaskPose, partial_graph
+    from pipeline.regrasp.task_graphs import TaskPose, partial_graph
     from pipeline.stages.ikcd import rest_frame
     from tests.conftest import DRILL, DRILL_CLEAR, DRILL_TOUCHING, make_config
 
@@ -221,3 +221,27 @@ def test_table_rest_marks_the_poses_where_the_object_touches_the_robot_at_rest(
     got = rest_frame(inputs.robot, "drill", frame)
     assert got["pose_id"].to_list() == [7, 8]
     assert got["status"].to_list() == ["object_collision", "ok"]
+
+
+def test_compute_on_one_placement_gives_its_rows_of_the_table(smoke_data):
+    """``compute`` alone (no files, nothing kept for resuming), given the table-accessible
+    grasps of one placement only: exactly that placement's rows of the stage's table, bytes
+    equal. A row depends on its pose's (placement, yaw) family and its grasp, not on which
+    other rows share its chunk; ``table_rest`` covers every pose either way."""
+    from pipeline.stages.ikcd import compute
+
+    _, cfg = smoke_data
+    poses, grasps, ikcd = _tables(cfg)
+    placement_grasps = catalog.read(cfg, "placement_grasps")
+    ok = ikcd.filter(pl.col("status") == "ok").join(poses, on="pose_id")
+    placement = int(ok["placement_id"].mode().sort()[0])
+    one = placement_grasps.filter(pl.col("placement_id") == placement)
+    parts = load_mesh_outputs(cfg, "ttube").parts
+    table, rest = compute(cfg, poses, one, grasps, parts)
+    its_poses = poses.filter(pl.col("placement_id") == placement).select("pose_id")
+    want = ikcd.join(its_poses, on="pose_id", how="semi")
+    assert 0 < want.height < ikcd.height
+    key = ["arm", "pose_id", "grasp_id"]
+    assert table.sort(key).equals(want.sort(key))
+    stored = catalog.read(cfg, "table_rest")
+    assert rest.sort("pose_id").equals(stored)
