@@ -8,40 +8,25 @@ offline tables from ``DIR`` (e.g. a clone built by ``benchmarks/rebuild.py --kee
 the offline stages run first into a scratch folder). Writes ``reports/benchmarks/clutter.json``
 and, beside it, the report section ``clutter.md`` with its figure ``clutter.png``. ``--scale
 paper`` runs every stage at that scale and writes ``clutter_paper.{json,md,png}`` instead.
+``--smoke``: K = 0 and 2, one task per condition, on the smoke-scale outputs
+(:func:`harness.smoke_data`); the three files go to a temporary folder (or ``--out``'s).
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import shutil
-import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
 import polars as pl
-from machine import load, machine
+from harness import Bench, parser, pipeline_run, smoke_data
 
-ROOT = Path(__file__).resolve().parent.parent
-OUT = ROOT / "reports/benchmarks/clutter.json"
-MD = ROOT / "reports/benchmarks/clutter.md"
-FIG = ROOT / "reports/benchmarks/clutter.png"
 OFFLINE = ("mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph")
 
 
 def run(stage: str, processed: Path, reports: Path, *args: str) -> None:
-    cmd = [
-        sys.executable,
-        "-m",
-        "pipeline",
-        f"stage={stage}",
-        *args,
-        f"paths.processed={processed}",
-        f"paths.reports={reports}",
-        "progress=false",
-    ]
-    subprocess.run(cmd, cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+    pipeline_run([f"stage={stage}", *args], processed, reports, quiet=True)
 
 
 def measure(
@@ -101,8 +86,8 @@ def markdown(result: dict) -> str:
         "condition (the same tasks for every K), K seeded boxes per task on the table, clear of "
         "its initial and goal footprints. A success is a trajectory that passed the independent "
         "validator with the boxes; single counts the ir-gr and il-gl tasks only. Written by "
-        f"`benchmarks/clutter.py`. Machine: {result['machine']['cpus']} CPUs, load "
-        f"{result['machine']['load_avg_start']} → {result['machine']['load_avg_end']}.",
+        f"`benchmarks/clutter.py`. Machine: {result['_machine']['cpus']} CPUs, load "
+        f"{result['_machine']['load_avg']['start']} → {result['_machine']['load_avg']['end']}.",
         "",
         "| K boxes | single | dual | auto | online median (s) | motion median (s) |",
         "|---:|---:|---:|---:|---:|---:|",
@@ -147,7 +132,7 @@ def figure(result: dict, path: Path) -> None:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = parser(__doc__)
     ap.add_argument("--processed", type=Path, help="offline tables (default: build them)")
     ap.add_argument("--robot", default="nextage")
     ap.add_argument("--object", default="ttube")
@@ -155,9 +140,10 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=10, help="tasks per condition")
     ap.add_argument("--scale", default="default", help="scale of every stage (default, paper)")
     args = ap.parse_args()
-    tag = "" if args.scale == "default" else f"_{args.scale}"
-    out, md, fig = (f.with_name(f.stem + tag + f.suffix) for f in (OUT, MD, FIG))
-    start = load()
+    if args.smoke:
+        args.processed, args.k, args.n, args.scale = smoke_data(), [0, 2], 1, "smoke"
+    tag = "" if args.scale in ("default", "smoke") else f"_{args.scale}"
+    bench = Bench("clutter" + tag, args)
     with tempfile.TemporaryDirectory(prefix="clutter-offline-") as tmp:
         processed = args.processed
         if processed is None:
@@ -173,11 +159,11 @@ def main() -> None:
         "n_queries": args.n,
         "scale": args.scale,
         "by_k": by_k,
-        "machine": machine(start),
     }
-    out.write_text(json.dumps(result, indent=2) + "\n")
-    md.write_text(markdown(result))
-    figure(result, fig)
+    doc = bench.write(result)
+    md = bench.beside(".md")
+    md.write_text(markdown(doc))
+    figure(doc, bench.beside(".png"))
     print(md.read_text())
 
 

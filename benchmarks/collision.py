@@ -15,12 +15,11 @@ radius and volume growth against the exact hulls. The robot is the TALOS humanoi
 ``example-robot-data`` when installed, as ``conf/robot/talos.yaml`` configures it (its URDF as
 published, 14 arm joints, its SRDF's and robot_setup's disabled pairs, Robotiq grippers mounted
 pointing out of the wrists, its own grippers' links dropped), else the mesh version of the test
-robot (``tests/robot/meshy.py``).
+robot (``tests/robot/meshy.py``). ``--smoke``: 200 checks of nextage, no mesh robot.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import sys
@@ -32,20 +31,13 @@ from pathlib import Path
 import coal
 import numpy as np
 import trimesh
-from hydra import compose, initialize_config_dir
+from harness import ROOT, Bench, compose, parser
 from tqdm import tqdm
 
-from pipeline import io
-from pipeline.config import CONF_DIR, register_configs
 from pipeline.inputs.robot import build_from_config, description_path, full_geometry, load_robot
 from pipeline.robot import meshes
 from pipeline.robot.pairs import collision_filter, srdf_pairs
-from pipeline.runner import to_config
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from machine import load, machine  # noqa: E402
-
-ROOT = Path(__file__).resolve().parent.parent
 HULL_TOLERANCE_M = meshes.HULL_TOLERANCE_M
 
 
@@ -60,9 +52,8 @@ def rate(robot, Q: np.ndarray) -> tuple[float, float, float]:
 
 def talos_config() -> tuple[dict, dict] | None:
     """TALOS as conf/robot/talos.yaml has it (mounted Robotiq grippers, its own dropped), robot
-    and gripper as plain dicts, or None when example-robot-data is missing. Call it inside
-    Hydra's initialize_config_dir (main's)."""
-    cfg = to_config(compose(config_name="config", overrides=["robot=talos"]))
+    and gripper as plain dicts, or None when example-robot-data is missing."""
+    cfg = compose("robot=talos")
     assert cfg.robot is not None and cfg.gripper is not None
     robot = asdict(cfg.robot)
     try:
@@ -174,34 +165,31 @@ def bench_robot(robot, n: int, threads: int) -> dict:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--n", type=int, default=50_000)
-    parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--no-meshes", action="store_true", help="skip the mesh robot")
-    args = parser.parse_args()
+    ap = parser(__doc__)
+    ap.add_argument("--n", type=int, default=50_000)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--robots", nargs="+", help="default: the dataset's")
+    ap.add_argument("--no-meshes", action="store_true", help="skip the mesh robot")
+    args = ap.parse_args()
+    if args.smoke:
+        args.n, args.robots, args.no_meshes = 200, ["nextage"], True
+    bench = Bench("collision", args)
     os.chdir(ROOT)
-    register_configs()
-    load_start = load()
     out: dict[str, dict] = {}
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
-        names = list(compose(config_name="config").dataset.robots)
-        for name in tqdm(names, desc="collision", disable=None):
-            cfg = to_config(compose(config_name="config", overrides=[f"robot={name}"]))
-            assert cfg.robot is not None
-            robot = load_robot(cfg.robot, cfg.gripper, n_threads=args.threads)
-            row = bench_robot(robot, args.n, args.threads)
-            out[name] = row
-            tqdm.write(
-                f"{name:8s} {row['checks_per_s']:7d} checks/s "
-                f"(near home {row['near_home']}, uniform {row['uniform']})"
-            )
-        if not args.no_meshes:
-            grip = asdict(
-                to_config(compose(config_name="config", overrides=["gripper=robotiq85"])).gripper
-            )
-            out["mesh_robot"] = mesh_robot_rows(args.n, args.threads, grip)
-    out["machine"] = machine(load_start)
-    io.write_json(ROOT / "reports/benchmarks/collision.json", out)
+    for name in tqdm(args.robots or list(compose().dataset.robots), desc="collision", disable=None):
+        cfg = compose(f"robot={name}")
+        assert cfg.robot is not None
+        robot = load_robot(cfg.robot, cfg.gripper, n_threads=args.threads)
+        row = bench_robot(robot, args.n, args.threads)
+        out[name] = row
+        tqdm.write(
+            f"{name:8s} {row['checks_per_s']:7d} checks/s "
+            f"(near home {row['near_home']}, uniform {row['uniform']})"
+        )
+    if not args.no_meshes:
+        grip = asdict(compose("gripper=robotiq85").gripper)
+        out["mesh_robot"] = mesh_robot_rows(args.n, args.threads, grip)
+    bench.write(out)
     summary = {r: v["checks_per_s"] for r, v in out.items() if "checks_per_s" in v}
     if "mesh_robot" in out:
         summary |= {f"mesh_{m}": v["checks_per_s"] for m, v in out["mesh_robot"]["modes"].items()}

@@ -6,22 +6,21 @@
 "Your own robot" says, at ``scale=default`` with one object (``--objects``), into a scratch folder
 (``--workdir``, default a temporary one). It records each stage's wall time and the validated
 success of every planner under each condition (a success is a motion the independent validator
-passed), and the CPU count and load average of the machine.
+passed), and the CPU count and load average of the machine. ``--smoke``: TALOS at
+``scale=smoke``, robot_setup (200 samples, its filter into the scratch folder) and poses, on
+the smoke-scale mesh, grasps and placements (:func:`harness.smoke_data`; TALOS carries the
+Robotiq 2F-85).
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import tempfile
 from pathlib import Path
 
 import polars as pl
-from machine import load, machine, pipeline_run
+from harness import Bench, copy_data, parser, pipeline_run, smoke_data
 
-ROOT = Path(__file__).resolve().parent.parent
-OUT_JSON = ROOT / "reports/benchmarks/examples.json"
-OUT_MD = ROOT / "reports/benchmarks/examples.md"
 ROBOTS = ["talos", "dualpanda"]
 STAGES = ["mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph", "queries"]
 
@@ -47,8 +46,8 @@ def markdown(doc: dict) -> str:
         "Written by `benchmarks/examples.py`: robot_setup, then mesh → queries at "
         f"`scale=default` on {', '.join(doc['objects'])}; each success is a motion the "
         "independent validator passed. Machine: "
-        f"{doc['machine']['cpus']} CPUs, load {doc['machine']['load_avg_start']} → "
-        f"{doc['machine']['load_avg_end']}.",
+        f"{doc['_machine']['cpus']} CPUs, load {doc['_machine']['load_avg']['start']} → "
+        f"{doc['_machine']['load_avg']['end']}.",
         "",
         "| robot | object | planner | ir-gr | il-gl | ir-gl | il-gr | all |",
         "|---|---|---|---:|---:|---:|---:|---:|",
@@ -64,12 +63,13 @@ def markdown(doc: dict) -> str:
             share = f"{ok}/{n} ({100 * ok / n:.0f} %)" if n else "×"
             head = f"| {r['robot']} | {r['object']} | {planner} | "
             lines.append(head + " | ".join(cells) + f" | {share} |")
-    lines += ["", "Wall time per stage (s):", "", "| robot | object | " + " | ".join(STAGES) + " |"]
-    lines.append("|---|---|" + "---:|" * len(STAGES))
+    stages = [s for s in STAGES if s in doc["stages"]]
+    lines += ["", "Wall time per stage (s):", "", "| robot | object | " + " | ".join(stages) + " |"]
+    lines.append("|---|---|" + "---:|" * len(stages))
     for r in doc["runs"]:
         t = r["wall_s"]
         lines.append(
-            f"| {r['robot']} | {r['object']} | " + " | ".join(str(t[s]) for s in STAGES) + " |"
+            f"| {r['robot']} | {r['object']} | " + " | ".join(str(t[s]) for s in stages) + " |"
         )
     lines += [
         "",
@@ -80,56 +80,62 @@ def markdown(doc: dict) -> str:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = parser(__doc__)
     ap.add_argument("--robots", nargs="+", default=ROBOTS)
     ap.add_argument("--objects", nargs="+", default=["ttube"])
+    ap.add_argument("--stages", nargs="+", default=STAGES, choices=STAGES)
     ap.add_argument("--workdir", type=Path, default=None)
     ap.add_argument("extra", nargs="*", help="more Hydra overrides, e.g. scale.n_queries=5")
     args = ap.parse_args()
     work = args.workdir or Path(tempfile.mkdtemp(prefix="examples-"))
-    start = load()
+    setup = []  # robot_setup's overrides (and so every stage's)
+    if args.smoke:
+        args.robots, args.objects, args.stages = ["talos"], ["ttube"], ["poses"]
+        args.extra = [*args.extra, "scale=smoke", "compute.n_jobs=1"]
+        copy_data(smoke_data(), work / "processed", ("mesh", "grasps", "placements"))
+    bench = Bench("examples", args)
     runs = []
     for robot in args.robots:
-        setup_s = run(["stage=robot_setup", f"robot={robot}"], work)
+        if args.smoke:  # the committed filter stays as it is
+            setup = [f"robot.disabled_pairs={work}/{robot}_disabled_pairs.txt"]
+        fast = ["robot_setup.n_samples=200"] if args.smoke else []  # the filter's samples
+        setup_s = run(["stage=robot_setup", f"robot={robot}", *setup, *fast], work)
         for obj in args.objects:
             wall = {"robot_setup": setup_s}
-            for stage in STAGES:
-                cmd = [f"stage={stage}", f"robot={robot}", f"object={obj}", *args.extra]
+            for stage in args.stages:
+                cmd = [f"stage={stage}", f"robot={robot}", f"object={obj}", *setup, *args.extra]
                 wall[stage] = run(cmd, work)
-            res = pl.read_parquet(work / f"processed/queries/{robot}/{obj}/results.parquet")
-            table = success_table(res)
-            success: dict[str, dict[str, list[int]]] = {}
-            for row in table.iter_rows(named=True):
-                success.setdefault(row["planner"], {})[row["condition"]] = [row["ok"], row["n"]]
-            failures = (
-                res.filter(~pl.col("success") & (pl.col("failure") != "not_applicable"))
-                .group_by("planner", "failure")
-                .len()
-                .sort("len", descending=True)
-            )
-            runs.append(
-                {
-                    "robot": robot,
-                    "object": obj,
-                    "wall_s": wall,
-                    "success": success,
-                    "failures": [
-                        {"planner": p, "failure": f, "n": n} for p, f, n in failures.iter_rows()
-                    ],
-                    "min_clearance_m": float(res["min_clearance_m"].min() or float("nan")),
-                }
-            )
+            runs.append({"robot": robot, "object": obj, "wall_s": wall, "success": {}})
+            if "queries" in args.stages:
+                runs[-1].update(outcomes(work, robot, obj))
             print(json.dumps(runs[-1]["success"]), flush=True)
-    doc = {
-        "objects": args.objects,
-        "extra": args.extra,
-        "runs": runs,
-        "machine": machine(start),
+    stages = ["robot_setup", *args.stages]
+    doc = bench.write(
+        {"objects": args.objects, "extra": args.extra, "stages": stages, "runs": runs}
+    )
+    md = bench.beside(".md")
+    md.write_text(markdown(doc))
+    print(f"wrote {md}")
+
+
+def outcomes(work: Path, robot: str, obj: str) -> dict:
+    """The validated successes per planner and condition, the failures and the smallest
+    clearance of the queries stage's results."""
+    res = pl.read_parquet(work / f"processed/queries/{robot}/{obj}/results.parquet")
+    success: dict[str, dict[str, list[int]]] = {}
+    for row in success_table(res).iter_rows(named=True):
+        success.setdefault(row["planner"], {})[row["condition"]] = [row["ok"], row["n"]]
+    failures = (
+        res.filter(~pl.col("success") & (pl.col("failure") != "not_applicable"))
+        .group_by("planner", "failure")
+        .len()
+        .sort("len", descending=True)
+    )
+    return {
+        "success": success,
+        "failures": [{"planner": p, "failure": f, "n": n} for p, f, n in failures.iter_rows()],
+        "min_clearance_m": float(res["min_clearance_m"].min() or float("nan")),
     }
-    OUT_JSON.parent.mkdir(parents=True, exist_ok=True)
-    OUT_JSON.write_text(json.dumps(doc, indent=1) + "\n")
-    OUT_MD.write_text(markdown(doc))
-    print(f"wrote {OUT_JSON} and {OUT_MD}")
 
 
 if __name__ == "__main__":

@@ -12,13 +12,13 @@ It writes what was installed, which versions differ from the lock and what faile
 ``reports/benchmarks/fresh_install.json``. CI installs from the lock and does not run this: it
 is how we learn of the next breaking release before users do. ``--resolution lowest-direct``
 installs the *lowest* versions the bounds allow instead (with uv), which tests the lower bounds.
-Exit status 1 if any step failed.
+Exit status 1 if any step failed. ``--smoke``: no new venv and no install (this interpreter,
+the clone's code by ``PYTHONPATH``), ``make_objects`` of the drill and the fast tests of
+``tests/test_io.py``: the steps and their checks, in seconds.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import re
 import shutil
 import subprocess
@@ -27,10 +27,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from machine import load, machine
+from harness import ROOT, Bench, code_env, commit, parser
 
-ROOT = Path(__file__).resolve().parent.parent
-OUT_DIR = ROOT / "reports/benchmarks"
 TAIL = 60  # lines of output kept for a failed step
 
 
@@ -45,11 +43,14 @@ def pinned(text: str) -> dict[str, str]:
     return {norm(name): version for name, version in found}
 
 
-def step(name: str, cmd: list[str], cwd: Path, log: list[dict]) -> subprocess.CompletedProcess:
+def step(
+    name: str, cmd: list[str], cwd: Path, log: list[dict], env: dict | None = None
+) -> subprocess.CompletedProcess:
     """Run one step, record its command, exit code, seconds and (on failure) its output's tail."""
     print(f"[fresh_install] {name}: {' '.join(cmd)}", flush=True)
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=cwd, text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    out, err = subprocess.PIPE, subprocess.STDOUT
+    proc = subprocess.run(cmd, cwd=cwd, text=True, stdout=out, stderr=err, env=env)
     entry = {
         "step": name,
         "cmd": " ".join(cmd),
@@ -64,8 +65,19 @@ def step(name: str, cmd: list[str], cwd: Path, log: list[dict]) -> subprocess.Co
     return proc
 
 
+def new_venv(venv: Path, resolution: str) -> tuple[str, list[str]]:
+    """Make the virtual environment; its python and the command that installs the clone."""
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    py = str(venv / "bin/python")
+    if resolution == "highest":
+        return py, [py, "-m", "pip", "install", "-e", ".[test,dev]"]
+    subprocess.run([py, "-m", "pip", "install", "-q", "uv"], check=True)
+    uv = [py, "-m", "uv", "pip", "install", "--python", py]
+    return py, [*uv, "--resolution", "lowest-direct", "-e", ".[test,dev]"]
+
+
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = parser(__doc__)
     ap.add_argument("--workdir", type=Path, help="work here (default: a temporary folder)")
     ap.add_argument("--keep", action="store_true", help="keep the clone and the venv")
     ap.add_argument(
@@ -75,32 +87,35 @@ def main() -> int:
         help="newest allowed releases (pip, the default) or the lowest ones (uv)",
     )
     ap.add_argument("--tests", default="not slow", help="pytest -m expression (default: fast)")
+    ap.add_argument("--test-paths", nargs="*", default=[], help="pytest paths (default: all)")
+    ap.add_argument("--objects", nargs="*", default=[], help="make_objects of these (all)")
     args = ap.parse_args()
-
-    start_load = load()
+    if args.smoke:
+        args.test_paths, args.objects = ["tests/test_io.py"], ["drill"]
+    suffix = "" if args.resolution == "highest" else f"_{args.resolution.replace('-', '_')}"
+    bench = Bench(f"fresh_install{suffix}", args)
     work = args.workdir or Path(tempfile.mkdtemp(prefix="fresh-install-"))
     clone, venv = work / "clone", work / "venv"
     log: list[dict] = []
     try:
         subprocess.run(["git", "clone", "--quiet", str(ROOT), str(clone)], check=True)
-        head = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=clone, check=True, text=True, stdout=subprocess.PIPE
-        ).stdout.strip()
-        subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
-        py = str(venv / "bin/python")
-        if args.resolution == "highest":
-            install = [py, "-m", "pip", "install", "-e", ".[test,dev]"]
+        bench.commit = commit(clone)  # the clone's code: the committed HEAD
+        env = None  # the new venv's python imports its editable install, the clone
+        if args.smoke:  # this interpreter, the clone's code: no install
+            py, env = sys.executable, code_env(clone)
+            install = [py, "-c", "import pipeline; print(pipeline.__file__)"]
         else:
-            subprocess.run([py, "-m", "pip", "install", "-q", "uv"], check=True)
-            uv = [py, "-m", "uv", "pip", "install", "--python", py]
-            install = [*uv, "--resolution", "lowest-direct", "-e", ".[test,dev]"]
-        installed_ok = step("install", install, clone, log).returncode == 0
+            py, install = new_venv(venv, args.resolution)
+        installed_ok = step("install", install, clone, log, env).returncode == 0
         freeze = subprocess.run(
             [py, "-m", "pip", "freeze", "--exclude-editable"], text=True, stdout=subprocess.PIPE
         ).stdout
         have, lock = pinned(freeze), pinned((clone / "requirements.lock").read_text())
         if installed_ok:
-            step("make_objects", [py, "-m", "pipeline", "stage=make_objects"], clone, log)
+            objects = [f"object={o}" for o in args.objects] or [""]
+            for obj in objects:
+                cmd = [py, "-m", "pipeline", "stage=make_objects", *([obj] if obj else [])]
+                step("make_objects", cmd, clone, log, env)
             changed = subprocess.run(
                 ["git", "status", "--porcelain", "data/raw/objects"],
                 cwd=clone,
@@ -123,9 +138,11 @@ def main() -> int:
                     args.tests,
                     "-p",
                     "no:cacheprovider",
+                    *args.test_paths,
                 ],
                 clone,
                 log,
+                env,
             )
     finally:
         if not args.keep:
@@ -133,7 +150,6 @@ def main() -> int:
 
     failed = [e["step"] for e in log if e["returncode"] != 0]
     result = {
-        "commit": head,
         "resolution": args.resolution,
         "ok": not failed,
         "failed_steps": failed,
@@ -144,13 +160,9 @@ def main() -> int:
             for name, version in sorted(have.items())
             if lock.get(name) != version
         },
-        "machine": machine(start_load),
     }
-    suffix = "" if args.resolution == "highest" else f"_{args.resolution.replace('-', '_')}"
-    out = OUT_DIR / f"fresh_install{suffix}.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
-    print(f"[fresh_install] {'ok' if not failed else 'FAILED: ' + ', '.join(failed)} -> {out}")
+    bench.write(result)
+    print(f"[fresh_install] {'ok' if not failed else 'FAILED: ' + ', '.join(failed)}")
     return 0 if not failed else 1
 
 

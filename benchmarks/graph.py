@@ -10,21 +10,19 @@ Queries: ``random`` (30 % of each arm's grasps feasible at the initial and at th
 mostly solved by a direct transfer) and ``disjoint`` (5 %, start grasps from the lower half of
 the ids, goal grasps from the upper half). Conditions cycle over ir-gr, il-gl, ir-gl, il-gr
 (single: the first two). Writes ``reports/benchmarks/graph.json``; wall seconds on this machine.
+``--smoke``: 10 poses x 20 grasps, 20 hand-over poses, 5 queries.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
-import platform
 import time
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import scipy
-from machine import machine
+from harness import Bench, parser
 from scipy.sparse.csgraph import dijkstra
 
 from pipeline.regrasp.search import (
@@ -38,7 +36,6 @@ from pipeline.regrasp.search import (
 from pipeline.regrasp.search_graph import contract
 from pipeline.regrasp.super_graph import GraphConfig, Grips, HandoverPairs, build_super_graph
 
-ROOT = Path(__file__).resolve().parent.parent
 CONDITIONS = ("ir-gr", "il-gl", "ir-gl", "il-gr")
 
 
@@ -109,7 +106,7 @@ def query_stats(results: list, total_s: list[float]) -> dict[str, float]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = parser(__doc__)
     ap.add_argument("--poses", type=int, default=240)
     ap.add_argument("--grasps", type=int, default=300)
     ap.add_argument("--p-table", type=float, default=0.3)
@@ -121,8 +118,10 @@ def main() -> None:
     ap.add_argument("--dof", type=int, default=6)
     ap.add_argument("--queries", type=int, default=100)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--out", type=Path, default=ROOT / "reports/benchmarks/graph.json")
     args = ap.parse_args()
+    if args.smoke:
+        args.poses, args.grasps, args.handover_poses, args.queries = 10, 20, 20, 5
+    bench = Bench("graph", args)
     rng = np.random.default_rng(args.seed)
 
     table = random_grips(rng, args.poses, args.grasps, args.p_table, args.dof)
@@ -145,7 +144,7 @@ def main() -> None:
 
     out: dict[str, Any] = {
         "instance": {
-            **{k: v for k, v in vars(args).items() if k != "out"},
+            **{k: v for k, v in vars(args).items() if k not in ("out", "smoke")},
             "table_grips": len(table),
             "handover_grips": len(hand),
             "handover_pairs": len(pairs),
@@ -172,14 +171,8 @@ def main() -> None:
     if res.success:
         out["without_edges_s"], _ = timed(lambda: search.without_edges(res.edges[:1]), 3)
     out["uncontracted_reference"] = uncontracted(graph, queries["disjoint"][:3])
-    out["machine"] = {
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        **machine(),
-    }
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(out, indent=2) + "\n")
+    out["versions"] = {"numpy": np.__version__, "scipy": scipy.__version__}
+    bench.write(out)
     print(json.dumps(out, indent=2))
 
 

@@ -10,33 +10,30 @@ Each run is a fresh process that imports the pipeline from one ``--code`` checko
 (:func:`~pipeline.inputs.online.load_search_graphs`) and reports its wall and CPU seconds, its
 peak RSS and a hash of every array of every graph; the checkouts alternate ``--repeat`` times in
 the same invocation, so old and new code see the same machine, and equal hashes show that they
-build the same graphs.
+build the same graphs. A ``--code`` entry that is not a folder is a git ref, checked out as a
+temporary worktree (:func:`harness.checkout`). ``--smoke``: the smoke-scale graph of nextage x
+ttube (:func:`harness.smoke_data`), this checkout once.
 """
 
 from __future__ import annotations
 
-import argparse
+import contextlib
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
 
-from machine import load, machine
+from harness import ROOT, Bench, checkout, code_env, commit, load, parser, smoke_data
 
-ROOT = Path(__file__).resolve().parent.parent
-
+# run with the checkout's pipeline on PYTHONPATH; the harness (this folder) only composes
 CHILD = r"""
 import dataclasses, hashlib, json, resource, sys, time
+sys.path.insert(0, sys.argv[1])
 import numpy as np
-from hydra import compose, initialize_config_dir
-from pipeline.config import CONF_DIR, register_configs
+from harness import compose
 from pipeline.inputs.online import load_search_graphs
-from pipeline.runner import to_config
 
-register_configs()
-with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
-    cfg = to_config(compose(config_name="config", overrides=sys.argv[1:]))
+cfg = compose(*sys.argv[2:])
 t0, c0 = time.perf_counter(), time.process_time()
 graphs = load_search_graphs(cfg)
 wall, cpu = time.perf_counter() - t0, time.process_time() - c0
@@ -63,30 +60,31 @@ print(json.dumps({"wall_s": round(wall, 2), "cpu_s": round(cpu, 2), "peak_gb": r
 
 
 def run(code: Path, overrides: list[str]) -> dict[str, object]:
-    env = {**os.environ, "PYTHONPATH": str(code)}
+    here = str(Path(__file__).resolve().parent)
     out = subprocess.run(
-        [sys.executable, "-c", CHILD, *overrides],
+        [sys.executable, "-c", CHILD, here, *overrides],
         cwd=code,
-        env=env,
+        env=code_env(code),
         check=True,
         capture_output=True,
         text=True,
     )
-    rev = ["git", "-C", str(code), "describe", "--always", "--dirty"]
-    commit = subprocess.run(rev, capture_output=True, text=True).stdout.strip()
     got = json.loads(out.stdout.strip().splitlines()[-1])
-    return {"code": str(code), "commit": commit, **got, "load": load()}
+    return {"code": str(code), "commit": commit(code), **got, "load": load()}
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = parser(__doc__)
     ap.add_argument("--pair", default="nextage/workpiece", help="robot/object")
     ap.add_argument("--scale", default="paper")
     ap.add_argument("--processed", default="data/paper", help="paths.processed of the graph")
-    ap.add_argument("--code", nargs="+", type=Path, default=[ROOT], help="checkouts to compare")
+    ap.add_argument("--code", nargs="+", default=[str(ROOT)], help="checkouts (or git refs)")
     ap.add_argument("--repeat", type=int, default=2)
-    ap.add_argument("--out", type=Path, default=ROOT / "reports/benchmarks/graph_load.json")
     args = ap.parse_args()
+    if args.smoke:
+        args.pair, args.scale, args.repeat = "nextage/ttube", "smoke", 1
+        args.processed = str(smoke_data())
+    bench = Bench("graph_load", args)
     robot, obj = args.pair.split("/")
     processed = Path(args.processed).resolve()
     overrides = [
@@ -97,22 +95,22 @@ def main() -> None:
         f"paths.processed={processed}",
         "progress=false",
     ]
-    start = load()
     runs = []
-    for _ in range(args.repeat):
-        for code in args.code:
-            runs.append(run(code.resolve(), overrides))
-            print(json.dumps(runs[-1]), flush=True)
-    result = {
-        "pair": args.pair,
-        "scale": args.scale,
-        "processed": str(processed),
-        "runs": runs,
-        "same_graphs": len({r["hash"] for r in runs}) == 1,
-        "machine": machine(start),
-    }
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(result, indent=1) + "\n")
+    with contextlib.ExitStack() as stack:
+        codes = [stack.enter_context(checkout(c)) for c in args.code]
+        for _ in range(args.repeat):
+            for code in codes:
+                runs.append(run(code, overrides))
+                print(json.dumps(runs[-1]), flush=True)
+    bench.write(
+        {
+            "pair": args.pair,
+            "scale": args.scale,
+            "processed": str(processed),
+            "runs": runs,
+            "same_graphs": len({r["hash"] for r in runs}) == 1,
+        }
+    )
 
 
 if __name__ == "__main__":

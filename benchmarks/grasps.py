@@ -3,30 +3,23 @@
 Run (after the mesh stage): ``python benchmarks/grasps.py [scale=paper ...]``. Targets
 (issue 3): >= 200 distinct force-closure grasps on ttube with robotiq85; grasps <= 10 s per
 object and gripper; placements <= 1 s per object. Times exclude reading the mesh outputs;
-every grasp is also re-checked for force closure.
+every grasp is also re-checked for force closure. ``--processed`` names the mesh outputs
+(default ``data/processed``). ``--smoke``: ttube x robotiq85 at ``scale=smoke``.
 """
 
 from __future__ import annotations
 
-import json
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
-from hydra import compose, initialize_config_dir
-from machine import machine
+from harness import ROOT, Bench, compose, parser, smoke_data
 
-from pipeline import io
-from pipeline.config import CONF_DIR, register_configs
 from pipeline.geometry.grasps import force_closure
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.robot.gripper import Gripper
-from pipeline.runner import to_config
 from pipeline.seeds import rng
 from pipeline.stages import grasps, placements
-
-ROOT = Path(__file__).resolve().parent.parent
 
 
 def bench_grasps(cfg, data) -> dict[str, float | int]:
@@ -50,37 +43,39 @@ def bench_grasps(cfg, data) -> dict[str, float | int]:
     }
 
 
-def main(overrides: list[str]) -> None:
-    register_configs()
+def main() -> None:
+    ap = parser(__doc__)
+    ap.add_argument("--processed", type=Path, default=ROOT / "data/processed")
+    ap.add_argument("--objects", nargs="+", help="default: the dataset's")
+    ap.add_argument("--grippers", nargs="+", help="default: the dataset's")
+    ap.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. scale=paper")
+    args = ap.parse_args()
+    if args.smoke:
+        args.processed = smoke_data(("mesh",))
+        args.objects, args.grippers, args.overrides = ["ttube"], ["robotiq85"], ["scale=smoke"]
+    bench = Bench("grasps", args)
+    overrides = [*args.overrides, f"paths.processed={args.processed}"]
     out: dict[str, dict] = {"grasps": {}, "placements": {}}
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
-        base = compose(config_name="config", overrides=overrides)
-        objects, grippers = list(base.dataset.objects), list(base.dataset.grippers)
-        for name in objects:
-            cfg = to_config(compose(config_name="config", overrides=[*overrides, f"object={name}"]))
-            data = load_mesh_outputs(cfg, name)
-            t0 = time.perf_counter()
-            pl_result = placements.compute(data.mesh, data.com_m, cfg.placements, name)
-            dt = time.perf_counter() - t0
-            out["placements"][name] = {
-                "seconds": round(dt, 4),
-                "n_placements": len(pl_result.placements),
-            }
-            print(f"placements {name:10s} {dt:6.3f} s {len(pl_result.placements):3d} placements")
-            for gname in grippers:
-                gcfg = to_config(
-                    compose(
-                        config_name="config",
-                        overrides=[*overrides, f"object={name}", f"gripper={gname}"],
-                    )
-                )
-                row = bench_grasps(gcfg, data)
-                out["grasps"].setdefault(gname, {})[name] = row
-                print(
-                    f"grasps {gname:10s} {name:10s} {row['seconds']:6.2f} s "
-                    f"{row['n_grasps']:5d} grasps ({row['n_contact_pairs']} contact pairs)"
-                )
-        scale = base.scale.name
+    base = compose(*overrides)
+    objects = args.objects or list(base.dataset.objects)
+    for name in objects:
+        cfg = compose(*overrides, f"object={name}")
+        data = load_mesh_outputs(cfg, name)
+        t0 = time.perf_counter()
+        pl_result = placements.compute(data.mesh, data.com_m, cfg.placements, name)
+        dt = time.perf_counter() - t0
+        out["placements"][name] = {
+            "seconds": round(dt, 4),
+            "n_placements": len(pl_result.placements),
+        }
+        print(f"placements {name:10s} {dt:6.3f} s {len(pl_result.placements):3d} placements")
+        for gname in args.grippers or list(base.dataset.grippers):
+            row = bench_grasps(compose(*overrides, f"object={name}", f"gripper={gname}"), data)
+            out["grasps"].setdefault(gname, {})[name] = row
+            print(
+                f"grasps {gname:10s} {name:10s} {row['seconds']:6.2f} s "
+                f"{row['n_grasps']:5d} grasps ({row['n_contact_pairs']} contact pairs)"
+            )
     ttube = out["grasps"].get("robotiq85", {}).get("ttube", {})
     out["targets"] = {
         "ttube_robotiq85_min_grasps": 200,
@@ -91,11 +86,9 @@ def main(overrides: list[str]) -> None:
         "placements_max_s": 1.0,
         "placements_worst_s": max(r["seconds"] for r in out["placements"].values()),
     }
-    out["config"] = {"scale": scale, "overrides": overrides}
-    out["machine"] = machine()
-    io.write_json(ROOT / "reports/benchmarks/grasps.json", out)
-    print(json.dumps(out["targets"]))
+    out["config"] = {"scale": base.scale.name, "overrides": args.overrides}
+    bench.write(out)
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    main()

@@ -14,55 +14,40 @@ full-plan wall time, ``success_rate`` the fraction planned *and* validated. Ther
 no replanning (``replans_per_task`` 0). ``segments`` also plans random pairs of collision-free
 right-arm configurations with the object on the table (one joint-space segment each).
 
-Needs ``data/processed/{mesh,grasps,placements}`` of the object. Writes
+Needs ``data/processed/{mesh,grasps,placements}`` of the object (``--processed``). Writes
 ``reports/benchmarks/motion.json`` (merged per ``<robot>/<object>`` key); wall seconds here.
+``--smoke``: one plan and one segment (RRTConnect) on the smoke-scale outputs
+(:func:`harness.smoke_data`).
 """
 
 from __future__ import annotations
 
-import argparse
 import json
-import sys
 import time
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from harness import ROOT, Bench, compose, parser, smoke_data
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-
-from machine import machine  # noqa: E402
-
-from pipeline import catalog, io  # noqa: E402
-from pipeline.feasibility.grips import (  # noqa: E402
-    KeyPoseParams,
-    handover_feasibility,
-    table_feasibility,
-)
-from pipeline.inputs.mesh import load_mesh_outputs  # noqa: E402
-from pipeline.inputs.robot import load_robot  # noqa: E402
-from pipeline.motion.planner import SegmentChecker, plan_motion  # noqa: E402
-from pipeline.motion.segments import Grip, KeyStep, Segment  # noqa: E402
-from pipeline.motion.validator.verdict import validate  # noqa: E402
-from pipeline.vocab import MOTION_PLANNERS as PLANNERS  # noqa: E402
+from pipeline import catalog, io
+from pipeline.feasibility.grips import KeyPoseParams, handover_feasibility, table_feasibility
+from pipeline.inputs.mesh import load_mesh_outputs
+from pipeline.inputs.robot import load_robot
+from pipeline.motion.planner import SegmentChecker, plan_motion
+from pipeline.motion.segments import Grip, KeyStep, Segment
+from pipeline.motion.validator.verdict import validate
+from pipeline.regrasp.blacklist import Transition
+from pipeline.vocab import MOTION_PLANNERS as PLANNERS
 
 SHAPES = ("transfer", "regrasp", "handover")
 
 
 class Inputs:
-    def __init__(self, robot_name: str, obj: str) -> None:
-        from hydra import compose, initialize_config_dir
-
-        from pipeline.config import CONF_DIR, register_configs
-        from pipeline.runner import to_config
-
-        register_configs()
-        with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
-            over = [f"robot={robot_name}", f"object={obj}", "progress=false"]
-            cfg = to_config(compose(config_name="config", overrides=over))
-        cfg.paths.processed = str(ROOT / "data/processed")
+    def __init__(self, robot_name: str, obj: str, processed: Path, scale: str) -> None:
+        over = [f"robot={robot_name}", f"object={obj}", f"scale={scale}", "progress=false"]
+        cfg = compose(*over, f"paths.processed={processed}")
         assert cfg.robot is not None
         self.cfg, self.obj = cfg, obj
         self.robot = load_robot(cfg.robot, cfg.gripper)
@@ -146,6 +131,27 @@ class Inputs:
         return bool(st[0] == "ok")
 
 
+def key_steps(steps: list[tuple[str, Grip]]) -> list[KeyStep]:
+    """The plan's key steps with the :class:`Transition` each would block, numbered as
+    :func:`pipeline.regrasp.blacklist.step_transitions` numbers a path's: node ``i`` is the
+    path's i-th, edge ``i`` joins nodes ``i`` and ``i + 1``. The pick blocks its start (a
+    source), a transfer and a table regrasp the turn at their hub (two edges), a hand-over the
+    exit from the giver's hold hub (one edge), the place its goal (a target). There is no graph
+    here, so nothing is blacklisted; the numbers only keep the steps' transitions apart."""
+    out, node = [], 0
+    for kind, grip in steps:
+        if kind == "pick":
+            block = Transition(sources=(node,))
+        elif kind == "place":
+            block = Transition(targets=(node,))
+        elif kind == "hand-over":
+            block, node = Transition(exits=((node - 1, node),)), node + 1
+        else:  # transfer, regrasp-on-table: grip -> hub -> grip
+            block, node = Transition(turns=((node + 1, node, node + 1),)), node + 2
+        out.append(KeyStep(kind, grip, block))
+    return out
+
+
 def synthetic_plan(inp: Inputs, shape: str, rng: np.random.Generator, tries: int = 200):
     """(steps, world_T_init, world_T_goal) of one plan shape, or None after ``tries`` draws."""
     for _ in range(tries):
@@ -156,11 +162,13 @@ def synthetic_plan(inp: Inputs, shape: str, rng: np.random.Generator, tries: int
             common = sorted(set(a) & set(b))
             if common:
                 g = common[int(rng.integers(len(common)))]
-                steps = [
-                    KeyStep("pick", a[g], (1,)),
-                    KeyStep("transfer", b[g], (2,)),
-                    KeyStep("place", b[g], (3,)),
-                ]
+                steps = key_steps(
+                    [
+                        ("pick", a[g]),
+                        ("transfer", b[g]),
+                        ("place", b[g]),
+                    ]
+                )
                 return steps, p1, p3
         elif shape == "regrasp":
             other = "left" if arm == "right" else "right"
@@ -170,13 +178,15 @@ def synthetic_plan(inp: Inputs, shape: str, rng: np.random.Generator, tries: int
             g1s, g2s = sorted(set(a) & set(b)), sorted(set(b2) & set(c))
             if g1s and g2s:
                 g1, g2 = g1s[int(rng.integers(len(g1s)))], g2s[int(rng.integers(len(g2s)))]
-                steps = [
-                    KeyStep("pick", a[g1], (1,)),
-                    KeyStep("transfer", b[g1], (2,)),
-                    KeyStep("regrasp-on-table", b2[g2], (3, 4)),
-                    KeyStep("transfer", c[g2], (5,)),
-                    KeyStep("place", c[g2], (6,)),
-                ]
+                steps = key_steps(
+                    [
+                        ("pick", a[g1]),
+                        ("transfer", b[g1]),
+                        ("regrasp-on-table", b2[g2]),
+                        ("transfer", c[g2]),
+                        ("place", c[g2]),
+                    ]
+                )
                 return steps, p1, p3
         else:
             h = inp.air_pose(rng)
@@ -187,13 +197,15 @@ def synthetic_plan(inp: Inputs, shape: str, rng: np.random.Generator, tries: int
             rng.shuffle(pairs)  # type: ignore[arg-type]
             for g1, g2 in pairs[:20]:
                 if inp.pair_ok(hl[g2], hr[g1]):
-                    steps = [
-                        KeyStep("pick", a[g1], (1,)),
-                        KeyStep("transfer", hr[g1], (2,)),
-                        KeyStep("hand-over", hl[g2], (3,)),
-                        KeyStep("transfer", c[g2], (4,)),
-                        KeyStep("place", c[g2], (5,)),
-                    ]
+                    steps = key_steps(
+                        [
+                            ("pick", a[g1]),
+                            ("transfer", hr[g1]),
+                            ("hand-over", hl[g2]),
+                            ("transfer", c[g2]),
+                            ("place", c[g2]),
+                        ]
+                    )
                     return steps, p1, p3
     return None
 
@@ -218,10 +230,19 @@ def random_segment(inp: Inputs, rng: np.random.Generator) -> Segment:
     return replace(base, q_start=q0, q_goal=q1)
 
 
-def run(robot: str, obj: str, n_plans: int, n_segments: int, seed: int) -> dict[str, Any]:
+def run(
+    robot: str,
+    obj: str,
+    n_plans: int,
+    n_segments: int,
+    seed: int,
+    processed: Path,
+    scale: str,
+    planners: list[str],
+) -> dict[str, Any]:
     from pipeline.motion.planner import plan_segment, segment_seed
 
-    inp = Inputs(robot, obj)
+    inp = Inputs(robot, obj, processed, scale)
     rng = np.random.default_rng(seed)
     plans = []
     t0 = time.perf_counter()
@@ -234,7 +255,7 @@ def run(robot: str, obj: str, n_plans: int, n_segments: int, seed: int) -> dict[
     segs = [random_segment(inp, rng) for _ in range(n_segments)]
     tables = {a: inp.G for a in inp.robot.arm_names}
     out: dict[str, Any] = {}
-    for planner in PLANNERS:
+    for planner in planners:
         params = replace(inp.cfg.motion, planner=planner)
         times, ok, valid, by_shape, causes = [], 0, 0, {s: [] for s in SHAPES}, {}
         for k, (shape, steps, init, goal) in enumerate(plans):
@@ -253,6 +274,8 @@ def run(robot: str, obj: str, n_plans: int, n_segments: int, seed: int) -> dict[
                     inp.placements,
                     init,
                     goal,
+                    motion=params,
+                    object_faces=inp.mesh.mesh.faces,  # the tube's own shape, not its hull
                 )
                 valid += v.ok
                 if not v.ok:
@@ -292,22 +315,32 @@ def run(robot: str, obj: str, n_plans: int, n_segments: int, seed: int) -> dict[
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = parser(__doc__)
     ap.add_argument("--robot", default="nextage")
     ap.add_argument("--object", default="ttube")
     ap.add_argument("--plans", type=int, default=30)
     ap.add_argument("--segments", type=int, default=40)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--out", default=str(ROOT / "reports/benchmarks/motion.json"))
+    ap.add_argument("--processed", type=Path, default=ROOT / "data/processed")
+    ap.add_argument("--scale", default="default")
+    ap.add_argument("--planners", nargs="+", default=list(PLANNERS), choices=PLANNERS)
     args = ap.parse_args()
+    if args.smoke:
+        args.plans, args.segments, args.scale, args.planners = 1, 1, "smoke", ["rrtconnect"]
+        args.processed = smoke_data(("mesh", "grasps", "placements"))
+    bench = Bench("motion", args)
     key = f"{args.robot}/{args.object}"
-    result = run(args.robot, args.object, args.plans, args.segments, args.seed)
-    path = Path(args.out)
-    data = json.loads(path.read_text()) if path.exists() else {}
-    data[key] = result
-    data["_machine"] = machine()
-    io.write_json(path, data)
-    print(f"wrote {path}")
+    result = run(
+        args.robot,
+        args.object,
+        args.plans,
+        args.segments,
+        args.seed,
+        args.processed,
+        args.scale,
+        args.planners,
+    )
+    bench.write({key: result}, merge=True)
 
 
 if __name__ == "__main__":

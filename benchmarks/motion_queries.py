@@ -1,4 +1,4 @@
-"""Motion planning on real plans (the queries stage's auto plans) -> reports/benchmarks/motion.json.
+"""Motion planning on real plans (the queries stage's auto plans) -> motion_queries.json.
 
 ``python benchmarks/motion_queries.py [--processed DIR]`` runs ``queries`` for nextage x ttube
 (default scale, from the outputs of ``dvc repro`` in DIR, default data/processed) with the auto
@@ -6,9 +6,10 @@ planner only (so that a task's ``motion_s`` is its one plan's) once per motion p
 RRTConnect and our DD-RRT) on the same tasks (``--tasks`` per condition), into a scratch folder,
 and records per planner the median motion time of a full plan (all segments, with Alg. 1's
 replans, the final displacement-bounded check and the independent validator), the rate of tasks
-whose trajectory validated, and replans per task. The synthetic-segment numbers of
-``benchmarks/motion.py`` are kept under ``synthetic``. ``--scale paper`` plans the paper-scale
-tasks (DIR then holds paper-scale outputs).
+whose trajectory validated, and replans per task, into ``reports/benchmarks/motion_queries.json``
+(merged per ``<robot>/<object>[/<scale>]`` key; ``benchmarks/motion.py``'s synthetic plans are in
+``motion.json``). ``--scale paper`` plans the paper-scale tasks (DIR then holds paper-scale
+outputs).
 
 ``--profile`` runs each under cProfile, into ``<planner>_profiled`` (beside an unprofiled run's
 figures), with ``profile_per_plan_s``: the mean seconds per
@@ -20,15 +21,16 @@ rather than times.
 
 ``--before DIR`` runs the code of another checkout (``git worktree add DIR <commit>``) on the
 same tasks right before each planner's run, as ``<planner>_before`` (``--before-label`` names
-its code): old and new code in one run on one machine state, and whether their tables agree.
+its code; ``--before REF``: a git ref, checked out as a temporary worktree): old and new code
+in one run on one machine state, and whether their tables agree. ``--smoke``: one task per
+condition, RRTConnect, on the smoke-scale outputs (:func:`harness.smoke_data`).
 """
 
 from __future__ import annotations
 
-import argparse
+import contextlib
 import hashlib
 import json
-import os
 import pstats
 import shutil
 import subprocess
@@ -37,10 +39,8 @@ import tempfile
 from pathlib import Path
 
 import polars as pl
-from machine import load, machine
+from harness import ROOT, Bench, add_before, checkout, code_env, commit, parser, smoke_data
 
-ROOT = Path(__file__).resolve().parent.parent
-OUT = ROOT / "reports/benchmarks/motion.json"
 UPSTREAM = ("mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph")
 
 
@@ -108,7 +108,7 @@ def run(
         cwd=src,
         check=True,
         stdout=subprocess.DEVNULL,
-        env={**os.environ, "PYTHONPATH": str(src)},
+        env=code_env(src),
     )
     res = pl.read_parquet(tmp / f"processed/queries/{robot}/{obj}/results.parquet")
     auto = res.filter(pl.col("planner") == "auto")  # every condition; motion_s: per task
@@ -141,7 +141,7 @@ def run(
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = parser(__doc__)
     ap.add_argument("--robot", default="nextage")
     ap.add_argument("--object", default="ttube")
     ap.add_argument("--tasks", type=int, default=10, help="tasks per condition")
@@ -149,19 +149,19 @@ def main() -> None:
     ap.add_argument("--scale", default="default")
     ap.add_argument("--profile", action="store_true", help="add profile_per_plan_s (cProfile)")
     ap.add_argument("--planners", nargs="+", default=["rrtconnect", "ddrrt"])
-    ap.add_argument("--before", type=Path, help="a checkout run right before each planner")
-    ap.add_argument("--before-label", default="", help="names the --before code")
+    add_before(ap)
     args = ap.parse_args()
+    if args.smoke:
+        args.tasks, args.scale, args.planners = 1, "smoke", ["rrtconnect"]
+        args.processed = smoke_data()
+    bench = Bench("motion_queries", args)
     key = f"{args.robot}/{args.object}" + ("" if args.scale == "default" else f"/{args.scale}")
-    data = json.loads(OUT.read_text()) if OUT.exists() else {}
-    entry = data.get(key, {})
-    source = f"queries stage, auto planner only, scale={args.scale}"
-    out: dict = {"source": source}
-    if args.scale == "default":  # benchmarks/motion.py's synthetic plans share this key
-        out["synthetic"] = entry.pop("synthetic", None) or dict(entry)
-    start = load()
-    with tempfile.TemporaryDirectory() as d:
+    entry = bench.previous().get(key, {})
+    out: dict = {"source": f"queries stage, auto planner only, scale={args.scale}"}
+    suffix = "_profiled" if args.profile else ""  # beside the unprofiled times
+    with tempfile.TemporaryDirectory() as d, contextlib.ExitStack() as stack:
         tmp = Path(d)
+        before = stack.enter_context(checkout(args.before)) if args.before else None
         for s in UPSTREAM:
             src = args.processed / s
             if s in ("mesh", "placements"):
@@ -172,10 +172,9 @@ def main() -> None:
                 shutil.copytree(
                     src / args.robot / args.object, tmp / "processed" / s / args.robot / args.object
                 )
-        suffix = "_profiled" if args.profile else ""  # beside the unprofiled times
         for planner in args.planners:
-            if args.before:
-                before = run(
+            if before is not None:
+                got = run(
                     args.robot,
                     args.object,
                     planner,
@@ -183,18 +182,17 @@ def main() -> None:
                     tmp,
                     args.scale,
                     args.profile,
-                    src=args.before.resolve(),
+                    src=before,
                 )
-                out[planner + suffix + "_before"] = {"code": args.before_label, **before}
-                print(planner, "before", json.dumps(before), flush=True)
+                code = {"code": args.before_label, "commit": commit(before)}
+                out[planner + suffix + "_before"] = {**code, **got}
+                print(planner, "before", json.dumps(got), flush=True)
             out[planner + suffix] = run(
                 args.robot, args.object, planner, args.tasks, tmp, args.scale, args.profile
             )
             print(planner, json.dumps(out[planner + suffix]), flush=True)
-    out["machine" + suffix] = machine(start)
     keep = {k: v for k, v in entry.items() if k.endswith("_profiled") != args.profile}
-    data[key] = {**keep, **out}
-    OUT.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+    bench.write({key: {**keep, **out}}, merge=True)
 
 
 if __name__ == "__main__":

@@ -8,15 +8,16 @@ computed there first and not counted. ``--keep DIR`` builds into ``DIR`` instead
 that ``online.py --processed DIR/processed`` (after the ``graph`` stage) measures the same data.
 ``--before DIR`` also measures the code of another checkout (``git worktree add DIR <commit>``)
 right before each pair, in its own scratch folder, as ``<pair> [before <label>]``: old and new
-code in one run on one machine state. ``--label`` names the current code's entries the same way.
+code in one run on one machine state (``--before REF``: a git ref, checked out as a temporary
+worktree). ``--label`` names the current code's entries the same way. ``--smoke``: nextage x
+ttube at ``scale=smoke`` from the smoke-scale mesh, grasps and placements.
 """
 
 from __future__ import annotations
 
-import argparse
+import contextlib
 import hashlib
 import json
-import os
 import resource
 import subprocess
 import sys
@@ -24,21 +25,25 @@ import tempfile
 from pathlib import Path
 
 import polars as pl
-from machine import load, machine
-
-ROOT = Path(__file__).resolve().parent.parent
-OUT = ROOT / "reports/benchmarks/offline.json"
+from harness import (
+    ROOT,
+    Bench,
+    add_before,
+    checkout,
+    code_env,
+    commit,
+    compose,
+    copy_data,
+    load,
+    machine,
+    parser,
+    smoke_data,
+)
 
 
 def gripper_of(robot: str) -> str:
     """The gripper the robot's config composes (conf/robot/<robot>.yaml defaults)."""
-    from hydra import compose, initialize_config_dir
-
-    from pipeline.config import CONF_DIR, register_configs
-
-    register_configs()
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
-        return str(compose(config_name="config", overrides=[f"robot={robot}"]).gripper.name)
+    return str(compose(f"robot={robot}").gripper.name)
 
 
 def stage(name: str, tmp: Path, *args: str, src: Path = ROOT) -> dict:
@@ -52,9 +57,8 @@ def stage(name: str, tmp: Path, *args: str, src: Path = ROOT) -> dict:
         f"paths.reports={tmp}/reports",
         "progress=false",
     ]
-    env = {**os.environ, "PYTHONPATH": str(src)}  # the checkout's code, not the installed one
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    subprocess.run(cmd, cwd=src, check=True, stdout=subprocess.DEVNULL, env=env)
+    subprocess.run(cmd, cwd=src, check=True, stdout=subprocess.DEVNULL, env=code_env(src))
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     key = [a.split("=", 1)[1] for a in args if a.split("=")[0] in ("robot", "gripper", "object")]
     timing = json.loads(
@@ -93,6 +97,7 @@ def measure(robot: str, obj: str, scale: str, tmp: Path, src: Path = ROOT) -> di
         "handover_pairs": t_ho["pairs"],
         "machine": machine(start),  # CPU count and load average, start and end
         "src": str(src),
+        "commit": commit(src),
         "tables_md5": {  # to tell whether two checkouts wrote the same tables
             f.name: hashlib.md5(f.read_bytes()).hexdigest()
             for stage in ("ikcd", "handover")
@@ -104,7 +109,7 @@ def measure(robot: str, obj: str, scale: str, tmp: Path, src: Path = ROOT) -> di
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
+    ap = parser(__doc__)
     ap.add_argument("--scale", default="paper")
     ap.add_argument("--all", action="store_true", help="every robot x object, not just ttube")
     ap.add_argument("--robots", nargs="*", default=["nextage", "hrp2kai", "hrp5p"])
@@ -113,25 +118,30 @@ def main() -> None:
         type=Path,
         help="build into this folder and keep it (<keep>/processed feeds online.py --processed)",
     )
-    ap.add_argument("--before", type=Path, help="a checkout measured before each pair")
-    ap.add_argument("--before-label", default="", help="names the --before entries")
+    add_before(ap)
     ap.add_argument("--label", default="", help="names the current code's entries")
     args = ap.parse_args()
+    if args.smoke:
+        args.scale, args.robots, args.all = "smoke", ["nextage"], False
+    bench = Bench("offline", args)
     objects = ["ttube", "drill", "workpiece", "connector", "planerear"] if args.all else ["ttube"]
-    results = json.loads(OUT.read_text()) if OUT.exists() else {}
-    with tempfile.TemporaryDirectory() as d:
+    results: dict = {}
+    with tempfile.TemporaryDirectory() as d, contextlib.ExitStack() as stack:
         tmp = args.keep or Path(d)
         runs = [(args.label, ROOT, tmp)]
         if args.before:
-            runs.insert(0, (f"before {args.before_label}".strip(), args.before, tmp / "before"))
+            before = stack.enter_context(checkout(args.before))
+            runs.insert(0, (f"before {args.before_label}".strip(), before, tmp / "before"))
+        if args.smoke:  # the upstream stages, not measured, from the smoke data
+            for _, _, folder in runs:
+                copy_data(smoke_data(), folder / "processed", ("mesh", "grasps", "placements"))
         for obj in objects:
             for robot in args.robots:
                 key = f"{robot}/{obj}" if args.scale == "paper" else f"{robot}/{obj}@{args.scale}"
                 for label, src, folder in runs:
                     name = f"{key} [{label}]" if label else key
                     results[name] = measure(robot, obj, args.scale, folder, src.resolve())
-                    OUT.parent.mkdir(parents=True, exist_ok=True)
-                    OUT.write_text(json.dumps(results, indent=2, sort_keys=True) + "\n")
+                    bench.write(results, merge=True)
 
 
 if __name__ == "__main__":

@@ -22,12 +22,13 @@ commit) with the same inputs, so that before and after are measured in one run o
 ``--label`` names the run in the JSON. The markdown table holds every label measured so far.
 ``--override`` adds a Hydra override to every stage: ``--override 'scale.handover_lattice=[1,1,1]'``
 profiles one lattice point (its 42 directions x 8 rolls) at paper grasp density, a subset on
-which an older checkout (``--src``) is measured beside the current code in minutes.
+which an older checkout (``--src``) is measured beside the current code in minutes. ``--src REF``
+(not a folder) checks the git ref out as a temporary worktree. ``--smoke``: nextage x ttube at
+``scale=smoke``, the mesh, grasps and placements copied from the smoke-scale outputs.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import tempfile
@@ -35,11 +36,10 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
-from machine import load, machine
+from harness import ROOT, Bench, checkout, commit, compose, copy_data, load, machine, parser
+from harness import smoke_data as smoke_outputs
 
-ROOT = Path(__file__).resolve().parent.parent
-OUT_JSON = ROOT / "reports/benchmarks/offline_profile.json"
-OUT_MD = ROOT / "reports/benchmarks/offline_profile.md"
+UPSTREAM = ("mesh", "grasps", "placements")  # run unless their outputs are there (smoke)
 PHASES = ("ik", "arm_collision", "object_collision", "pair_clearance", "table_writing")
 
 
@@ -58,14 +58,10 @@ def _wrap(owner: object, name: str, phase, totals: dict[str, float]) -> None:  #
 
 
 def profile(tmp: Path, robot: str, obj: str, scale: str, overrides: list[str]) -> dict:
-    from hydra import compose, initialize_config_dir
-
     from pipeline import io
-    from pipeline.config import CONF_DIR, register_configs
     from pipeline.feasibility import handover as fh
     from pipeline.registry import COMMANDS
     from pipeline.robot import collision, ik
-    from pipeline.runner import to_config
 
     totals: dict[str, float] = defaultdict(float)
 
@@ -80,7 +76,6 @@ def profile(tmp: Path, robot: str, obj: str, scale: str, overrides: list[str]) -
     _wrap(fh, "gripper_pair_clear", lambda a, k: "pair_clearance", totals)
     _wrap(io, "write_table", lambda a, k: "table_writing", totals)
 
-    register_configs()
     common = [
         f"robot={robot}",
         f"object={obj}",
@@ -92,18 +87,19 @@ def profile(tmp: Path, robot: str, obj: str, scale: str, overrides: list[str]) -
         *overrides,
     ]
     out: dict[str, dict[str, float]] = {}
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
-        for stage in ("mesh", "grasps", "placements", "poses", "ikcd", "handover"):
-            cfg = to_config(compose(config_name="config", overrides=[f"stage={stage}", *common]))
-            before = dict(totals)
-            t0, c0 = time.perf_counter(), time.process_time()
-            COMMANDS[stage].load().run(cfg)
-            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-            if stage in ("ikcd", "handover"):
-                phases = {p: round(totals[p] - before.get(p, 0.0), 2) for p in PHASES}
-                phases["other"] = round(wall - sum(phases.values()), 2)
-                out[stage] = {"wall_s": round(wall, 2), "cpu_s": round(cpu, 2), **phases}
-                print(f"{stage}: {json.dumps(out[stage])}", flush=True)
+    for stage in ("mesh", "grasps", "placements", "poses", "ikcd", "handover"):
+        if stage in UPSTREAM and (tmp / "processed" / stage).is_dir():
+            continue
+        cfg = compose(f"stage={stage}", *common)
+        before = dict(totals)
+        t0, c0 = time.perf_counter(), time.process_time()
+        COMMANDS[stage].load().run(cfg)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        if stage in ("ikcd", "handover"):
+            phases = {p: round(totals[p] - before.get(p, 0.0), 2) for p in PHASES}
+            phases["other"] = round(wall - sum(phases.values()), 2)
+            out[stage] = {"wall_s": round(wall, 2), "cpu_s": round(cpu, 2), **phases}
+            print(f"{stage}: {json.dumps(out[stage])}", flush=True)
     return out
 
 
@@ -121,7 +117,9 @@ def markdown(runs: dict[str, dict]) -> str:
     ]
     for label, run in runs.items():
         m = run.get("machine", {})
-        start, end = m.get("load_avg_start", ["?"])[0], m.get("load_avg_end", ["?"])[0]
+        old = {"start": m.get("load_avg_start", ["?"]), "end": m.get("load_avg_end", ["?"])}
+        la = m.get("load_avg", old)  # runs before the harness: load_avg_start / _end
+        start, end = la["start"][0], la["end"][0]
         where = f"{m.get('cpus')}, {start} → {end}"
         over = " ".join(f"`{o}`" for o in run.get("overrides", [])) or "—"
         for stage in ("ikcd", "handover"):
@@ -134,33 +132,41 @@ def markdown(runs: dict[str, dict]) -> str:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = parser(__doc__)
     ap.add_argument("--robot", default="nextage")
     ap.add_argument("--object", default="ttube")
     ap.add_argument("--scale", default="paper")
-    ap.add_argument("--src", type=Path, default=ROOT, help="checkout whose code to profile")
+    ap.add_argument("--src", default=str(ROOT), help="checkout (or git ref) whose code to profile")
     ap.add_argument("--label", default="current")
     ap.add_argument("--override", action="append", default=[], help="a Hydra override")
     ap.add_argument("--note", default="", help="a remark shown under the table")
     args = ap.parse_args()
-    sys.path.insert(0, str(args.src.resolve()))
-    start = load()
-    with tempfile.TemporaryDirectory(prefix="offline-profile-") as tmp:
+    if args.smoke:
+        args.robot, args.object, args.scale = "nextage", "ttube", "smoke"
+    bench = Bench("offline_profile", args)
+    with checkout(args.src) as src, tempfile.TemporaryDirectory(prefix="offline-profile-") as tmp:
+        sys.path.insert(0, str(src))  # before the first import of pipeline
+        start = load()
+        if args.smoke:
+            copy_data(smoke_outputs(UPSTREAM), Path(tmp) / "processed", UPSTREAM)
         stages = profile(Path(tmp), args.robot, args.object, args.scale, args.override)
-    runs = json.loads(OUT_JSON.read_text())["runs"] if OUT_JSON.exists() else {}
+        src_commit = commit(src)
+    runs = bench.previous().get("runs", {})
     runs[args.label] = {
         "robot": args.robot,
         "object": args.object,
         "scale": args.scale,
         "overrides": args.override,
         "src": str(args.src),
+        "commit": src_commit,
         "stages": stages,
         "machine": machine(start),
         "note": args.note,
     }
-    OUT_JSON.write_text(json.dumps({"runs": runs}, indent=2) + "\n")
-    OUT_MD.write_text(markdown(runs))
-    print(OUT_MD.read_text())
+    bench.write({"runs": runs})
+    md = bench.beside(".md")
+    md.write_text(markdown(runs))
+    print(md.read_text())
 
 
 if __name__ == "__main__":

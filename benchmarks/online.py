@@ -7,7 +7,7 @@ For every robot/object pair: load the graph and the online inputs as the ``plan`
 (timed once as ``load_s``), draw ``--tasks`` random tasks exactly like the ``queries`` stage
 (same seed and sampler: a feasible stable placement at a random position and yaw, initial then
 goal), and time each task's online cost with the ``auto`` planner and no arm condition:
-IK,CD(G_i) + IK,CD(G_g) + SG + search (``pipeline.regrasp.partial``), G_i and G_g in one
+IK,CD(G_i) + IK,CD(G_g) + SG + search (``pipeline.online.search``), G_i and G_g in one
 batched call (``partial_graphs``, its time shared out by rows) with the threads that
 ``compute.n_jobs`` gives one process (``online_threads``). Rejected samples (no feasible grasp)
 are not timed. Merges ``{"<robot>/<object>": {"median_online_s": ...,
@@ -18,33 +18,27 @@ at ``scale=paper`` on nextage x ttube; (issue 15) online <= 50 ms.
 ``profile_per_pose_s`` splits IK,CD of one pose (the timed G_i and G_g built once more in one
 call, half of it) into the IK solver (``IKSolver.solve``), coal's batched collision calls
 (``CollisionScene._run``) and the rest (numpy, the broad phase, Python), by wrapping those two
-functions in this process only.
+functions in this process only. ``--smoke``: 3 tasks on the smoke-scale outputs
+(:func:`harness.smoke_data`).
 """
 
 from __future__ import annotations
 
-import argparse
 import json
-import platform
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
-from pathlib import Path
 from typing import Any
 
 import numpy as np
-from hydra import compose, initialize_config_dir
-from machine import load, machine
+from harness import Bench, compose, load, machine, parser, smoke_data
 
-from pipeline.config import CONF_DIR, register_configs
 from pipeline.inputs.online import load_online
 from pipeline.inputs.robot import online_threads
-from pipeline.regrasp.partial import partial_graphs, solve
-from pipeline.runner import to_config
+from pipeline.online.search import search_task as solve
+from pipeline.online.tasks import sample_feasible
+from pipeline.regrasp.task_graphs import partial_graphs
 from pipeline.seeds import rng
-from pipeline.stages.queries import sample_feasible
-
-ROOT = Path(__file__).resolve().parent.parent
 
 
 @contextmanager
@@ -76,16 +70,14 @@ def _timing(spent: dict[str, float]) -> Iterator[None]:
 
 
 def measure(robot: str, obj: str, scale: str, processed: str, n_tasks: int) -> dict[str, Any]:
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
-        overrides = [
-            "stage=queries",
-            f"robot={robot}",
-            f"object={obj}",
-            f"scale={scale}",
-            f"paths.processed={processed}",
-            "progress=false",
-        ]
-        cfg = to_config(compose(config_name="config", overrides=overrides))
+    cfg = compose(
+        "stage=queries",
+        f"robot={robot}",
+        f"object={obj}",
+        f"scale={scale}",
+        f"paths.processed={processed}",
+        "progress=false",
+    )
     t0 = time.perf_counter()
     inputs = load_online(cfg)
     load_s = time.perf_counter() - t0
@@ -136,27 +128,24 @@ def measure(robot: str, obj: str, scale: str, processed: str, n_tasks: int) -> d
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = parser(__doc__)
     ap.add_argument("--pair", action="append", help="robot/object (repeatable)")
     ap.add_argument("--scale", default="paper")
     ap.add_argument("--processed", default="data/paper")
     ap.add_argument("--tasks", type=int, default=100)
-    ap.add_argument("--out", type=Path, default=ROOT / "reports/benchmarks/online.json")
     args = ap.parse_args()
-    register_configs()
-    out: dict[str, Any] = json.loads(args.out.read_text()) if args.out.is_file() else {}
+    if args.smoke:
+        args.pair, args.scale, args.tasks = ["nextage/ttube"], "smoke", 3
+        args.processed = str(smoke_data())
+    bench = Bench("online", args)
+    out: dict[str, Any] = {}
     for pair in args.pair or ["nextage/ttube"]:
         robot, obj = pair.split("/")
         start = load()
         out[pair] = measure(robot, obj, args.scale, args.processed, args.tasks)
-        out[pair]["machine"] = {
-            "python": platform.python_version(),
-            "numpy": np.__version__,
-            **machine(start),
-        }
+        out[pair]["machine"] = {"numpy": np.__version__, **machine(start)}
         print(pair, json.dumps(out[pair], indent=2))
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(out, indent=2, sort_keys=True) + "\n")
+    bench.write(out, merge=True)
 
 
 if __name__ == "__main__":

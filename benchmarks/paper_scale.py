@@ -7,23 +7,23 @@ stage and the total. ``--stages ikcd handover`` runs a subset; the timings of st
 are kept in the JSON, so the experiment can be run in parts. The per-pair times come from the
 stages' own timing files (``reports/paper/timings``). A subset of the dataset goes to its own JSON:
 ``--out reports/benchmarks/paper_scale_ttube.json object=ttube`` (the overrides are recorded).
+``--smoke``: the placements stage of ttube at ``scale=smoke`` on the smoke-scale mesh, into a
+temporary folder.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
+import tempfile
 from pathlib import Path
 
-from machine import load, machine, pipeline_run
+from harness import ROOT, Bench, copy_data, load, parser, pipeline_run, smoke_data
 
-ROOT = Path(__file__).resolve().parent.parent
-OUT = ROOT / "reports/benchmarks/paper_scale.json"
 STAGES = ["mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph", "queries", "report"]
 
 
-def run_stage(name: str, processed: str, reports: str, extra: list[str]) -> float:
-    return pipeline_run([f"stage={name}", "scale=paper", *extra], processed, reports)
+def run_stage(name: str, scale: str, processed: str, reports: str, extra: list[str]) -> float:
+    return pipeline_run([f"stage={name}", f"scale={scale}", *extra], processed, reports)
 
 
 def per_pair(reports: Path, name: str) -> dict[str, float]:
@@ -37,32 +37,35 @@ def per_pair(reports: Path, name: str) -> dict[str, float]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = parser(__doc__)
     ap.add_argument("--stages", nargs="+", default=STAGES, choices=STAGES)
+    ap.add_argument("--scale", default="paper")
     ap.add_argument("--processed", default="data/paper")
     ap.add_argument("--reports", default="reports/paper")
-    ap.add_argument("--out", type=Path, default=OUT, help="the JSON (kept across parts)")
     ap.add_argument("extra", nargs="*", help="more Hydra overrides, e.g. compute.n_jobs=2")
     args = ap.parse_args()
-
-    out = args.out if args.out.is_absolute() else ROOT / args.out
-    result = json.loads(out.read_text()) if out.exists() else {}
+    if args.smoke:
+        tmp = Path(tempfile.mkdtemp(prefix="paper-scale-"))
+        args.stages, args.scale, args.extra = ["placements"], "smoke", ["object=ttube"]
+        args.processed, args.reports = str(tmp / "processed"), str(tmp / "reports")
+        copy_data(smoke_data(), tmp / "processed", ("mesh",))
+    bench = Bench("paper_scale", args)
+    result = bench.previous()  # the JSON is kept across parts
     result.setdefault("stages", {})
     result["overrides"] = args.extra
-    start = load()
+    reports = Path(args.reports) if Path(args.reports).is_absolute() else ROOT / args.reports
     for name in args.stages:
-        wall = run_stage(name, args.processed, args.reports, args.extra)
-        result["machine"] = machine(start)
+        start = load()
+        wall = run_stage(name, args.scale, args.processed, args.reports, args.extra)
         result["stages"][name] = {
             "wall_s": wall,
-            "per_pair_s": per_pair(ROOT / args.reports, name),
-            "load_avg_end": load(),
+            "per_pair_s": per_pair(reports, name),
+            "load_avg": {"start": start, "end": load()},
             "overrides": args.extra,  # a part run with other overrides (e.g. scale.n_queries)
         }
         result["total_s"] = round(sum(s["wall_s"] for s in result["stages"].values()), 3)
         result["complete"] = all(s in result["stages"] for s in STAGES)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
+        bench.write(result)
         print(f"{name}: {wall:.1f} s (total so far {result['total_s']:.0f} s)", flush=True)
 
 

@@ -8,12 +8,14 @@ hashes mean byte-identical tables and figures; ``git status`` of the clone must 
 The report files that hold measured seconds (``TIMED``) are neither DVC outputs nor committed;
 this script copies the clone's into ``reports/reference/`` (the committed reference numbers,
 written by nothing else). Exit status 1 if a data output differs, the clone's tree is not
-clean or the second ``dvc repro`` ran a stage.
+clean or the second ``dvc repro`` ran a stage. ``dvc repro`` runs the clone's code
+(``PYTHONPATH``), not the editable install. ``--smoke``: ``dvc repro mesh@drill`` only (its
+outputs compared; the clone's tree not required clean, since a commit may leave ``dvc.lock``'s
+code hashes for the lead to refresh), ``reports/reference/`` left alone.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import shutil
 import subprocess
@@ -23,10 +25,8 @@ import time
 from pathlib import Path
 
 import yaml
-from machine import load, machine
+from harness import ROOT, Bench, code_env, commit, parser
 
-ROOT = Path(__file__).resolve().parent.parent
-OUT = ROOT / "reports/benchmarks/rebuild.json"
 REFERENCE = ROOT / "reports/reference"
 # The report files that hold wall-clock measurements (pipeline.stages.report.TIMED_FILES, a test
 # keeps them equal), relative to reports/: git-ignored, not DVC outputs, copied to REFERENCE.
@@ -39,42 +39,50 @@ TIMED = (
 )
 
 
-def outs(lock: Path) -> dict[str, str]:
-    """``{output path: md5}`` of every stage in a ``dvc.lock``."""
+def outs(lock: Path, only: list[str] | None = None) -> dict[str, str]:
+    """``{output path: md5}`` of every stage in a ``dvc.lock`` (or of the stages ``only``)."""
     stages = yaml.safe_load(lock.read_text())["stages"]
-    return {o["path"]: o["md5"] for s in stages.values() for o in s.get("outs", [])}
+    chosen = [s for name, s in stages.items() if not only or name in only]
+    return {o["path"]: o["md5"] for s in chosen for o in s.get("outs", [])}
 
 
-def repro(clone: Path) -> tuple[float, str]:
+def repro(clone: Path, targets: list[str]) -> tuple[float, str]:
     t0 = time.perf_counter()
     proc = subprocess.run(
-        ["dvc", "repro"], cwd=clone, check=True, text=True, stdout=subprocess.PIPE
+        ["dvc", "repro", *targets],
+        cwd=clone,
+        check=True,
+        text=True,
+        stdout=subprocess.PIPE,
+        env=code_env(clone),  # the clone's code, not the editable install's
     )
     return round(time.perf_counter() - t0, 1), proc.stdout
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = parser(__doc__)
     ap.add_argument("--workdir", type=Path, help="clone here (default: a temporary folder)")
     ap.add_argument("--keep", action="store_true", help="keep the clone")
+    ap.add_argument("targets", nargs="*", help="dvc repro targets (default: every stage)")
     args = ap.parse_args()
-
-    start_load = load()
+    if args.smoke:
+        args.targets = ["mesh@drill"]
+    bench = Bench("rebuild", args)
     work = args.workdir or Path(tempfile.mkdtemp(prefix="rebuild-"))
     clone = work / "clone"
     subprocess.run(["git", "clone", "--quiet", str(ROOT), str(clone)], check=True)
-    head = subprocess.run(
-        ["git", "rev-parse", "HEAD"], cwd=clone, check=True, text=True, stdout=subprocess.PIPE
-    ).stdout.strip()
+    bench.commit = commit(clone)  # the clone's code is measured: the committed HEAD
+    head = bench.commit["sha"]
     print(f"fresh clone of {head[:10]} in {clone}; dvc repro ...", flush=True)
     try:
-        first_s, _ = repro(clone)
+        first_s, _ = repro(clone, args.targets)
         print(f"first dvc repro: {first_s:.0f} s", flush=True)
-        second_s, second_log = repro(clone)
+        second_s, second_log = repro(clone, args.targets)
         status = subprocess.run(
             ["dvc", "status"], cwd=clone, check=True, text=True, stdout=subprocess.PIPE
         ).stdout.strip()
-        want, got = outs(ROOT / "dvc.lock"), outs(clone / "dvc.lock")
+        only = args.targets or None  # the outputs of the stages run
+        want, got = outs(ROOT / "dvc.lock", only), outs(clone / "dvc.lock", only)
         differ = sorted(p for p in want.keys() | got.keys() if want.get(p) != got.get(p))
         second_ran = "Running stage" in second_log
         git_status = subprocess.run(
@@ -84,11 +92,10 @@ def main() -> int:
             text=True,
             stdout=subprocess.PIPE,
         ).stdout.strip()
-        for rel in TIMED:
+        for rel in TIMED if not (args.smoke or args.targets) else ():
             (REFERENCE / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(clone / "reports" / rel, REFERENCE / rel)
         result = {
-            "commit": head,
             "first_repro_s": first_s,
             "second_repro_s": second_s,
             "second_repro_ran_a_stage": second_ran,
@@ -97,16 +104,17 @@ def main() -> int:
             "data_outputs_differing": differ,
             "byte_identical": not differ,
             "git_status_after": git_status,
-            "reference_written": [f"reports/reference/{rel}" for rel in TIMED],
-            "machine": machine(start_load),
+            "reference_written": [
+                f"reports/reference/{rel}" for rel in TIMED if not (args.smoke or args.targets)
+            ],
         }
     finally:
         if not args.keep:
             shutil.rmtree(work, ignore_errors=True)
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
+    bench.write(result)
     print(json.dumps(result, indent=1))
-    ok = result["byte_identical"] and not result["git_status_after"] and not second_ran
+    clean = not result["git_status_after"] or args.smoke
+    ok = result["byte_identical"] and clean and not second_ran
     return 0 if ok else 1
 
 
