@@ -36,7 +36,7 @@ def test_quick_start_installs_from_the_lock_and_ci_runs_it():
     install_run, install_test = _quick_start()
     assert install_run == "pip install -e . -c requirements.lock && dvc repro"
     install, test = (part.strip() for part in install_test.split("&&"))
-    ci = (ROOT / ".ci/run").read_text().splitlines()
+    ci = [line.split(" #")[0].strip() for line in (ROOT / ".ci/run").read_text().splitlines()]
     assert install in ci and test in ci, "`.ci/run` must run the README's test command as written"
     assert ci.index(install) < ci.index(test)
 
