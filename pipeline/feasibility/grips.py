@@ -30,6 +30,8 @@ from pipeline.vocab import (
 
 @dataclass(frozen=True)
 class KeyPoseParams:
+    """Key-pose offsets (metres) and IK settings of the grasp feasibility checks."""
+
     pregrasp_m: float = 0.05  # back off along the approach axis
     lift_m: float = 0.05  # up in world z
     ik_attempts: int = 2  # IK solutions tried per target before a collision counts
@@ -105,6 +107,9 @@ def _pregrasp(
 
 @dataclass
 class TableFeasibility:
+    """Result of :func:`table_feasibility` per row: status ('ok' or why not) and the
+    configurations (n, dof) rad at grasp, pre-grasp and lift (NaN unless 'ok')."""
+
     status: np.ndarray  # (n,) '<U20'
     q_grasp: np.ndarray  # (n, dof) rad (NaN where not solved)
     q_pregrasp: np.ndarray
@@ -187,6 +192,9 @@ def _relabel(status: np.ndarray, ik_label: str, collision_label: str) -> np.ndar
 
 @dataclass
 class HandoverFeasibility:
+    """Result of :func:`handover_feasibility` per row: status ('ok' or why not) and the
+    configurations (n, dof) rad at grasp and pre-grasp (NaN unless 'ok')."""
+
     status: np.ndarray  # (n,)
     q_grasp: np.ndarray  # (n, dof)
     q_pregrasp: np.ndarray

@@ -106,6 +106,9 @@ def repair(mesh: trimesh.Trimesh, report: CleanReport) -> trimesh.Trimesh:
 
 @dataclass
 class MassProperties:
+    """Volume (m³), mass (kg), centre of mass (m, object frame) and inertia of a solid
+    of uniform density."""
+
     volume_m3: float
     mass_kg: float
     com_m: np.ndarray  # (3,)
@@ -147,6 +150,8 @@ def mass_properties(mesh: trimesh.Trimesh, density_kg_m3: float) -> MassProperti
 
 @dataclass
 class CoacdParams:
+    """Settings of coacd's approximate convex decomposition (:func:`convex_decomposition`)."""
+
     threshold: float = 0.08
     resolution: int = 1000
     max_convex_hull: int = 40

@@ -165,6 +165,9 @@ def handover_orientations(level: int, n_rolls: int) -> np.ndarray:
 
 @dataclass
 class HandoverPoses:
+    """Hand-over object poses, one per lattice position × orientation: their ids (n,) and
+    world_T_obj (n, 4, 4) metres."""
+
     position_id: np.ndarray  # (n,) int32
     orientation_id: np.ndarray  # (n,) int32
     world_T_obj: np.ndarray  # (n, 4, 4) float64, metres

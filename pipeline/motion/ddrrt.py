@@ -35,6 +35,9 @@ FreeUntil = Callable[[np.ndarray, np.ndarray], float]
 
 @dataclass(frozen=True)
 class DDRRTParams:
+    """Settings of :func:`ddrrt_connect`: step and dynamic-domain radius (rad, L2 in joint
+    space) and iteration limits."""
+
     step_rad: float = np.deg2rad(5.0)  # extension length (L2, joint space)
     radius_rad: float | None = None  # dynamic-domain radius on collision; None: 3 sqrt(step² dof)
     max_iter: int = 5000

@@ -105,6 +105,7 @@ class SegmentChecker:
         return self.robot.check(q, **self.kw)
 
     def valid(self, x: np.ndarray) -> np.ndarray:
+        """(n,) bool: the states x (n, d) are collision-free."""
         return self.status(x) == "ok"
 
     def states(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -131,6 +132,7 @@ class SegmentChecker:
         return 1.0
 
     def motion_ok(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether every state of the straight line a -> b (a excluded) is valid."""
         return bool(self.valid(self.states(a, b)).all())
 
     def path_status(self, path: np.ndarray) -> str:
@@ -371,6 +373,9 @@ def _jump(q: np.ndarray) -> float:
 
 @dataclass
 class SegmentReport:
+    """How one segment of a plan went: its kind, step and moving arms, the planner, success,
+    wall time (s), failure cause and number of waypoints (0 on failure)."""
+
     segment: int
     kind: str
     step: int

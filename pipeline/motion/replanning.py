@@ -47,12 +47,15 @@ class ArmGrips:
         q_pregrasp: np.ndarray,
         q_lift: np.ndarray | None,
     ) -> ArmGrips:
+        """The grips of rows (place, grasp ids (n,), q (n, dof) rad), sorted by key; ``q_lift``
+        None at hand-over poses."""
         keys = place.astype(np.int64) * n_grasps + grasp.astype(np.int64)
         order = np.argsort(keys, kind="stable")
         lift = None if q_lift is None else q_lift[order]
         return ArmGrips(keys[order], q_grasp[order], q_pregrasp[order], lift)
 
     def row(self, place: int, grasp: int, n_grasps: int) -> int:
+        """Row of the grip (place, grasp); KeyError if it is not feasible."""
         key = place * n_grasps + grasp
         i = int(np.searchsorted(self.keys, key))
         if i >= len(self.keys) or self.keys[i] != key:
@@ -125,11 +128,15 @@ def grip_lookup(
 
 @dataclass
 class TaskMotion:
+    """One task's motion: the Alg. 1 outcome and the validation of its trajectory (None when
+    no trajectory was planned)."""
+
     outcome: ReplanOutcome
     validation: Validation | None
 
     @property
     def success(self) -> bool:
+        """Whether the motion was planned and its trajectory passed validation."""
         return self.outcome.success and self.validation is not None and self.validation.ok
 
 

@@ -58,14 +58,18 @@ class Layout(Protocol):
     """What expansion needs of a robot (a :class:`~pipeline.robot.robot.Robot` has it)."""
 
     @property
-    def arm_names(self) -> tuple[str, ...]: ...
+    def arm_names(self) -> tuple[str, ...]:
+        """The arm names, in the order of the per-arm tuples."""
 
     @property
-    def q_home(self) -> np.ndarray: ...
+    def q_home(self) -> np.ndarray:
+        """(nq,) rad: the home configuration."""
 
-    def arm(self, name: str) -> _Arm: ...
+    def arm(self, name: str) -> _Arm:
+        """The arm ``name`` (its ``q_idx``: indices into the robot's q)."""
 
-    def fk(self, arm: str, q_arm: np.ndarray) -> np.ndarray: ...
+    def fk(self, arm: str, q_arm: np.ndarray) -> np.ndarray:
+        """world_T_tcp (n, 4, 4) metres of the arm at q_arm (n, dof) rad."""
 
 
 @dataclass(frozen=True)
@@ -89,6 +93,7 @@ class Grip:
 
     @property
     def on_table(self) -> bool:
+        """Whether the grip is at a table pose (it has a lift configuration)."""
         return self.q_lift is not None
 
 
@@ -140,10 +145,12 @@ class Segment:
 
     @property
     def cartesian(self) -> bool:
+        """Whether the segment is a straight TCP line (approach, retreat, lift, descend)."""
         return self.kind in CARTESIAN_KINDS
 
     @property
     def event(self) -> bool:
+        """Whether the segment is an event without motion (grasp, release, preshape)."""
         return self.kind in EVENT_KINDS
 
     def holders(self, arm_names: Sequence[str]) -> tuple[str, ...]:

@@ -50,10 +50,12 @@ class TaskPlan:
 
     @property
     def success(self) -> bool:
+        """Whether the search found a plan."""
         return self.result.success
 
     @property
     def steps(self) -> tuple[Step, ...]:
+        """The plan's steps (empty on failure)."""
         return self.result.steps
 
 

@@ -101,10 +101,12 @@ class Solved:
 
     @property
     def condition(self) -> str | None:
+        """The task's condition (None: any arms)."""
         return self.task.condition
 
     @property
     def boxes(self) -> tuple[Obstacle, ...]:
+        """The task's boxes (world frame)."""
         return self.task.boxes
 
     @property

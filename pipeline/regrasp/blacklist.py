@@ -76,6 +76,7 @@ class Transition:
         )
 
     def describe(self) -> str:
+        """The transition in words, e.g. ``source 3, exit 5->7`` (``nothing`` when empty)."""
         parts = [
             *(f"source {s}" for s in self.sources),
             *(f"target {t}" for t in self.targets),
@@ -99,6 +100,7 @@ class Blacklist:
     entries: frozenset[Exit] = field(default_factory=frozenset)
 
     def add(self, t: Transition) -> Blacklist:
+        """This blacklist with the transition ``t`` added."""
         return Blacklist(
             self.sources | set(t.sources),
             self.targets | set(t.targets),
@@ -262,87 +264,127 @@ class Restricted:
 def restricted_csr(sg: SearchGraph, cedge_cost: np.ndarray, blacklist: Blacklist) -> Restricted:
     """The search graph's CSR (costs ``cedge_cost`` (K,)) with the blacklist's exits and turns
     enforced (sources and targets are the caller's)."""
-    n = sg.n_nodes
-    graph = sg.graph
-    hub0 = graph.hub0
-    forbid: dict[tuple[int, int], set[int]] = defaultdict(set)
-    for hub, e_in, e_out in blacklist.turns:
-        forbid[(hub - hub0, e_in)].add(e_out)
-    no_exit: dict[int, set[int]] = defaultdict(set)
-    for node, e in blacklist.exits:
-        no_exit[node - hub0].add(e)
-    dead = {(hub - hub0, e_in) for hub, e_in in blacklist.entries}
-    pairs = _Pairs(sg)
-    clones: dict[tuple[int, frozenset[int]], int] = {}  # (hub, forbidden exits) -> node id
-    todo: list[tuple[int, frozenset[int]]] = []
+    r = _Restriction(sg, cedge_cost, blacklist)
+    r.redirect_entries()
+    r.rebuild_exits()
+    r.expand_clones()
+    return r.result()
 
-    def clone_of(x: int, forbidden: frozenset[int]) -> int:
+
+class _Restriction:
+    """The state of one :func:`restricted_csr` build: the blacklist in contracted ids, the hub
+    clones made so far, and which of the search graph's arcs are kept or replaced.
+
+    ``forbid``: (hub, e_in) -> exits forbidden after entering over e_in (turns); ``no_exit``:
+    node -> exits forbidden outright; ``dead``: (hub, e_in) entries forbidden outright. Clones
+    get ids ``n ..`` in creation order; ``extra`` holds the cheapest explicit arc per (u, v).
+    """
+
+    def __init__(self, sg: SearchGraph, cedge_cost: np.ndarray, blacklist: Blacklist) -> None:
+        self.sg, self.cedge_cost = sg, cedge_cost
+        self.n = sg.n_nodes
+        hub0 = sg.graph.hub0
+        self.forbid: dict[tuple[int, int], set[int]] = defaultdict(set)
+        for hub, e_in, e_out in blacklist.turns:
+            self.forbid[(hub - hub0, e_in)].add(e_out)
+        self.no_exit: dict[int, set[int]] = defaultdict(set)
+        for node, e in blacklist.exits:
+            self.no_exit[node - hub0].add(e)
+        self.dead = {(hub - hub0, e_in) for hub, e_in in blacklist.entries}
+        self.pairs = _Pairs(sg)
+        self.clones: dict[tuple[int, frozenset[int]], int] = {}  # (hub, forbidden) -> node id
+        self.todo: list[tuple[int, frozenset[int]]] = []
+        self.rows, self.cols, self.data = _base_arcs(sg, cedge_cost)
+        self.keep = np.ones(len(self.rows), dtype=bool)
+        self.extra: dict[tuple[int, int], tuple[float, tuple[int, ...]]] = {}
+
+    def clone_of(self, x: int, forbidden: frozenset[int]) -> int:
+        """The clone of hub x that may not leave over ``forbidden`` (x itself if none); a new
+        clone is queued for :meth:`expand_clones`."""
         if not forbidden:
             return x
         key = (x, forbidden)
-        if key not in clones:
-            clones[key] = n + len(clones)
-            todo.append(key)
-        return clones[key]
+        if key not in self.clones:
+            self.clones[key] = self.n + len(self.clones)
+            self.todo.append(key)
+        return self.clones[key]
 
-    def target(y: int, e_adj: int) -> int | None:
+    def target(self, y: int, e_adj: int) -> int | None:
         """The node an arc reaching contracted node y over compact edge e_adj enters (None: a
         forbidden entry)."""
-        if (y, e_adj) in dead:
+        if (y, e_adj) in self.dead:
             return None
-        f = forbid.get((y, e_adj))
-        return y if f is None else clone_of(y, frozenset(f))
+        f = self.forbid.get((y, e_adj))
+        return y if f is None else self.clone_of(y, frozenset(f))
 
-    rows, cols, data = _base_arcs(sg, cedge_cost)
-    keep = np.ones(len(rows), dtype=bool)
-    extra: dict[tuple[int, int], tuple[float, tuple[int, ...]]] = {}
-
-    def add(u: int, v: int, cost: float, w: tuple[int, ...]) -> None:
-        old = extra.get((u, v))
+    def add(self, u: int, v: int, cost: float, w: tuple[int, ...]) -> None:
+        """Add the arc u -> v with compact edges ``w``, unless a cheaper one is there."""
+        old = self.extra.get((u, v))
         if old is None or cost < old[0]:
-            extra[(u, v)] = (cost, w)
+            self.extra[(u, v)] = (cost, w)
 
-    def arcs_from(src: int, x: int, c: int, excluded: set[int] | frozenset[int]) -> None:
+    def arcs_from(self, src: int, x: int, c: int, excluded: set[int] | frozenset[int]) -> None:
         """The arcs of cedge c from augmented node ``src``, a copy of contracted node ``x``."""
-        for y, cost, w in _arc_exits(sg, pairs, cedge_cost, x, c, excluded | no_exit.get(x, set())):
-            if (into := target(y, w[-1])) is not None:
-                add(src, into, cost, w)
+        excluded = excluded | self.no_exit.get(x, set())
+        for y, cost, w in _arc_exits(self.sg, self.pairs, self.cedge_cost, x, c, excluded):
+            if (into := self.target(y, w[-1])) is not None:
+                self.add(src, into, cost, w)
 
-    def rebuild(u: int, c: int) -> None:
+    def rebuild(self, u: int, c: int) -> None:
         """Replace u's own arc over cedge c by explicit arcs (redirected, exits removed)."""
-        keep[_arc_position(sg, u, _other_end(sg, c, u))] = False
-        arcs_from(u, u, c, set())
+        self.keep[_arc_position(self.sg, u, _other_end(self.sg, c, u))] = False
+        self.arcs_from(u, u, c, set())
 
-    for x, e_in in [*forbid, *dead]:  # arcs entering (x, e_in) go to its clone, or nowhere
-        for c in _cedges_entering(sg, pairs, x, e_in):
-            rebuild(_other_end(sg, c, x), c)
-    for x in list(no_exit):
-        for pos in range(sg.indptr[x], sg.indptr[x + 1]):
-            rebuild(x, int(sg.arc_cedge[pos]))
-    while todo:  # a clone leaves over every arc of its hub but the forbidden ones
-        x, forbidden = todo.pop()
-        cx = clones[(x, forbidden)]
-        for pos in range(sg.indptr[x], sg.indptr[x + 1]):
-            arcs_from(cx, x, int(sg.arc_cedge[pos]), forbidden)
-        if x < graph.n_rest + graph.n_hold and graph.node_kind[x + hub0] == NodeKind.HOLD:
-            for e_w, cost in _touch_downs(sg, x, forbidden | no_exit.get(x, set())):
-                if (x, e_w) in dead:  # no transfer out of w (its lift failed)
-                    continue
-                # at w, having come from this clone's predecessor: w's own restrictions, and
-                # this clone's forbidden hand-over pairs that start at w
-                carried = {e for e in forbidden if pairs.leg_at(e, x) == e_w}
-                f = frozenset(forbid.get((x, e_w), set()) | carried)
-                add(cx, clone_of(x, f), cost, (e_w, e_w))
-    keys = np.asarray(list(extra), dtype=np.int64).reshape(-1, 2)
-    vals = np.asarray([v[0] for v in extra.values()], dtype=np.float64)
-    rows = np.concatenate([rows[keep], keys[:, 0]])
-    cols = np.concatenate([cols[keep], keys[:, 1]])
-    data = np.concatenate([data[keep], vals])
-    size = n + len(clones)
-    csr = sp.csr_array(sp.coo_array((data, (rows, cols)), shape=(size, size)).tocsr())
-    hubs = sorted(clones, key=clones.__getitem__)
-    origin = np.concatenate([np.arange(n), np.asarray([k[0] for k in hubs], dtype=np.int64)])
-    return Restricted(csr, origin.astype(np.int64), {k: v[1] for k, v in extra.items()})
+    def redirect_entries(self) -> None:
+        """Arcs entering a restricted (x, e_in) go to its clone, or nowhere."""
+        for x, e_in in [*self.forbid, *self.dead]:
+            for c in _cedges_entering(self.sg, self.pairs, x, e_in):
+                self.rebuild(_other_end(self.sg, c, x), c)
+
+    def rebuild_exits(self) -> None:
+        """Every arc of a node with forbidden exits is rebuilt without them."""
+        for x in list(self.no_exit):
+            for pos in range(self.sg.indptr[x], self.sg.indptr[x + 1]):
+                self.rebuild(x, int(self.sg.arc_cedge[pos]))
+
+    def expand_clones(self) -> None:
+        """Give every clone (those it creates too) the arcs of its hub but the forbidden ones,
+        and a hold hub's clone its touch-downs."""
+        graph, sg = self.sg.graph, self.sg
+        while self.todo:
+            x, forbidden = self.todo.pop()
+            cx = self.clones[(x, forbidden)]
+            for pos in range(sg.indptr[x], sg.indptr[x + 1]):
+                self.arcs_from(cx, x, int(sg.arc_cedge[pos]), forbidden)
+            if x < graph.n_rest + graph.n_hold and graph.node_kind[x + graph.hub0] == NodeKind.HOLD:
+                self.touch_down_arcs(x, forbidden, cx)
+
+    def touch_down_arcs(self, x: int, forbidden: frozenset[int], cx: int) -> None:
+        """The arcs clone ``cx`` of hold hub x -> (x entered over a grip w's leg) for the
+        :func:`_touch_downs` of x."""
+        for e_w, cost in _touch_downs(self.sg, x, forbidden | self.no_exit.get(x, set())):
+            if (x, e_w) in self.dead:  # no transfer out of w (its lift failed)
+                continue
+            # at w, having come from this clone's predecessor: w's own restrictions, and
+            # this clone's forbidden hand-over pairs that start at w
+            carried = {e for e in forbidden if self.pairs.leg_at(e, x) == e_w}
+            f = frozenset(self.forbid.get((x, e_w), set()) | carried)
+            self.add(cx, self.clone_of(x, f), cost, (e_w, e_w))
+
+    def result(self) -> Restricted:
+        """The kept arcs of the search graph plus the explicit ones, over n + clones nodes."""
+        keys = np.asarray(list(self.extra), dtype=np.int64).reshape(-1, 2)
+        vals = np.asarray([v[0] for v in self.extra.values()], dtype=np.float64)
+        rows = np.concatenate([self.rows[self.keep], keys[:, 0]])
+        cols = np.concatenate([self.cols[self.keep], keys[:, 1]])
+        data = np.concatenate([self.data[self.keep], vals])
+        size = self.n + len(self.clones)
+        csr = sp.csr_array(sp.coo_array((data, (rows, cols)), shape=(size, size)).tocsr())
+        hubs = sorted(self.clones, key=self.clones.__getitem__)
+        origin = np.concatenate(
+            [np.arange(self.n), np.asarray([k[0] for k in hubs], dtype=np.int64)]
+        )
+        return Restricted(csr, origin.astype(np.int64), {k: v[1] for k, v in self.extra.items()})
 
 
 def _touch_downs(

@@ -70,10 +70,12 @@ class SearchGraph:
 
     @property
     def n_nodes(self) -> int:
+        """Contracted nodes: the hubs (rests, holds) and the query slots."""
         return self.graph.n_rest + self.graph.n_hold + self.graph.n_slots
 
     @property
     def n_arcs(self) -> int:
+        """2K: the CSR's arcs (both directions of every contracted edge)."""
         return len(self.indices)
 
     def csr(self, cedge_cost: FloatArray | None = None) -> sp.csr_array:

@@ -167,10 +167,12 @@ class SuperGraph:
 
     @property
     def n_nodes(self) -> int:
+        """N: offline nodes (grips, hgrips, rests, holds); query slots excluded."""
         return len(self.node_kind)
 
     @property
     def n_edges(self) -> int:
+        """E: offline edges."""
         return len(self.edge_src)
 
     @property
@@ -200,6 +202,7 @@ class SuperGraph:
 
     @property
     def shared_rest(self) -> bool:
+        """Whether both arms share the rest hubs (``allow_cross_arm_table_regrasp``)."""
         return self.config.allow_cross_arm_table_regrasp
 
     @property
@@ -208,16 +211,21 @@ class SuperGraph:
         return self.edge_base + self.edge_tie
 
     def start_node(self, arm: IntArray | int, grasp: IntArray | int) -> IntArray:
+        """Node id (query slot) of start(arm, grasp)."""
         return self.n_nodes + np.asarray(arm) * self.n_grasps + np.asarray(grasp)
 
     def goal_node(self, arm: IntArray | int, grasp: IntArray | int) -> IntArray:
+        """Node id (query slot) of goal(arm, grasp)."""
         return self.n_nodes + (2 + np.asarray(arm)) * self.n_grasps + np.asarray(grasp)
 
     def rest_init_node(self, arm: IntArray | int) -> IntArray:
+        """Node id (query slot) of the initial pose's rest hub of ``arm`` (the same for both arms
+        when shared)."""
         a = np.zeros_like(np.asarray(arm)) if self.shared_rest else np.asarray(arm)
         return self.n_nodes + 4 * self.n_grasps + a
 
     def rest_goal_node(self, arm: IntArray | int) -> IntArray:
+        """Node id (query slot) of the goal pose's rest hub of ``arm``."""
         return self.rest_init_node(arm) + 2
 
     def csr(self) -> sp.csr_array:
@@ -324,7 +332,7 @@ def _gather(values: NDArray[np.integer], idx: IntArray) -> IntArray:
 
 
 def tie_weight(n_nodes: int, n_slots: int) -> float:
-    """w = 1 / (6 (N + M)): keeps every simple path's tie-break below 1/2 (module docstring)."""
+    """``w = 1 / (6 (N + M))``: keeps every simple path's tie-break below 1/2 (module docstring)."""
     return 1.0 / (6.0 * (n_nodes + n_slots))
 
 

@@ -41,6 +41,7 @@ class TaskPose:
     yaw: float
 
     def describe(self) -> str:
+        """The pose in words: placement, position (m) and yaw (rad)."""
         xy = f"({self.x:.3f}, {self.y:.3f}) m"
         return f"placement {self.placement_id} at {xy}, yaw {self.yaw:.2f} rad"
 
@@ -65,6 +66,7 @@ class ObjectGrasps:
 
     @property
     def n_placements(self) -> int:
+        """p: the number of stable placements."""
         return len(self.table_T_obj)
 
     def world_T_obj(self, pose: TaskPose) -> FloatArray:
@@ -101,6 +103,7 @@ class PartialGraph:
         return len(self.arm)
 
     def count(self, arm: int) -> int:
+        """Number of grasps of ``arm`` (0 right, 1 left)."""
         return int(np.sum(self.arm == arm))
 
     def only_arm(self, arm: int) -> PartialGraph:

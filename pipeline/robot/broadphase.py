@@ -260,7 +260,7 @@ def near_pairs(
 
 @nb.njit(cache=True, nogil=True)
 def _mul4(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
-    """out = a @ b for rigid transforms (4, 4) (last row 0, 0, 0, 1)."""
+    """``out = a @ b`` for rigid transforms (4, 4) (last row 0, 0, 0, 1)."""
     for i in range(3):
         for j in range(4):
             out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j]

@@ -34,6 +34,7 @@ class SerialChain:
 
     @property
     def dof(self) -> int:
+        """Number of joints."""
         return int(self.axis.shape[0])
 
 

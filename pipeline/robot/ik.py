@@ -31,6 +31,9 @@ from pipeline.robot.threads import numba_threads
 
 @dataclass(frozen=True)
 class IKParams:
+    """Settings of :class:`IKSolver`: tolerances (metres, radians), damping, iteration counts
+    and the seed table."""
+
     tol_m: float = 1e-4
     tol_rad: float = 1e-3
     rot_weight: float = 0.5  # metres per radian in the LM error metric

@@ -39,6 +39,9 @@ class ArmSpec:
 
 @dataclass
 class Arm:
+    """One arm of the reduced model: joints, frames, TCP, home posture and limits (rad), and
+    its serial chain."""
+
     name: str
     joints: tuple[str, ...]
     joint_ids: np.ndarray  # (dof,) int, joint indices of the reduced model, base to flange
@@ -53,6 +56,7 @@ class Arm:
 
     @property
     def dof(self) -> int:
+        """Number of joints."""
         return len(self.joints)
 
 
@@ -72,6 +76,7 @@ class RobotModel:
 
     @property
     def nq(self) -> int:
+        """Length of the robot's configuration q."""
         return int(self.model.nq)
 
 

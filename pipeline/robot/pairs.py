@@ -166,6 +166,8 @@ class Filter:
     n_samples: int
 
     def text(self, always_fraction: float) -> str:
+        """The disabled-pairs file: a comment header, then one ``link_a link_b  # reason`` line per
+        pair."""
         lines = [
             "# Link pairs never checked for self-collision (python -m pipeline stage=robot_setup).",
             "# adjacent: parent/child links (links without collision geometry skipped);",

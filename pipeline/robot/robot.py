@@ -66,6 +66,7 @@ class Robot:
     # ------------------------------------------------------------------ layout
     @property
     def arm_names(self) -> tuple[str, ...]:
+        """The arm names, in the model's order."""
         return tuple(self.model.arms)
 
     @property
@@ -79,6 +80,7 @@ class Robot:
         return self.model.q_home.copy()
 
     def arm(self, name: str) -> Arm:
+        """The arm ``name``; KeyError if there is none."""
         if name not in self.model.arms:
             raise KeyError(f"unknown arm '{name}'; arms are: {', '.join(self.model.arms)}")
         return self.model.arms[name]
@@ -209,6 +211,7 @@ class Robot:
     # ------------------------------------------------------------------ collision
     @property
     def scene(self) -> CollisionScene:
+        """The collision scene of robot, grippers, table and obstacles (built on first use)."""
         if self._scene is None:
             self._scene = CollisionScene(
                 self.model, self.grippers, self.table, self.n_threads, self.obstacles

@@ -314,6 +314,7 @@ class CollisionModel:
         return StateCheck(colliding, best, pair, where[0], max_pen, n_exact, n_pairs)
 
     def pair_names(self, p: int) -> tuple[str, str]:
+        """Names of the two shapes of pair ``p``."""
         i, j = self.pairs[p]
         return self.shapes[i].name, self.shapes[j].name
 

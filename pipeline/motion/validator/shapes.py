@@ -91,6 +91,8 @@ def obstacle_geometry(ob: Any) -> tuple[coal.CollisionGeometry, tuple[np.ndarray
 
 
 def points_sphere(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """A bounding sphere (centre (3,), radius) of points (n, 3), metres, centred on their
+    bounding box."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     c = (pts.min(axis=0) + pts.max(axis=0)) / 2.0
     return c, float(np.linalg.norm(pts - c, axis=1).max())
@@ -112,11 +114,15 @@ def bounding_sphere(geom: coal.CollisionGeometry) -> tuple[np.ndarray, float]:
 
 
 def coal_tf(T: np.ndarray) -> coal.Transform3s:
+    """A rigid transform (4, 4) as a coal ``Transform3s``."""
     return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
 
 
 @dataclass
 class Shape:
+    """One collision shape: its owner and rigid body, coal geometry and bounding sphere
+    (shape frame, metres)."""
+
     name: str
     owner: str  # "body", an arm name, "table" or "object"
     body: int  # rigid body (-1: the object)

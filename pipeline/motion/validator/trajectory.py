@@ -60,6 +60,7 @@ class Trajectory:
 
     @staticmethod
     def concat(parts: Sequence[Trajectory]) -> Trajectory:
+        """The trajectories ``parts`` one after another (arm names of the first)."""
         return Trajectory(
             parts[0].arm_names,
             *(np.concatenate([getattr(p, f) for p in parts]) for f in _ROW_FIELDS),

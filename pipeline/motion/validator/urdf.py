@@ -25,6 +25,9 @@ URDF_DIR = Path("data/raw/robots")  # <name>/<name>.urdf when the Robot does not
 
 @dataclass(frozen=True)
 class Joint:
+    """A URDF joint: kind, parent and child links, placement in the parent link (metres),
+    axis and mimic."""
+
     name: str
     kind: str  # revolute | continuous | prismatic | fixed (others: fixed)
     parent: str
@@ -36,6 +39,8 @@ class Joint:
 
 @dataclass(frozen=True)
 class LinkShape:
+    """A link's collision element as a coal shape, placed in the link frame (metres)."""
+
     link: str
     name: str
     geometry: coal.CollisionGeometry
@@ -184,4 +189,5 @@ def maker_disabled(sources: tuple[tuple[str, str], ...]) -> set[frozenset[str]]:
 
 
 def default_urdf(name: str) -> Path:
+    """The default URDF path of robot ``name``: ``data/raw/robots/<name>/<name>.urdf``."""
     return URDF_DIR / name / f"{name}.urdf"

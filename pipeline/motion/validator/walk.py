@@ -35,6 +35,9 @@ _CATEGORY_ORDER = ("self_collision", "table_collision", "arm_collision", "object
 
 @dataclass
 class Clearance:
+    """The trajectory's minimum clearance (m) with its shape pair and state, and its deepest
+    penetration (m)."""
+
     min_clearance_m: float = np.inf
     pair: tuple[str, str] | None = None
     where: str = ""
