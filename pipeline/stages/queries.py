@@ -37,6 +37,7 @@ same tasks as K = 0), clear of its initial and goal footprints, and is planned i
 from __future__ import annotations
 
 import logging
+import os
 from dataclasses import asdict, replace
 from typing import Any
 
@@ -47,8 +48,14 @@ from pipeline import query_tables as tables
 from pipeline.config import Config
 from pipeline.errors import ConfigError
 from pipeline.inputs.mesh import load_mesh_outputs
-from pipeline.inputs.online import OnlineInputs, grip_index, load_online
+from pipeline.inputs.online import (
+    ONLINE_BYTES_PER_HANDOVER_EDGE,
+    OnlineInputs,
+    grip_index,
+    load_online,
+)
 from pipeline.inputs.robot import load_robot
+from pipeline.memory import available_bytes
 from pipeline.motion.replanning import GripIndex
 from pipeline.online.cell import Parts
 from pipeline.online.solve import MotionInputs, Solved, solve
@@ -155,7 +162,8 @@ def compute_parallel(cfg: Config, n_jobs: int) -> list[Solved]:
 
 def check_config(cfg: Config) -> int:
     """``queries.scene`` is fixed (no random boxes) or random with K >= 1 boxes per task, and
-    ``compute.query_jobs`` >= 1; the number of processes to run the conditions in."""
+    ``compute.query_jobs`` >= 1; the number of processes to run the conditions in (no more
+    than the conditions, nor than the cores ``compute.n_jobs`` gives)."""
     q = cfg.queries
     if q.scene not in ("fixed", "random"):
         raise ConfigError(f"queries.scene={q.scene}: use fixed or random")
@@ -176,12 +184,40 @@ def check_config(cfg: Config) -> int:
         )
     if cfg.compute.backend == "sequential":
         return 1
-    return min(cfg.compute.query_jobs, len(q.conditions))
+    cores = cfg.compute.n_jobs if cfg.compute.n_jobs >= 1 else (os.cpu_count() or 1)
+    return min(cfg.compute.query_jobs, len(q.conditions), cores)
+
+
+def processes_that_fit(cfg: Config, n_jobs: int, available: int | None = None) -> int:
+    """How many of the ``n_jobs`` condition processes fit in memory: each loads the pair's
+    search graphs (~``ONLINE_BYTES_PER_HANDOVER_EDGE`` bytes a hand-over edge, ~14 GB for the
+    drill pairs at paper scale), so fewer, with a warning, where ``n_jobs`` of them would take
+    more than the system has ``available`` (bytes; psutil's figure by default)."""
+    if n_jobs <= 1 or not cfg.compute.memory_check:
+        return n_jobs
+    meta = catalog.read_metadata(cfg, "nodes")
+    need = int(meta.get("stats", {}).get("edges_handover", 0)) * ONLINE_BYTES_PER_HANDOVER_EDGE
+    have = available_bytes() if available is None else available
+    fit = max(1, min(n_jobs, have // max(need, 1)))
+    if fit < n_jobs:
+        log.warning(
+            "queries %s/%s: %d processes (compute.query_jobs) would hold %.1f GB of search "
+            "graphs, %.1f GB available: the conditions run in %d",
+            cfg.robot.name if cfg.robot else "?",
+            cfg.object.name if cfg.object else "?",
+            n_jobs,
+            n_jobs * need / 1e9,
+            have / 1e9,
+            fit,
+        )
+    return int(fit)
 
 
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None and cfg.gripper is not None
-    n_jobs = check_config(cfg)
+    n_jobs = processes_that_fit(cfg, check_config(cfg))
+    if n_jobs != cfg.compute.query_jobs:  # the threads of one process: the cores it has
+        cfg = replace(cfg, compute=replace(cfg.compute, query_jobs=n_jobs))
     robot, obj = cfg.robot.name, cfg.object.name
     if n_jobs == 1:
         inputs, index, mesh = _load(cfg)

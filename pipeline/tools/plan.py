@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import logging
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -206,7 +207,8 @@ def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
     task = cfg.task
     check_planner(task.planner, task.condition)
-    inputs = load_online(cfg)
+    # one task in one process: all of compute.n_jobs' threads (query_jobs splits the queries')
+    inputs = load_online(replace(cfg, compute=replace(cfg.compute, query_jobs=1)))
     assert inputs.robot.table is not None
     init = parse_task_pose(task.init, "init", inputs.obj.n_placements, inputs.robot.table)
     goal = parse_task_pose(task.goal, "goal", inputs.obj.n_placements, inputs.robot.table)

@@ -195,7 +195,8 @@ def test_conditions_in_two_processes_give_the_same_tables(smoke_data, tmp_path):
         shutil.copytree(
             tmp / "processed", d / "processed", ignore=shutil.ignore_patterns("queries")
         )
-        over = [*SMOKE, "scale.n_queries=1", f"compute.query_jobs={jobs}"]
+        smoke = [o for o in SMOKE if not o.startswith("compute.n_jobs=")]  # cores for 2
+        over = [*smoke, "scale.n_queries=1", f"compute.query_jobs={jobs}", "compute.n_jobs=2"]
         done = run_cli("stage=queries", *over, tmp_path=d)
         assert done.returncode == 0, done.stderr[-2000:]
         runs[jobs] = make_config(d, ["stage=queries", *over])
@@ -268,3 +269,22 @@ def test_motion_fails_at_once_when_the_object_touches_the_robot_at_rest(drill_in
         0,
         plan,
     )
+
+
+def test_condition_processes_that_would_not_fit_in_memory_are_fewer(smoke_data, caplog):
+    """Each condition process loads the search graphs: two that would not fit run as one, with
+    a warning that says why; with room, both run."""
+    from pipeline.inputs.online import ONLINE_BYTES_PER_HANDOVER_EDGE
+    from pipeline.stages.queries import processes_that_fit
+    from tests.conftest import ensure_graph
+
+    tmp, _ = smoke_data
+    cfg = ensure_graph(tmp)
+    meta = catalog.read_metadata(cfg, "nodes")
+    need = int(meta["stats"]["edges_handover"]) * ONLINE_BYTES_PER_HANDOVER_EDGE
+    assert need > 0
+    assert processes_that_fit(cfg, 2, available=10 * need) == 2
+    with caplog.at_level("WARNING"):
+        assert processes_that_fit(cfg, 2, available=need + need // 2) == 1
+    assert "2 processes (compute.query_jobs) would hold" in caplog.text
+    assert "the conditions run in 1" in caplog.text
