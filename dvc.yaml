@@ -4,7 +4,15 @@
 # a dep is missing or stale). params: the conf/ files whose values the stage reads (conf/stage/
 # <stage>.yaml and the sections it borrows), so `dvc params diff` shows a changed parameter.
 # pipeline/config.py holds types only and the entry point is the same for every stage: neither
-# is a dep. The object/robot lists come from conf/config.yaml.
+# is a dep; a package folder the stage imports wholly is one dep (one line of dvc.lock, which
+# DVC rewrites after every stage). The object/robot lists come from conf/config.yaml.
+#
+# Cheap stages (mesh, placements, grasps, poses, graph, render: ~0.1-3 s of work a run) are one
+# DVC stage each, whose one process runs every name of the dataset: a DVC stage a run cost
+# ~7.5 s of start-up and bookkeeping, 63 % of the offline build (docs/decisions.md#the-build).
+# Their deps and outs are listed per name (tests/test_dvc.py keeps them equal to the dataset), so
+# DVC owns exactly those folders, and the heavy stages (ikcd, handover, queries) stay one per
+# robot x object pair: a change to one pair reruns that pair's heavy stages only.
 vars:
 - conf/config.yaml:dataset
 # which gripper each robot's config chooses (conf/robot/<name>.yaml defaults; a test keeps them equal)
@@ -33,12 +41,19 @@ vars:
     hrp5p-planerear: {robot: *hrp5p, object: planerear}
 stages:
   mesh:
-    matrix:
-      object: ${dataset.objects}
-    cmd: python -m pipeline stage=mesh object=${item.object}
+    # 5 runs in one process: see "cheap stages" at the top
+    cmd: python -m pipeline stage=mesh
     deps:
-    - data/raw/objects/${item.object}.stl
-    - conf/object/${item.object}.yaml
+    - data/raw/objects/ttube.stl
+    - data/raw/objects/drill.stl
+    - data/raw/objects/workpiece.stl
+    - data/raw/objects/connector.stl
+    - data/raw/objects/planerear.stl
+    - conf/object/ttube.yaml
+    - conf/object/drill.yaml
+    - conf/object/workpiece.yaml
+    - conf/object/connector.yaml
+    - conf/object/planerear.yaml
     - pipeline/geometry/__init__.py
     - pipeline/geometry/mesh.py
     - pipeline/stages/mesh.py
@@ -54,13 +69,20 @@ stages:
     - conf/config.yaml:
       - seed
     outs:
-    - data/processed/mesh/${item.object}
+    - data/processed/mesh/ttube
+    - data/processed/mesh/drill
+    - data/processed/mesh/workpiece
+    - data/processed/mesh/connector
+    - data/processed/mesh/planerear
   placements:
-    matrix:
-      object: ${dataset.objects}
-    cmd: python -m pipeline stage=placements object=${item.object}
+    # 5 runs in one process: see "cheap stages" at the top
+    cmd: python -m pipeline stage=placements
     deps:
-    - data/processed/mesh/${item.object}
+    - data/processed/mesh/ttube
+    - data/processed/mesh/drill
+    - data/processed/mesh/workpiece
+    - data/processed/mesh/connector
+    - data/processed/mesh/planerear
     - pipeline/geometry/__init__.py
     - pipeline/geometry/placements.py
     - pipeline/inputs/__init__.py
@@ -78,16 +100,27 @@ stages:
     - conf/config.yaml:
       - seed
     outs:
-    - data/processed/placements/${item.object}
+    - data/processed/placements/ttube
+    - data/processed/placements/drill
+    - data/processed/placements/workpiece
+    - data/processed/placements/connector
+    - data/processed/placements/planerear
   grasps:
-    matrix:
-      gripper: ${dataset.grippers}
-      object: ${dataset.objects}
-    cmd: python -m pipeline stage=grasps gripper=${item.gripper} object=${item.object}
+    # 10 runs in one process: see "cheap stages" at the top
+    cmd: python -m pipeline stage=grasps
     deps:
-    - data/processed/mesh/${item.object}
-    - conf/gripper/${item.gripper}.yaml
-    - conf/object/${item.object}.yaml
+    - data/processed/mesh/ttube
+    - data/processed/mesh/drill
+    - data/processed/mesh/workpiece
+    - data/processed/mesh/connector
+    - data/processed/mesh/planerear
+    - conf/gripper/robotiq85.yaml
+    - conf/gripper/hrp5p_hand.yaml
+    - conf/object/ttube.yaml
+    - conf/object/drill.yaml
+    - conf/object/workpiece.yaml
+    - conf/object/connector.yaml
+    - conf/object/planerear.yaml
     - pipeline/geometry/__init__.py
     - pipeline/geometry/grasps.py
     - pipeline/inputs/__init__.py
@@ -111,53 +144,96 @@ stages:
     - conf/config.yaml:
       - seed
     outs:
-    - data/processed/grasps/${item.gripper}/${item.object}
+    - data/processed/grasps/robotiq85/ttube
+    - data/processed/grasps/robotiq85/drill
+    - data/processed/grasps/robotiq85/workpiece
+    - data/processed/grasps/robotiq85/connector
+    - data/processed/grasps/robotiq85/planerear
+    - data/processed/grasps/hrp5p_hand/ttube
+    - data/processed/grasps/hrp5p_hand/drill
+    - data/processed/grasps/hrp5p_hand/workpiece
+    - data/processed/grasps/hrp5p_hand/connector
+    - data/processed/grasps/hrp5p_hand/planerear
   poses:
-    foreach: ${pairs}
-    do:
-      cmd: python -m pipeline stage=poses robot=${item.robot.name} object=${item.object}
-      deps:
-      - data/processed/placements/${item.object}
-      - data/processed/grasps/${item.robot.gripper}/${item.object}
-      - data/raw/robots/${item.robot.name}
-      - conf/robot/${item.robot.name}.yaml
-      - conf/gripper/${item.robot.gripper}.yaml
-      - pipeline/geometry/__init__.py
-      - pipeline/geometry/poses.py
-      - pipeline/inputs/__init__.py
-      - pipeline/inputs/robot.py
-      - pipeline/robot/__init__.py
-      - pipeline/robot/broadphase.py
-      - pipeline/robot/cell.py
-      - pipeline/robot/chain.py
-      - pipeline/robot/collision.py
-      - pipeline/robot/gjk.py
-      - pipeline/robot/gripper.py
-      - pipeline/robot/hand.py
-      - pipeline/robot/ik.py
-      - pipeline/robot/meshes.py
-      - pipeline/robot/model.py
-      - pipeline/robot/obstacles.py
-      - pipeline/robot/pairs.py
-      - pipeline/robot/robot.py
-      - pipeline/robot/rotation.py
-      - pipeline/robot/threads.py
-      - pipeline/stages/poses.py
-      - pipeline/catalog.py
-      - pipeline/errors.py
-      - pipeline/io.py
-      - pipeline/memory.py
-      - pipeline/paths.py
-      - pipeline/schemas.py
-      - pipeline/timing.py
-      - pipeline/vocab.py
-      params:
-      - conf/stage/poses.yaml:
-      - conf/scale/default.yaml:
-      - conf/config.yaml:
-        - seed
-      outs:
-      - data/processed/poses/${item.robot.name}/${item.object}
+    # 15 runs in one process: see "cheap stages" at the top
+    cmd: python -m pipeline stage=poses
+    deps:
+    - data/processed/placements/ttube
+    - data/processed/placements/drill
+    - data/processed/placements/workpiece
+    - data/processed/placements/connector
+    - data/processed/placements/planerear
+    - data/processed/grasps/robotiq85/ttube
+    - data/processed/grasps/robotiq85/drill
+    - data/processed/grasps/robotiq85/workpiece
+    - data/processed/grasps/robotiq85/connector
+    - data/processed/grasps/robotiq85/planerear
+    - data/processed/grasps/hrp5p_hand/ttube
+    - data/processed/grasps/hrp5p_hand/drill
+    - data/processed/grasps/hrp5p_hand/workpiece
+    - data/processed/grasps/hrp5p_hand/connector
+    - data/processed/grasps/hrp5p_hand/planerear
+    - data/raw/robots/nextage
+    - data/raw/robots/hrp2kai
+    - data/raw/robots/hrp5p
+    - conf/robot/nextage.yaml
+    - conf/robot/hrp2kai.yaml
+    - conf/robot/hrp5p.yaml
+    - conf/gripper/robotiq85.yaml
+    - conf/gripper/hrp5p_hand.yaml
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/poses.py
+    - pipeline/inputs/__init__.py
+    - pipeline/inputs/robot.py
+    - pipeline/robot/__init__.py
+    - pipeline/robot/broadphase.py
+    - pipeline/robot/cell.py
+    - pipeline/robot/chain.py
+    - pipeline/robot/collision.py
+    - pipeline/robot/collision_objects.py
+    - pipeline/robot/collision_pairs.py
+    - pipeline/robot/collision_scene.py
+    - pipeline/robot/gjk.py
+    - pipeline/robot/gripper.py
+    - pipeline/robot/hand.py
+    - pipeline/robot/ik.py
+    - pipeline/robot/meshes.py
+    - pipeline/robot/model.py
+    - pipeline/robot/obstacles.py
+    - pipeline/robot/pairs.py
+    - pipeline/robot/robot.py
+    - pipeline/robot/rotation.py
+    - pipeline/robot/threads.py
+    - pipeline/stages/poses.py
+    - pipeline/catalog.py
+    - pipeline/errors.py
+    - pipeline/io.py
+    - pipeline/memory.py
+    - pipeline/paths.py
+    - pipeline/schemas.py
+    - pipeline/timing.py
+    - pipeline/vocab.py
+    params:
+    - conf/stage/poses.yaml:
+    - conf/scale/default.yaml:
+    - conf/config.yaml:
+      - seed
+    outs:
+    - data/processed/poses/nextage/ttube
+    - data/processed/poses/nextage/drill
+    - data/processed/poses/nextage/workpiece
+    - data/processed/poses/nextage/connector
+    - data/processed/poses/nextage/planerear
+    - data/processed/poses/hrp2kai/ttube
+    - data/processed/poses/hrp2kai/drill
+    - data/processed/poses/hrp2kai/workpiece
+    - data/processed/poses/hrp2kai/connector
+    - data/processed/poses/hrp2kai/planerear
+    - data/processed/poses/hrp5p/ttube
+    - data/processed/poses/hrp5p/drill
+    - data/processed/poses/hrp5p/workpiece
+    - data/processed/poses/hrp5p/connector
+    - data/processed/poses/hrp5p/planerear
   ikcd:
     foreach: ${pairs}
     do:
@@ -169,40 +245,22 @@ stages:
       - data/raw/robots/${item.robot.name}
       - conf/robot/${item.robot.name}.yaml
       - conf/gripper/${item.robot.gripper}.yaml
-      - pipeline/feasibility/__init__.py
-      - pipeline/feasibility/grips.py
-      - pipeline/feasibility/handover.py
-      - pipeline/feasibility/waves.py
       - pipeline/inputs/__init__.py
       - pipeline/inputs/feasibility.py
       - pipeline/inputs/mesh.py
       - pipeline/inputs/robot.py
-      - pipeline/robot/__init__.py
-      - pipeline/robot/broadphase.py
-      - pipeline/robot/cell.py
-      - pipeline/robot/chain.py
-      - pipeline/robot/collision.py
-      - pipeline/robot/diagnose.py
-      - pipeline/robot/gjk.py
-      - pipeline/robot/gripper.py
-      - pipeline/robot/hand.py
-      - pipeline/robot/ik.py
-      - pipeline/robot/meshes.py
-      - pipeline/robot/model.py
-      - pipeline/robot/obstacles.py
-      - pipeline/robot/pairs.py
-      - pipeline/robot/robot.py
-      - pipeline/robot/rotation.py
-      - pipeline/robot/threads.py
       - pipeline/stages/ikcd.py
       - pipeline/catalog.py
       - pipeline/columns.py
       - pipeline/errors.py
+      - pipeline/feasibility
       - pipeline/io.py
       - pipeline/memory.py
       - pipeline/parallel.py
       - pipeline/paths.py
       - pipeline/progress.py
+      - pipeline/resumable.py
+      - pipeline/robot
       - pipeline/schemas.py
       - pipeline/timing.py
       - pipeline/vocab.py
@@ -223,42 +281,24 @@ stages:
       - data/raw/robots/${item.robot.name}
       - conf/robot/${item.robot.name}.yaml
       - conf/gripper/${item.robot.gripper}.yaml
-      - pipeline/feasibility/__init__.py
-      - pipeline/feasibility/grips.py
-      - pipeline/feasibility/handover.py
-      - pipeline/feasibility/waves.py
       - pipeline/geometry/__init__.py
       - pipeline/geometry/poses.py
       - pipeline/inputs/__init__.py
       - pipeline/inputs/feasibility.py
       - pipeline/inputs/mesh.py
       - pipeline/inputs/robot.py
-      - pipeline/robot/__init__.py
-      - pipeline/robot/broadphase.py
-      - pipeline/robot/cell.py
-      - pipeline/robot/chain.py
-      - pipeline/robot/collision.py
-      - pipeline/robot/diagnose.py
-      - pipeline/robot/gjk.py
-      - pipeline/robot/gripper.py
-      - pipeline/robot/hand.py
-      - pipeline/robot/ik.py
-      - pipeline/robot/meshes.py
-      - pipeline/robot/model.py
-      - pipeline/robot/obstacles.py
-      - pipeline/robot/pairs.py
-      - pipeline/robot/robot.py
-      - pipeline/robot/rotation.py
-      - pipeline/robot/threads.py
       - pipeline/stages/handover.py
       - pipeline/catalog.py
       - pipeline/columns.py
       - pipeline/errors.py
+      - pipeline/feasibility
       - pipeline/io.py
       - pipeline/memory.py
       - pipeline/parallel.py
       - pipeline/paths.py
       - pipeline/progress.py
+      - pipeline/resumable.py
+      - pipeline/robot
       - pipeline/schemas.py
       - pipeline/timing.py
       - pipeline/vocab.py
@@ -271,58 +311,104 @@ stages:
       outs:
       - data/processed/handover/${item.robot.name}/${item.object}
   graph:
-    foreach: ${pairs}
-    do:
-      cmd: python -m pipeline stage=graph robot=${item.robot.name} object=${item.object}
-      deps:
-      - data/processed/ikcd/${item.robot.name}/${item.object}
-      - data/processed/handover/${item.robot.name}/${item.object}
-      - data/processed/grasps/${item.robot.gripper}/${item.object}
-      - conf/robot/${item.robot.name}.yaml
-      - conf/gripper/${item.robot.gripper}.yaml
-      - pipeline/feasibility/__init__.py
-      - pipeline/feasibility/grips.py
-      - pipeline/feasibility/handover.py
-      - pipeline/feasibility/waves.py
-      - pipeline/geometry/__init__.py
-      - pipeline/geometry/poses.py
-      - pipeline/regrasp/__init__.py
-      - pipeline/regrasp/blacklist.py
-      - pipeline/regrasp/kinds.py
-      - pipeline/regrasp/partial.py
-      - pipeline/regrasp/search.py
-      - pipeline/regrasp/search_graph.py
-      - pipeline/regrasp/steps.py
-      - pipeline/regrasp/super_graph.py
-      - pipeline/robot/__init__.py
-      - pipeline/robot/broadphase.py
-      - pipeline/robot/chain.py
-      - pipeline/robot/collision.py
-      - pipeline/robot/gjk.py
-      - pipeline/robot/gripper.py
-      - pipeline/robot/ik.py
-      - pipeline/robot/meshes.py
-      - pipeline/robot/model.py
-      - pipeline/robot/obstacles.py
-      - pipeline/robot/robot.py
-      - pipeline/robot/rotation.py
-      - pipeline/robot/threads.py
-      - pipeline/stages/graph.py
-      - pipeline/catalog.py
-      - pipeline/columns.py
-      - pipeline/errors.py
-      - pipeline/io.py
-      - pipeline/memory.py
-      - pipeline/paths.py
-      - pipeline/schemas.py
-      - pipeline/timing.py
-      - pipeline/vocab.py
-      params:
-      - conf/stage/graph.yaml:
-      - conf/config.yaml:
-        - seed
-      outs:
-      - data/processed/graph/${item.robot.name}/${item.object}
+    # 15 runs in one process: see "cheap stages" at the top
+    cmd: python -m pipeline stage=graph
+    deps:
+    - data/processed/ikcd/nextage/ttube
+    - data/processed/ikcd/nextage/drill
+    - data/processed/ikcd/nextage/workpiece
+    - data/processed/ikcd/nextage/connector
+    - data/processed/ikcd/nextage/planerear
+    - data/processed/ikcd/hrp2kai/ttube
+    - data/processed/ikcd/hrp2kai/drill
+    - data/processed/ikcd/hrp2kai/workpiece
+    - data/processed/ikcd/hrp2kai/connector
+    - data/processed/ikcd/hrp2kai/planerear
+    - data/processed/ikcd/hrp5p/ttube
+    - data/processed/ikcd/hrp5p/drill
+    - data/processed/ikcd/hrp5p/workpiece
+    - data/processed/ikcd/hrp5p/connector
+    - data/processed/ikcd/hrp5p/planerear
+    - data/processed/handover/nextage/ttube
+    - data/processed/handover/nextage/drill
+    - data/processed/handover/nextage/workpiece
+    - data/processed/handover/nextage/connector
+    - data/processed/handover/nextage/planerear
+    - data/processed/handover/hrp2kai/ttube
+    - data/processed/handover/hrp2kai/drill
+    - data/processed/handover/hrp2kai/workpiece
+    - data/processed/handover/hrp2kai/connector
+    - data/processed/handover/hrp2kai/planerear
+    - data/processed/handover/hrp5p/ttube
+    - data/processed/handover/hrp5p/drill
+    - data/processed/handover/hrp5p/workpiece
+    - data/processed/handover/hrp5p/connector
+    - data/processed/handover/hrp5p/planerear
+    - data/processed/grasps/robotiq85/ttube
+    - data/processed/grasps/robotiq85/drill
+    - data/processed/grasps/robotiq85/workpiece
+    - data/processed/grasps/robotiq85/connector
+    - data/processed/grasps/robotiq85/planerear
+    - data/processed/grasps/hrp5p_hand/ttube
+    - data/processed/grasps/hrp5p_hand/drill
+    - data/processed/grasps/hrp5p_hand/workpiece
+    - data/processed/grasps/hrp5p_hand/connector
+    - data/processed/grasps/hrp5p_hand/planerear
+    - conf/robot/nextage.yaml
+    - conf/robot/hrp2kai.yaml
+    - conf/robot/hrp5p.yaml
+    - conf/gripper/robotiq85.yaml
+    - conf/gripper/hrp5p_hand.yaml
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/poses.py
+    - pipeline/robot/__init__.py
+    - pipeline/robot/broadphase.py
+    - pipeline/robot/chain.py
+    - pipeline/robot/collision.py
+    - pipeline/robot/collision_objects.py
+    - pipeline/robot/collision_pairs.py
+    - pipeline/robot/collision_scene.py
+    - pipeline/robot/gjk.py
+    - pipeline/robot/gripper.py
+    - pipeline/robot/ik.py
+    - pipeline/robot/meshes.py
+    - pipeline/robot/model.py
+    - pipeline/robot/obstacles.py
+    - pipeline/robot/robot.py
+    - pipeline/robot/rotation.py
+    - pipeline/robot/threads.py
+    - pipeline/stages/graph.py
+    - pipeline/catalog.py
+    - pipeline/columns.py
+    - pipeline/errors.py
+    - pipeline/feasibility
+    - pipeline/io.py
+    - pipeline/memory.py
+    - pipeline/paths.py
+    - pipeline/regrasp
+    - pipeline/schemas.py
+    - pipeline/timing.py
+    - pipeline/vocab.py
+    params:
+    - conf/stage/graph.yaml:
+    - conf/config.yaml:
+      - seed
+    outs:
+    - data/processed/graph/nextage/ttube
+    - data/processed/graph/nextage/drill
+    - data/processed/graph/nextage/workpiece
+    - data/processed/graph/nextage/connector
+    - data/processed/graph/nextage/planerear
+    - data/processed/graph/hrp2kai/ttube
+    - data/processed/graph/hrp2kai/drill
+    - data/processed/graph/hrp2kai/workpiece
+    - data/processed/graph/hrp2kai/connector
+    - data/processed/graph/hrp2kai/planerear
+    - data/processed/graph/hrp5p/ttube
+    - data/processed/graph/hrp5p/drill
+    - data/processed/graph/hrp5p/workpiece
+    - data/processed/graph/hrp5p/connector
+    - data/processed/graph/hrp5p/planerear
   queries:
     foreach: ${pairs}
     do:
@@ -338,10 +424,6 @@ stages:
       - data/raw/robots/${item.robot.name}
       - conf/robot/${item.robot.name}.yaml
       - conf/gripper/${item.robot.gripper}.yaml
-      - pipeline/feasibility/__init__.py
-      - pipeline/feasibility/grips.py
-      - pipeline/feasibility/handover.py
-      - pipeline/feasibility/waves.py
       - pipeline/geometry/__init__.py
       - pipeline/geometry/poses.py
       - pipeline/inputs/__init__.py
@@ -350,27 +432,14 @@ stages:
       - pipeline/inputs/online.py
       - pipeline/inputs/robot.py
       - pipeline/inputs/scene.py
-      - pipeline/motion/__init__.py
-      - pipeline/motion/ddrrt.py
-      - pipeline/motion/independent.py
-      - pipeline/motion/params.py
-      - pipeline/motion/planner.py
-      - pipeline/motion/replanning.py
-      - pipeline/motion/segments.py
-      - pipeline/motion/validate.py
-      - pipeline/regrasp/__init__.py
-      - pipeline/regrasp/blacklist.py
-      - pipeline/regrasp/kinds.py
-      - pipeline/regrasp/partial.py
-      - pipeline/regrasp/search.py
-      - pipeline/regrasp/search_graph.py
-      - pipeline/regrasp/steps.py
-      - pipeline/regrasp/super_graph.py
       - pipeline/robot/__init__.py
       - pipeline/robot/broadphase.py
       - pipeline/robot/cell.py
       - pipeline/robot/chain.py
       - pipeline/robot/collision.py
+      - pipeline/robot/collision_objects.py
+      - pipeline/robot/collision_pairs.py
+      - pipeline/robot/collision_scene.py
       - pipeline/robot/gjk.py
       - pipeline/robot/gripper.py
       - pipeline/robot/hand.py
@@ -386,11 +455,16 @@ stages:
       - pipeline/catalog.py
       - pipeline/columns.py
       - pipeline/errors.py
+      - pipeline/feasibility
       - pipeline/io.py
       - pipeline/memory.py
+      - pipeline/motion
+      - pipeline/online
       - pipeline/parallel.py
       - pipeline/paths.py
       - pipeline/progress.py
+      - pipeline/query_tables.py
+      - pipeline/regrasp
       - pipeline/schemas.py
       - pipeline/seeds.py
       - pipeline/timing.py
@@ -408,63 +482,79 @@ stages:
       outs:
       - data/processed/queries/${item.robot.name}/${item.object}
   render:
-    foreach: ${robots}
-    do:
-      cmd: python -m pipeline stage=render robot=${item.name} object=ttube
-      deps:
-      - data/processed/queries/${item.name}/ttube
-      - data/processed/mesh/ttube
-      - data/raw/robots/${item.name}
-      - conf/robot/${item.name}.yaml
-      - conf/gripper/${item.gripper}.yaml
-      - pipeline/inputs/__init__.py
-      - pipeline/inputs/mesh.py
-      - pipeline/inputs/plan_view.py
-      - pipeline/inputs/robot.py
-      - pipeline/inputs/scene.py
-      - pipeline/motion/__init__.py
-      - pipeline/motion/independent.py
-      - pipeline/motion/params.py
-      - pipeline/motion/validate.py
-      - pipeline/report/__init__.py
-      - pipeline/report/geometry.py
-      - pipeline/report/scene.py
-      - pipeline/report/strips.py
-      - pipeline/robot/__init__.py
-      - pipeline/robot/broadphase.py
-      - pipeline/robot/cell.py
-      - pipeline/robot/chain.py
-      - pipeline/robot/collision.py
-      - pipeline/robot/gjk.py
-      - pipeline/robot/gripper.py
-      - pipeline/robot/hand.py
-      - pipeline/robot/ik.py
-      - pipeline/robot/meshes.py
-      - pipeline/robot/model.py
-      - pipeline/robot/obstacles.py
-      - pipeline/robot/pairs.py
-      - pipeline/robot/robot.py
-      - pipeline/robot/rotation.py
-      - pipeline/robot/threads.py
-      - pipeline/stages/render.py
-      - pipeline/catalog.py
-      - pipeline/errors.py
-      - pipeline/io.py
-      - pipeline/memory.py
-      - pipeline/paths.py
-      - pipeline/schemas.py
-      - pipeline/timing.py
-      - pipeline/vocab.py
-      params:
-      - conf/stage/render.yaml:
-      - conf/scene/empty.yaml:
-      - conf/config.yaml:
-        - seed
-      outs:
-      - reports/figures/plans/${item.name}_ttube_example.png:
-          cache: false
-      - reports/figures/plans/${item.name}_ttube_example.gif:
-          cache: false
+    # 3 runs in one process: see "cheap stages" at the top
+    cmd: python -m pipeline stage=render object=ttube
+    deps:
+    - data/processed/queries/nextage/ttube
+    - data/processed/queries/hrp2kai/ttube
+    - data/processed/queries/hrp5p/ttube
+    - data/processed/mesh/ttube
+    - data/raw/robots/nextage
+    - data/raw/robots/hrp2kai
+    - data/raw/robots/hrp5p
+    - conf/robot/nextage.yaml
+    - conf/robot/hrp2kai.yaml
+    - conf/robot/hrp5p.yaml
+    - conf/gripper/robotiq85.yaml
+    - conf/gripper/hrp5p_hand.yaml
+    - pipeline/inputs/__init__.py
+    - pipeline/inputs/mesh.py
+    - pipeline/inputs/plan_view.py
+    - pipeline/inputs/robot.py
+    - pipeline/inputs/scene.py
+    - pipeline/motion/__init__.py
+    - pipeline/motion/validator/__init__.py
+    - pipeline/motion/validator/trajectory.py
+    - pipeline/report/__init__.py
+    - pipeline/report/geometry.py
+    - pipeline/report/scene.py
+    - pipeline/report/strips.py
+    - pipeline/robot/__init__.py
+    - pipeline/robot/broadphase.py
+    - pipeline/robot/cell.py
+    - pipeline/robot/chain.py
+    - pipeline/robot/collision.py
+    - pipeline/robot/collision_objects.py
+    - pipeline/robot/collision_pairs.py
+    - pipeline/robot/collision_scene.py
+    - pipeline/robot/gjk.py
+    - pipeline/robot/gripper.py
+    - pipeline/robot/hand.py
+    - pipeline/robot/ik.py
+    - pipeline/robot/meshes.py
+    - pipeline/robot/model.py
+    - pipeline/robot/obstacles.py
+    - pipeline/robot/pairs.py
+    - pipeline/robot/robot.py
+    - pipeline/robot/rotation.py
+    - pipeline/robot/threads.py
+    - pipeline/stages/render.py
+    - pipeline/catalog.py
+    - pipeline/errors.py
+    - pipeline/io.py
+    - pipeline/memory.py
+    - pipeline/paths.py
+    - pipeline/schemas.py
+    - pipeline/timing.py
+    - pipeline/vocab.py
+    params:
+    - conf/stage/render.yaml:
+    - conf/scene/empty.yaml:
+    - conf/config.yaml:
+      - seed
+    outs:
+    - reports/figures/plans/nextage_ttube_example.png:
+        cache: false
+    - reports/figures/plans/nextage_ttube_example.gif:
+        cache: false
+    - reports/figures/plans/hrp2kai_ttube_example.png:
+        cache: false
+    - reports/figures/plans/hrp2kai_ttube_example.gif:
+        cache: false
+    - reports/figures/plans/hrp5p_ttube_example.png:
+        cache: false
+    - reports/figures/plans/hrp5p_ttube_example.gif:
+        cache: false
   report:
     cmd: python -m pipeline stage=report
     deps:

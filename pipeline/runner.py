@@ -1,7 +1,7 @@
 """Expand a composed config over the stage's axes and run the stage for each combination.
 
 Each run logs one line when it starts and one when it ends, with its DVC-style name and, under
-``dvc repro``, its place in the build: ``[23/99] ikcd@nextage-ttube: done in 1 min 23 s``. DVC
+``dvc repro``, its place in the build: ``[23/66] ikcd@nextage-ttube: done in 1 min 23 s``. DVC
 sets ``DVC_STAGE`` (the stage's name) and ``DVC_ROOT`` in a stage's environment, and runs the
 stages of ``dvc.yaml`` in file order (its plan is a depth-first post-order of the stage graph,
 and each stage is listed after the ones it depends on), so ``k`` is the stage's position in
@@ -88,7 +88,10 @@ def stage_name(stage: str, combo: dict[str, str]) -> str:
 
 
 def _label(stage: str, combo: dict[str, str]) -> str:
-    return os.environ.get("DVC_STAGE") or stage_name(stage, combo)
+    """The DVC stage's name (``ikcd@nextage-ttube``); a DVC stage that runs every name of the
+    dataset in one process (``mesh``) names each run (``mesh@drill``)."""
+    dvc = os.environ.get("DVC_STAGE")
+    return dvc if dvc and dvc != stage else stage_name(stage, combo)
 
 
 def _place(index: int, count: int) -> str:

@@ -4,6 +4,7 @@ A stage's code dependencies are derived from the imports of ``pipeline/stages/<s
 followed through ``pipeline.*`` (static analysis, function-level imports included). Left out on
 purpose: ``pipeline/config.py`` (types only; the values are ``params:``), the entry point and the
 registry (``__main__``, ``runner``, ``names``, ``registry``: dispatch, the same for every stage).
+A package folder the stage imports wholly is listed as the folder (:func:`code_dep_list`).
 Its parameters are the config sections its code reads (``cfg.<section>``): each must be a
 ``params:`` entry of the file that holds the values.
 """
@@ -51,6 +52,24 @@ def closure_files(stage: str) -> set[str]:
     return {p.relative_to(ROOT).as_posix() for p in files if p is not None}
 
 
+def package_files(package: str) -> set[str]:
+    """Every ``.py`` file under ``package`` (a folder of ``pipeline/``), subpackages included."""
+    return {p.relative_to(ROOT).as_posix() for p in (ROOT / package).rglob("*.py")}
+
+
+def code_dep_list(stage: str) -> list[str]:
+    """A stage's code deps as dvc.yaml lists them: a package folder whose every file (its
+    subpackages' too) is in the import closure is one dep (one line of dvc.lock instead of one
+    per file: DVC rewrites the lock after every stage), the other files one each; packages and
+    their files first, then ``pipeline/*.py``."""
+    files = closure_files(stage)
+    folders = sorted({f.rsplit("/", 1)[0] for f in files if f.count("/") > 1})
+    whole = [d for d in folders if package_files(d) <= files]
+    whole = [d for d in whole if not any(d.startswith(w + "/") for w in whole)]
+    rest = [f for f in files if not any(f.startswith(w + "/") for w in whole)]
+    return sorted([*whole, *rest], key=lambda p: (p.count("/") == 1, p))
+
+
 @cache
 def dvc_stages() -> dict:
     return yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
@@ -83,7 +102,11 @@ def test_code_deps_cover_the_import_closure(stage):
     files = closure_files(stage)
     stale = [d for d in deps if not any(covered(f, [d]) for f in files)]
     assert not stale, f"dvc.yaml stage {stage} lists code it does not import: {stale}"
+    partial = [d for d in deps if not d.endswith(".py") and not package_files(d) <= files]
+    assert not partial, f"dvc.yaml stage {stage}: folders it imports only part of: {partial}"
     assert "pipeline/config.py" not in deps  # types only: parameter values are params
+    want = code_dep_list(stage)
+    assert deps == want, f"dvc.yaml stage {stage}: list its code deps as\n- " + "\n- ".join(want)
 
 
 def sections_read(stage: str) -> set[str]:
@@ -160,11 +183,59 @@ def test_stage_names_carry_the_robot_and_object_names():
     assert listed == build_stages(ROOT / "dvc.yaml")
     dataset = _dataset()
     for stage, c in STAGES.items():
-        rows = [n.partition("@")[2] for n in listed if n.partition("@")[0] == stage]
-        if c.axes == ("robot", "object"):
-            want = [f"{r}-{o}" for r in dataset["robots"] for o in dataset["objects"]]
-            assert rows == (dataset["robots"] if stage == "render" else want), stage
-    assert "ikcd@nextage-ttube" in listed and "render@hrp5p" in listed and "report" in listed
+        rows = [n.partition("@")[2] for n in listed if n.startswith(f"{stage}@")]
+        if stage in ONE_PROCESS:
+            assert stage in listed and not rows, stage
+        elif c.axes == ("robot", "object"):
+            assert rows == [f"{r}-{o}" for r in dataset["robots"] for o in dataset["objects"]]
+    assert "ikcd@nextage-ttube" in listed and "render" in listed and "report" in listed
+
+
+# the cheap stages: one DVC stage (one process) for every name of the dataset, outputs listed
+# per name (DVC owns and removes exactly these folders, never a user's own object's)
+ONE_PROCESS = {
+    "mesh": "data/processed/mesh/{object}",
+    "placements": "data/processed/placements/{object}",
+    "grasps": "data/processed/grasps/{gripper}/{object}",
+    "poses": "data/processed/poses/{robot}/{object}",
+    "graph": "data/processed/graph/{robot}/{object}",
+    "render": "reports/figures/plans/{robot}_ttube_example.{ext}",
+}
+
+
+@pytest.mark.parametrize("stage", sorted(ONE_PROCESS))
+def test_one_process_stages_list_an_output_per_name_of_the_dataset(stage):
+    dataset, robots = _dataset(), _vars()["robots"]
+    body = dvc_stages()[stage]
+    assert "foreach" not in body and "matrix" not in body
+    assert body["cmd"].split()[:4] == ["python", "-m", "pipeline", f"stage={stage}"]
+    assert not any(a in body["cmd"] for a in ("robot=", "gripper=")), body["cmd"]
+    grid = [
+        {"robot": r, "object": o, "gripper": g, "ext": e}
+        for r in dataset["robots"]
+        for o in dataset["objects"]
+        for g in dataset["grippers"]
+        for e in ("png", "gif")
+        if stage not in ("poses", "graph") or g == robots[r]["gripper"]
+    ]
+    if stage == "render":
+        grid = [row for row in grid if row["object"] == "ttube"]
+    want = {ONE_PROCESS[stage].format(**row) for row in grid}
+    outs = [next(iter(o)) if isinstance(o, dict) else o for o in body["outs"]]
+    assert sorted(outs) == sorted(want), stage
+    deps = set(body["deps"])
+    # every output folder a run reads is a dependency (the stage upstream, per name)
+    for path in outs:
+        parts = path.split("/")
+        if stage == "placements":
+            assert f"data/processed/mesh/{parts[3]}" in deps
+        if stage == "poses":
+            grip = robots[parts[3]]["gripper"]
+            assert {f"data/processed/placements/{parts[4]}", f"conf/robot/{parts[3]}.yaml"} <= deps
+            assert f"data/processed/grasps/{grip}/{parts[4]}" in deps
+        if stage == "graph":
+            pair = "/".join(parts[3:5])
+            assert {f"data/processed/ikcd/{pair}", f"data/processed/handover/{pair}"} <= deps
 
 
 def _outs_and_deps() -> set[str]:
@@ -229,3 +300,31 @@ def test_dvc_params_diff_shows_a_changed_parameter(tmp_path):
         ["dvc", "params", "diff"], cwd=clone, capture_output=True, text=True, check=True
     )
     assert re.search(r"conf/stage/ikcd\.yaml\s+lift_m\s+0\.05\s+0\.07", r.stdout), r.stdout
+
+
+def test_the_lock_is_current():
+    """``dvc status`` finds no stage whose code, inputs or parameters changed since
+    ``dvc.lock`` was written: a change that affects a stage comes with a refreshed lock
+    (``dvc repro``), so a fresh clone's ``dvc repro`` reruns nothing it need not. Outputs that
+    are merely absent (a fresh clone has no ``data/processed/``) are not counted."""
+    import json
+    import shutil
+
+    dvc = shutil.which("dvc")
+    if dvc is None:
+        pytest.skip("dvc is not installed")
+    r = subprocess.run(
+        [dvc, "status", "--json"], cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
+    assert r.returncode == 0, r.stderr
+    stale: dict[str, list[str]] = {}
+    for stage, entries in json.loads(r.stdout or "{}").items():
+        for entry in entries:
+            if isinstance(entry, dict):
+                for kind in ("changed deps", "changed params"):
+                    stale.setdefault(stage, []).extend(entry.get(kind, {}))
+    stale = {s: files for s, files in stale.items() if files}
+    assert not stale, (
+        f"dvc.lock is stale for {len(stale)} stage(s), e.g. {next(iter(stale.items()))}: "
+        "run `dvc repro` and commit dvc.lock"
+    )

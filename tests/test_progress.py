@@ -67,8 +67,9 @@ def test_durations_read_as_a_user_would():
     ("env", "want"),
     [
         (
-            {"DVC_STAGE": "mesh@drill", "DVC_ROOT": str(ROOT)},
-            f"[2/{len(build_stages(ROOT / 'dvc.yaml'))}] mesh@drill",
+            # dvc.yaml's mesh stage runs every object in one process: each run is named
+            {"DVC_STAGE": "mesh", "DVC_ROOT": str(ROOT)},
+            f"[1/{len(build_stages(ROOT / 'dvc.yaml'))}] mesh@drill",
         ),
         ({}, "mesh@drill"),
     ],
