@@ -9,14 +9,23 @@ The report files that hold measured seconds (``TIMED``) are neither DVC outputs 
 this script copies the clone's into ``reports/reference/`` (the committed reference numbers,
 written by nothing else). Exit status 1 if a data output differs, the clone's tree is not
 clean or the second ``dvc repro`` ran a stage. ``dvc repro`` runs the clone's code
-(``PYTHONPATH``), not the editable install. ``--smoke``: ``dvc repro mesh@drill`` only (its
+(``PYTHONPATH``), not the editable install. ``--smoke``: ``dvc repro mesh`` only (its
 outputs compared; the clone's tree not required clean, since a commit may leave ``dvc.lock``'s
 code hashes for the lead to refresh), ``reports/reference/`` left alone.
+
+Another machine's build: ``--n-jobs N`` writes ``compute.n_jobs: N`` into the clone's
+``conf/compute/loky.yaml`` (not a DVC parameter: the tables must not depend on it) and
+``--threads T`` sets ``NUMBA_NUM_THREADS``; the output hashes must still equal the committed
+lock's. ``--load K`` runs K busy processes beside the build (a loaded machine). The result
+splits the first build's wall time into the stages' own compute (the sum of their ``done in``
+lines) and the overhead around it (process start-up, imports, DVC's bookkeeping).
 """
 
 from __future__ import annotations
 
 import json
+import multiprocessing
+import re
 import shutil
 import subprocess
 import sys
@@ -46,7 +55,7 @@ def outs(lock: Path, only: list[str] | None = None) -> dict[str, str]:
     return {o["path"]: o["md5"] for s in chosen for o in s.get("outs", [])}
 
 
-def repro(clone: Path, targets: list[str]) -> tuple[float, str]:
+def repro(clone: Path, targets: list[str], env: dict[str, str]) -> tuple[float, str]:
     t0 = time.perf_counter()
     proc = subprocess.run(
         ["dvc", "repro", *targets],
@@ -54,30 +63,75 @@ def repro(clone: Path, targets: list[str]) -> tuple[float, str]:
         check=True,
         text=True,
         stdout=subprocess.PIPE,
-        env=code_env(clone),  # the clone's code, not the editable install's
+        env={**code_env(clone), **env},  # the clone's code, not the editable install's
     )
     return round(time.perf_counter() - t0, 1), proc.stdout
+
+
+_DONE = re.compile(
+    r"^(?:\[\d+/\d+\] )?(\S+): done in (?:(\d+) h )?(?:(\d+) min )?([\d.]+) ?(s|min)?"
+)
+
+
+def compute_seconds(log: str) -> dict[str, float]:
+    """``{run: seconds}`` from the ``<run>: done in ...`` lines of a build's log (the runner's
+    :func:`pipeline.progress.duration` format: ``3.1 s``, ``3 min 05 s``, ``1 h 02 min``)."""
+    out: dict[str, float] = {}
+    for line in log.splitlines():
+        m = _DONE.match(line.strip())
+        if m:
+            h, mins, val, unit = m.group(2), m.group(3), float(m.group(4)), m.group(5)
+            sec = val * 60 if unit == "min" else val
+            out[m.group(1)] = (
+                out.get(m.group(1), 0.0) + sec + 60 * int(mins or 0) + 3600 * int(h or 0)
+            )
+    return out
+
+
+def _busy() -> None:
+    while True:
+        pass
+
+
+def set_n_jobs(clone: Path, n_jobs: int) -> None:
+    path = clone / "conf/compute/loky.yaml"
+    text, n = re.subn(r"(?m)^n_jobs: .*$", f"n_jobs: {n_jobs}", path.read_text())
+    assert n == 1, path
+    path.write_text(text)
 
 
 def main() -> int:
     ap = parser(__doc__)
     ap.add_argument("--workdir", type=Path, help="clone here (default: a temporary folder)")
     ap.add_argument("--keep", action="store_true", help="keep the clone")
+    ap.add_argument("--n-jobs", type=int, help="compute.n_jobs of the clone's build")
+    ap.add_argument("--threads", type=int, help="NUMBA_NUM_THREADS of the clone's build")
+    ap.add_argument("--load", type=int, default=0, help="busy processes beside the build")
     ap.add_argument("targets", nargs="*", help="dvc repro targets (default: every stage)")
     args = ap.parse_args()
     if args.smoke:
-        args.targets = ["mesh@drill"]
+        args.targets = ["mesh"]
     bench = Bench("rebuild", args)
     work = args.workdir or Path(tempfile.mkdtemp(prefix="rebuild-"))
     clone = work / "clone"
     subprocess.run(["git", "clone", "--quiet", str(ROOT), str(clone)], check=True)
     bench.commit = commit(clone)  # the clone's code is measured: the committed HEAD
     head = bench.commit["sha"]
+    if args.n_jobs is not None:
+        set_n_jobs(clone, args.n_jobs)
+    env = {"NUMBA_NUM_THREADS": str(args.threads)} if args.threads else {}
     print(f"fresh clone of {head[:10]} in {clone}; dvc repro ...", flush=True)
+    busy = [multiprocessing.Process(target=_busy, daemon=True) for _ in range(args.load)]
     try:
-        first_s, _ = repro(clone, args.targets)
+        for p in busy:
+            p.start()
+        first_s, first_log = repro(clone, args.targets, env)
+        for p in busy:
+            p.terminate()
         print(f"first dvc repro: {first_s:.0f} s", flush=True)
-        second_s, second_log = repro(clone, args.targets)
+        runs = compute_seconds(first_log)
+        stages = first_log.count("Running stage '")
+        second_s, second_log = repro(clone, args.targets, env)
         status = subprocess.run(
             ["dvc", "status"], cwd=clone, check=True, text=True, stdout=subprocess.PIPE
         ).stdout.strip()
@@ -86,7 +140,7 @@ def main() -> int:
         differ = sorted(p for p in want.keys() | got.keys() if want.get(p) != got.get(p))
         second_ran = "Running stage" in second_log
         git_status = subprocess.run(
-            ["git", "status", "--porcelain"],
+            ["git", "status", "--porcelain", "--", ".", ":!conf/compute/loky.yaml"],
             cwd=clone,
             check=True,
             text=True,
@@ -95,8 +149,18 @@ def main() -> int:
         for rel in TIMED if not (args.smoke or args.targets) else ():
             (REFERENCE / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(clone / "reports" / rel, REFERENCE / rel)
+        compute_s = round(sum(runs.values()), 1)
         result = {
             "first_repro_s": first_s,
+            "stages_run": stages,
+            "compute_s": compute_s,  # the stages' own work (their `done in` lines)
+            "overhead_s": round(first_s - compute_s, 1),  # start-up, imports, DVC
+            "overhead_fraction": round((first_s - compute_s) / first_s, 3) if first_s else 0.0,
+            "overhead_per_stage_s": round((first_s - compute_s) / max(stages, 1), 2),
+            "slowest_runs_s": dict(sorted(runs.items(), key=lambda kv: -kv[1])[:10]),
+            "n_jobs": args.n_jobs,
+            "numba_threads": args.threads,
+            "busy_processes": args.load,
             "second_repro_s": second_s,
             "second_repro_ran_a_stage": second_ran,
             "dvc_status_after": status,
@@ -109,6 +173,8 @@ def main() -> int:
             ],
         }
     finally:
+        for p in busy:
+            p.terminate()
         if not args.keep:
             shutil.rmtree(work, ignore_errors=True)
     bench.write(result)
