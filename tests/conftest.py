@@ -185,11 +185,29 @@ def imports_of(path: Path) -> set[str]:
 
 
 def pytest_collection_modifyitems(config, items):
-    """A test that runs the command line in a subprocess (``run_cli``) is ``slow``: ~2 s of
-    start-up each. ``pytest -m 'not slow'`` is the fast loop."""
+    """A test that runs the command line in a subprocess (``run_cli``, itself or through a
+    helper of its module that calls it) is ``slow``: ~2 s of start-up each. ``pytest`` is the
+    fast loop, ``pytest -m slow`` the rest."""
     import inspect
+
+    helpers: dict[str, set[str]] = {}  # module -> names of its functions that call run_cli
+
+    def cli_helpers(module) -> set[str]:
+        if module.__name__ not in helpers:
+            helpers[module.__name__] = {
+                name
+                for name, f in inspect.getmembers(module, inspect.isfunction)
+                if f.__module__ == module.__name__
+                and not name.startswith("test_")
+                and "run_cli(" in inspect.getsource(f)
+            }
+        return helpers[module.__name__]
 
     for item in items:
         fn = getattr(item, "function", None)
-        if fn is not None and "run_cli(" in inspect.getsource(fn):
+        if fn is None:
+            continue
+        src = inspect.getsource(fn)
+        calls = {"run_cli", *cli_helpers(item.module)}
+        if any(f"{name}(" in src for name in calls):
             item.add_marker(pytest.mark.slow)

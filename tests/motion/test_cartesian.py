@@ -52,6 +52,7 @@ def cartesian_segments() -> list[Segment]:
     return out
 
 
+@pytest.mark.slow  # ~30 s: a redundant arm's straight moves at many grasps
 def test_straight_moves_of_a_redundant_arm_follow_the_line() -> None:
     robot, segs = hrp2kai(), cartesian_segments()
     assert len(segs) >= 16

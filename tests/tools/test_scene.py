@@ -185,6 +185,7 @@ def trimesh_box():
     return trimesh.creation.box((0.02, 0.02, 0.02))
 
 
+@pytest.mark.slow  # ~30 s: the queries stage with its motion in random clutter
 def test_queries_with_random_boxes_plan_and_validate_in_each_tasks_cell(base):
     """queries.scene=random queries.n_obstacles=K: the same tasks as K = 0 (own random
     stream), K boxes clear of both footprints, every counted plan validated in the task's cell."""
