@@ -27,7 +27,7 @@ from pipeline import io
 from pipeline.config import ComputeConfig, GripperConfig, RobotConfig
 from pipeline.errors import ConfigError, RobotModelError
 from pipeline.robot.cell import CellPart, compose, drop_collisions
-from pipeline.robot.collision_scene import TableSpec
+from pipeline.robot.collision_scene import TableSpec, mounted_gripper_link
 from pipeline.robot.gripper import Gripper, flange_T_tcp, rpy_to_matrix
 from pipeline.robot.hand import hand_gripper
 from pipeline.robot.meshes import resolve, search_dirs, with_resolved_meshes
@@ -330,7 +330,9 @@ def _read_pairs(path: Path, model, desc: Description) -> set[frozenset[str]]:
     import xml.etree.ElementTree as ET
 
     links = {link.get("name", "") for link in ET.fromstring(desc.xml).findall("link")}
-    links |= {f"{a}_gripper" for a in model.arms}
+    # the mounted grippers' names; where the description has a link of that name, a pair that
+    # names it is that (geometry-less) link's, never the mounted gripper's
+    links |= {mounted_gripper_link(a, links) for a in model.arms}
     return parse_pairs(path.read_text(), links, str(path))
 
 

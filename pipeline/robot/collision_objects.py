@@ -50,7 +50,7 @@ class ObjectPools(SceneGeometry):
             for i, g in enumerate(self.info):
                 if g.owner == "table" and not (vs_table and mode != "world"):
                     continue
-                if g.link == f"{mode}_gripper":
+                if g.link == self.gripper_link.get(mode):
                     continue  # the holding gripper touches what it holds
                 if owners is not None and g.owner not in owners:
                     continue

@@ -23,6 +23,8 @@ computed. :meth:`SceneGeometry.world_boxes` gives every geometry's broad-phase b
 
 from __future__ import annotations
 
+import functools
+import logging
 from dataclasses import dataclass
 
 import coal
@@ -36,6 +38,8 @@ from pipeline.robot.model import BODY, RobotModel
 from pipeline.robot.obstacles import Obstacle
 from pipeline.robot.rotation import as_quat
 from pipeline.robot.threads import MIN_ROWS_PER_THREAD
+
+log = logging.getLogger(__name__)
 
 # the robot categories' statuses -> their pair sets
 ROBOT_PAIR_SETS = {"self_collision": "self", "table_collision": "table", "arm_collision": "arm"}
@@ -68,8 +72,39 @@ _Tree = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 class _Geom:
     name: str
     owner: str  # "body", an arm name, "table" or "object"
-    link: str  # link name (gripper shapes: "<arm>_gripper")
+    link: str  # link name (gripper shapes: mounted_gripper_link, "<arm>_gripper")
     body: int  # joint id of the moving body in the robot model (0: fixed)
+
+
+def mounted_gripper_link(arm: str, robot_links: set[str]) -> str:
+    """The link name of the shapes of the gripper mounted on ``arm``: ``<arm>_gripper``, unless
+    the robot's own description has a link (or frame) of that name, as published robots often
+    do, geometry-less and with SRDF entries (``left_gripper``-``right_gripper`` disabled):
+    those would then silently apply to the mounted gripper and skip its checks. Then
+    ``<arm>_gripper_mounted`` (``_mounted2``, ... while taken), with a warning."""
+    name = f"{arm}_gripper"
+    if name not in robot_links:
+        return name
+    k, out = 1, f"{name}_mounted"
+    while out in robot_links:
+        k += 1
+        out = f"{name}_mounted{k}"
+    _warn_renamed(name, arm, out)
+    return out
+
+
+@functools.cache
+def _warn_renamed(name: str, arm: str, out: str) -> None:
+    """Once a process: the mounted gripper's shapes took another name than ``name``."""
+    log.warning(
+        "the robot's description has a link '%s', the planner's name for the gripper mounted "
+        "on the %s arm: its shapes are named '%s', so the SRDF's and disabled_pairs' entries "
+        "of '%s' (the description's link) do not apply to them",
+        name,
+        arm,
+        out,
+        name,
+    )
 
 
 def _se3(T: np.ndarray) -> pin.SE3:
@@ -103,6 +138,7 @@ class SceneGeometry:
         self._gripper_geoms: set[int] = set()  # the grippers' boxes (indices into info)
         self._finger_geoms: dict[str, set[int]] = {}  # arm -> its fingers and pads (info)
         self.finger_q: dict[str, int] = {}  # arm -> first of its 2 finger q indices
+        self.gripper_link: dict[str, str] = {}  # arm -> the link name of its gripper's shapes
         self.object_q: dict[str, int] = {}  # mode -> first of its 7 q indices
         self._object_joint: dict[str, int] = {}
         self._add_robot_geometry()
@@ -175,7 +211,9 @@ class SceneGeometry:
                 jid = self.model.addJoint(joint, jm, _se3(joint_T_tcp), f"{arm_name}_finger_{side}")
                 side_joint.append(int(jid))
             self.finger_q[arm_name] = first_q
-            link = f"{arm_name}_gripper"
+            links = {f.name for f in rm.model.frames if f.type == pin.FrameType.BODY}
+            link = mounted_gripper_link(arm_name, links)
+            self.gripper_link[arm_name] = link
             for name, box, T0 in zip(SHAPE_NAMES, gripper_boxes(grip), tcp_T_shape0, strict=True):
                 gname = f"{arm_name}_gripper_{name}"
                 if name in _FINGER_SIDE:

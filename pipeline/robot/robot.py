@@ -301,7 +301,8 @@ class Robot:
     def colliding_links(self, q: np.ndarray | None = None) -> list[tuple[str, str, str]]:
         """(status, link_a, link_b) of every colliding pair at one configuration q (nq,) rad
         (default home), grippers open: self, table and other-arm collisions; gripper shapes
-        are named ``<arm>_gripper``."""
+        are named by :func:`~pipeline.robot.collision_scene.mounted_gripper_link`
+        (``<arm>_gripper``)."""
         q = self.q_home if q is None else np.asarray(q, dtype=np.float64)
         link = {g.name: g.link for g in self.scene.info}
         out = set()

@@ -16,6 +16,8 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
+import pinocchio as pin
+
 from pipeline import io
 from pipeline.config import CONF_DIR, Config, GripperConfig
 from pipeline.errors import ConfigError
@@ -27,6 +29,7 @@ from pipeline.inputs.robot import (
     same_gripper,
     srdf_sources,
 )
+from pipeline.robot.collision_scene import mounted_gripper_link
 from pipeline.robot.pairs import collision_filter, srdf_pairs
 
 log = logging.getLogger(__name__)
@@ -40,6 +43,9 @@ def run(cfg: Config) -> None:
     t0 = time.perf_counter()
     model, geom, xml, urdf = full_geometry(robot)
     links = {f.name for f in model.frames}
+    body_links = {f.name for f in model.frames if f.type == pin.FrameType.BODY}
+    for arm in robot["arms"]:  # one warning where the description has the planner's name
+        mounted_gripper_link(arm, body_links)
     srdf = []
     for path, prefix in srdf_sources(robot):  # robot.srdf, and each cell part's
         srdf += srdf_pairs(Path(path).read_text(), links, path, prefix)

@@ -134,3 +134,50 @@ def test_cell_and_urdf_together_are_refused() -> None:
     cfg = dataclasses.replace(robot_config("dualpanda"), urdf="x.urdf")
     with pytest.raises(ConfigError, match="give either urdf or cell"):
         build_from_config(asdict(cfg), asdict(robot_gripper("dualpanda")))
+
+
+def test_links_named_like_the_mounted_grippers_do_not_switch_their_checks_off(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """A published robot with geometry-less links ``left_gripper`` / ``right_gripper`` whose
+    pairs are disabled (its SRDF, so its disabled_pairs) must not silently lose the mounted
+    grippers' gripper-gripper and gripper-forearm checks: the mounted shapes take other names,
+    with a warning, and those pairs stay checked."""
+    from tests.robot.helpers import USER_GRIPPER, USER_YAML, gripper_config, user_config
+
+    xml = (USER_YAML.parent / "twoarm.urdf").read_text()
+    extra = "".join(
+        f'<link name="{side}_gripper"/><joint name="{side}_gripper_joint" type="fixed">'
+        f'<parent link="{p}_tool"/><child link="{side}_gripper"/></joint>'
+        for side, p in (("left", "l"), ("right", "r"))
+    )
+    urdf = tmp_path / "named.urdf"
+    urdf.write_text(xml.replace("</robot>", extra + "</robot>"))
+    pairs = tmp_path / "disabled_pairs.txt"
+    pairs.write_text(
+        "left_gripper right_gripper  # srdf\nleft_gripper l_link6  # srdf\n"
+        "right_gripper r_link6  # srdf\n"
+    )
+    cfg = asdict(user_config())
+    cfg.update(urdf=str(urdf), disabled_pairs=str(pairs))
+    with caplog.at_level("WARNING"):
+        robot = build_from_config(cfg, asdict(gripper_config(USER_GRIPPER)))
+    scene = robot.scene
+    assert scene.gripper_link == {"right": "right_gripper_mounted", "left": "left_gripper_mounted"}
+    assert "has a link 'left_gripper'" in caplog.text
+    assert frozenset(("left_gripper", "right_gripper")) in robot.model.disabled
+    link = [g.link for g in scene.info]
+    checked = {frozenset((link[i], link[j])) for i, j in scene._pair_sets["arm"]}
+    assert frozenset(("left_gripper_mounted", "right_gripper_mounted")) in checked
+    assert frozenset(("left_gripper_mounted", "r_link6")) in checked  # the other forearm
+    # the same robot under the planner's usual names: nothing renamed, nothing lost
+    plain = load_robot_from(cfg | {"urdf": str(USER_YAML.parent / "twoarm.urdf")})
+    assert plain.scene.gripper_link == {"right": "right_gripper", "left": "left_gripper"}
+    assert len(plain.scene._pair_sets["arm"]) == len(scene._pair_sets["arm"])
+
+
+def load_robot_from(cfg: dict) -> object:
+    from tests.robot.helpers import USER_GRIPPER, gripper_config
+
+    cfg = {**cfg, "disabled_pairs": None}
+    return build_from_config(cfg, asdict(gripper_config(USER_GRIPPER)))
