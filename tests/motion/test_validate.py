@@ -502,3 +502,32 @@ def test_the_exact_walk_and_the_bounds_are_the_numpy_versions():
         assert got == _reference_check(model, T, active, counted, within, 1e-4)  # jumped-over
         assert 200 < got.n_exact < 0.1 * n * len(model.pairs)  # states
     assert got.min_clearance_m > within and not got.colliding
+
+
+def test_the_validator_reads_collada_meshes_as_the_planner_does(tmp_path) -> None:
+    """A URDF's ``.dae`` collision mesh (published descriptions ship them) loads in the
+    independent validator (trimesh, through pycollada) with the extent coal's loader gives the
+    planner, not a crash of the queries stage (``missing pip install pycollada``)."""
+    import xml.etree.ElementTree as ET
+
+    import coal
+
+    from pipeline.motion.validator.urdf import _geometry
+
+    dae = next(_example_meshes().glob("panda_description/meshes/visual/link1.dae"))
+    col = ET.fromstring(f'<collision><geometry><mesh filename="{dae}"/></geometry></collision>')
+    hull = _geometry(col, tmp_path, ())
+    planner = coal.MeshLoader().load(str(dae), np.ones(3))
+    ours = np.array([hull.point(i) for i in range(hull.num_points)])
+    theirs = np.asarray(planner.vertices())
+    assert len(ours) > 8
+    assert np.allclose(ours.min(0), theirs.min(0), atol=1e-6)
+    assert np.allclose(ours.max(0), theirs.max(0), atol=1e-6)
+
+
+def _example_meshes():
+    """The robots folder of example-robot-data (a test dependency), as the loader finds it."""
+    from pipeline.inputs.robot import description_path
+
+    urdf = "package://example-robot-data/robots/panda_description/urdf/panda.urdf"
+    return description_path({"name": "t", "package_dirs": []}, urdf).parent.parent.parent
