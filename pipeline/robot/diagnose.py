@@ -45,5 +45,13 @@ def why_empty(counts: dict[str, int], robot: Robot) -> str:
             f"{head}: the home configuration collides at links {links}; run stage=robot_setup "
             "(or fix arms.<arm>.home)"
         )
+    few = {a: robot.arm(a).dof for a in robot.arm_names if robot.arm(a).dof < 6}
+    if status.endswith(IK_FAIL) and few:
+        arms = ", ".join(f"the {a} arm has {n}" for a, n in few.items())
+        return (
+            f"{head}: {arms} DoF; a grasp fixes the gripper's position and orientation (6 "
+            "numbers), which fewer joints reach only on a thin set of poses: give each arm at "
+            "least 6 joints (arms.<arm>.joints)"
+        )
     hint = next((h for k, h in HINTS.items() if status.endswith(k)), "see the status counts")
     return f"{head}: {hint}"

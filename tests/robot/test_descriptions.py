@@ -181,3 +181,21 @@ def load_robot_from(cfg: dict) -> object:
 
     cfg = {**cfg, "disabled_pairs": None}
     return build_from_config(cfg, asdict(gripper_config(USER_GRIPPER)))
+
+
+def test_arms_with_five_joints_are_told_so_not_sent_to_check_the_table() -> None:
+    """All rows ik_fail on an arm of 5 DoF: the message names the DoF, not the table's reach."""
+    from pipeline.robot.diagnose import why_empty
+    from pipeline.vocab import IK_FAIL
+    from tests.robot.helpers import USER_GRIPPER, gripper_config, user_config
+
+    cfg = asdict(user_config())
+    cfg["arms"]["right"]["joints"] = cfg["arms"]["right"]["joints"][:5]
+    cfg["arms"]["right"]["home"] = cfg["arms"]["right"]["home"][:5]
+    cfg["locked"] = {**cfg["locked"], "r_j6": 0.0}
+    robot = build_from_config(cfg, asdict(gripper_config(USER_GRIPPER)))
+    msg = why_empty({IK_FAIL: 90, "ok": 0}, robot)
+    assert "the right arm has 5 DoF" in msg and "at least 6 joints" in msg
+    assert "within reach" not in msg
+    six = build_from_config(asdict(user_config()), asdict(gripper_config(USER_GRIPPER)))
+    assert "within reach" in why_empty({IK_FAIL: 90}, six)
