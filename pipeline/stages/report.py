@@ -168,7 +168,10 @@ def plan_strips(reports: Path) -> str:
 
 def run(cfg: Config) -> None:
     processed, reports = Path(cfg.paths.processed), Path(cfg.paths.reports)
-    inputs = load_inputs(processed, reports, list(cfg.dataset.robots), list(cfg.dataset.objects))
+    # robot= / object= on the command line: the report of those pairs (your own robot's)
+    robots = [cfg.robot.name] if cfg.robot is not None else list(cfg.dataset.robots)
+    objects = [cfg.object.name] if cfg.object is not None else list(cfg.dataset.objects)
+    inputs = load_inputs(processed, reports, robots, objects)
     files = compute(inputs, cfg.report.dpi)
     files["success.md"] = str(files["success.md"]) + plan_strips(reports)
     (reports / "figures").mkdir(parents=True, exist_ok=True)

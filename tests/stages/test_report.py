@@ -139,3 +139,16 @@ def test_success_table_marks_not_applicable():
     part = tables.success_markdown(t, ["r/other"])  # a pair missing: the heading says which ran
     assert "## Pooled over the 1 robot × object pair(s) run: r/o" in part
     assert "every robot and object" not in part
+
+
+def test_robot_and_object_on_the_command_line_report_that_pair(smoke_data, tmp_path):
+    """``stage=report robot=<r> object=<o>`` reports the pair you built, not the dataset's."""
+    import shutil
+
+    tmp, _ = smoke_data
+    ensure_queries(tmp)
+    shutil.copytree(tmp / "processed", tmp_path / "processed")
+    shutil.copytree(tmp / "reports", tmp_path / "reports")
+    run_stage(tmp_path, "report", ["scale=smoke", "robot=nextage", "object=ttube"])
+    m = json.loads((tmp_path / "reports" / "metrics.json").read_text())
+    assert m["available"] == ["nextage/ttube"] and m["missing"] == []
