@@ -140,6 +140,9 @@ class RobotConfig:
     drop_links: list[str] = field(default_factory=list)
     disabled_pairs: str | None = None  # a file of link pairs never checked for collision
     srdf: str | None = None  # robot_setup imports its disabled collision pairs
+    # continuous joints (wrist and forearm rolls of many published arms) become revolute
+    # joints within [-this, this] rad: the planner gives every arm joint one angle
+    continuous_limit_rad: float = 3.141592653589793
     # folders that hold the packages of package:// mesh paths (relative to the project root,
     # or absolute); installed description packages (example-robot-data) are searched after
     package_dirs: list[str] = field(default_factory=list)

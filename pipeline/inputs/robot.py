@@ -26,7 +26,7 @@ from joblib import cpu_count
 from pipeline import io
 from pipeline.config import ComputeConfig, GripperConfig, RobotConfig
 from pipeline.errors import ConfigError, RobotModelError
-from pipeline.robot.cell import CellPart, compose, drop_collisions
+from pipeline.robot.cell import CellPart, compose, continuous_as_revolute, drop_collisions
 from pipeline.robot.collision_scene import TableSpec, mounted_gripper_link
 from pipeline.robot.gripper import Gripper, flange_T_tcp, rpy_to_matrix
 from pipeline.robot.hand import hand_gripper
@@ -250,11 +250,17 @@ def read_description(robot: dict, extra_drops: list[str] | None = None) -> Descr
         where, urdf_dir = str(src), src.parent
     drops = list(robot.get("drop_links") or []) + list(extra_drops or [])
     dropped: list[str] = []
-    if drops:
+    continuous = 'type="continuous"' in xml or "type='continuous'" in xml
+    if drops or continuous:  # an edited description: its meshes' paths made absolute first
         root = parse_urdf(xml, where)[1]
         xml = with_resolved_meshes(xml, root, urdf_dir, dirs, where)
+    if drops:
         xml, dropped = drop_collisions(xml, drops, where)
-    if src is not None and not drops:
+    if continuous:
+        limit = float(robot.get("continuous_limit_rad") or np.pi)
+        xml, turned = continuous_as_revolute(xml, limit)
+        log.info("robot %s: continuous joints %s plan within ±%.3g rad", name, turned, limit)
+    if src is not None and not drops and not continuous:
         return Description(src, xml, where, urdf_dir, dirs)
     digest = hashlib.sha1(xml.encode()).hexdigest()[:16]
     path = DESCRIPTION_CACHE / f"{name}-{digest}.urdf"

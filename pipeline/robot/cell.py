@@ -136,3 +136,27 @@ def drop_collisions(urdf_xml: str, patterns: Sequence[str], where: str) -> tuple
             if cols:
                 dropped.append(n)
     return ET.tostring(root, encoding="unicode"), dropped
+
+
+def continuous_as_revolute(urdf_xml: str, limit_rad: float) -> tuple[str, list[str]]:
+    """The URDF text with every ``continuous`` joint made ``revolute`` within
+    [-``limit_rad``, ``limit_rad``], and the names of the joints changed. Why: the planner
+    gives each arm joint one angle (IK, seeds, straight joint-space lines, the validator's
+    FK), where pinocchio gives a continuous joint two coordinates (cos, sin). A joint keeps its
+    ``effort`` and ``velocity`` limits; one with no ``<limit>`` gets 0 for both (URDF's "not
+    given"). Paths between angles then never wrap through ±limit_rad: longer, never wrong."""
+    root = ET.fromstring(urdf_xml)
+    changed = []
+    for joint in root.findall("joint"):
+        if joint.get("type") != "continuous":
+            continue
+        joint.set("type", "revolute")
+        limit = joint.find("limit")
+        if limit is None:
+            limit = ET.SubElement(joint, "limit", {"effort": "0", "velocity": "0"})
+        limit.set("lower", repr(-float(limit_rad)))
+        limit.set("upper", repr(float(limit_rad)))
+        changed.append(joint.get("name", ""))
+    if not changed:
+        return urdf_xml, []
+    return ET.tostring(root, encoding="unicode"), changed

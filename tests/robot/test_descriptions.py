@@ -199,3 +199,34 @@ def test_arms_with_five_joints_are_told_so_not_sent_to_check_the_table() -> None
     assert "within reach" not in msg
     six = build_from_config(asdict(user_config()), asdict(gripper_config(USER_GRIPPER)))
     assert "within reach" in why_empty({IK_FAIL: 90}, six)
+
+
+def test_continuous_arm_joints_plan_as_angles_the_validator_agrees(tmp_path: Path) -> None:
+    """Arms whose wrist rolls are ``continuous`` (as in many published arms) load: one angle per
+    joint within ±robot.continuous_limit_rad, and the independent validator, which reads the
+    description file the planner wrote, puts the TCP where the planner's FK does."""
+    from tests.robot.helpers import USER_GRIPPER, USER_YAML, gripper_config, user_config
+
+    xml = (USER_YAML.parent / "twoarm.urdf").read_text()
+    root = ET.fromstring(xml)
+    for joint in root.findall("joint"):
+        if joint.get("name") in ("r_j6", "l_j6"):
+            joint.set("type", "continuous")
+            limit = joint.find("limit")
+            if limit is not None:
+                joint.remove(limit)
+    urdf = tmp_path / "continuous.urdf"
+    urdf.write_text(ET.tostring(root, encoding="unicode"))
+    cfg = asdict(user_config()) | {"urdf": str(urdf), "continuous_limit_rad": 3.0}
+    robot = build_from_config(cfg, asdict(gripper_config(USER_GRIPPER)))
+    for arm in ("right", "left"):
+        a = robot.arm(arm)
+        assert a.dof == 6
+        assert np.allclose((a.lower[-1], a.upper[-1]), (-3.0, 3.0))
+    assert robot.check(robot.q_home[None]).tolist() == ["ok"]
+    q_arm = {arm: np.array([[0.3, -0.4, 1.0, 0.2, 0.6, 2.9]]) for arm in ("right", "left")}
+    verts = np.array([[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.01], [0, 0, 0]], dtype=float)
+    cm = CollisionModel.for_robot(robot, verts)
+    tcp = cm.tcp_poses(cm.link_poses(robot.full_q(q_arm)))
+    for arm in ("right", "left"):
+        assert np.allclose(tcp[arm][0], robot.fk(arm, q_arm[arm][0]), atol=1e-9)
