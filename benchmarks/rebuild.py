@@ -51,7 +51,11 @@ TIMED = (
 def outs(lock: Path, only: list[str] | None = None) -> dict[str, str]:
     """``{output path: md5}`` of every stage in a ``dvc.lock`` (or of the stages ``only``)."""
     stages = yaml.safe_load(lock.read_text())["stages"]
-    chosen = [s for name, s in stages.items() if not only or name in only]
+    chosen = [
+        s
+        for name, s in stages.items()
+        if not only or name in only or name.partition("@")[0] in only  # ikcd: every ikcd@...
+    ]
     return {o["path"]: o["md5"] for s in chosen for o in s.get("outs", [])}
 
 

@@ -245,9 +245,10 @@ def test_the_two_poses_in_one_batch_give_the_same_partial_graphs(online, partial
 @pytest.mark.parametrize(
     ("overrides", "expected"),
     [
-        ({"backend": "loky", "n_jobs": -1}, "cores"),
+        ({"backend": "loky", "n_jobs": -1, "query_jobs": 1}, "cores"),
+        ({"backend": "loky", "n_jobs": -1}, "half the cores"),  # query_jobs: 2 by default
         ({"backend": "sequential", "n_jobs": -1}, 1),
-        ({"backend": "loky", "n_jobs": 3}, 3),
+        ({"backend": "loky", "n_jobs": 3, "query_jobs": 1}, 3),
         ({"backend": "loky", "n_jobs": 4, "query_jobs": 2}, 2),
         ({"backend": "loky", "n_jobs": 2, "query_jobs": 4}, 1),
     ],
@@ -261,7 +262,8 @@ def test_online_threads_share_the_cores_among_the_query_processes(online, overri
 
     _, cfg, _ = online
     got = online_threads(replace(cfg.compute, **overrides))
-    assert got == (cpu_count() if expected == "cores" else expected)
+    want = {"cores": cpu_count(), "half the cores": max(1, cpu_count() // 2)}
+    assert got == want.get(expected, expected)
 
 
 def test_search_graphs_that_will_not_fit_are_one_line_before_reading(online, monkeypatch):
