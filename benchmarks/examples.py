@@ -98,7 +98,7 @@ def main() -> None:
     for robot in args.robots:
         if args.smoke:  # the committed filter stays as it is
             setup = [f"robot.disabled_pairs={work}/{robot}_disabled_pairs.txt"]
-        fast = ["robot_setup.n_samples=200"] if args.smoke else []  # the filter's samples
+        fast = ["stage.n_samples=200"] if args.smoke else []  # the filter's samples
         setup_s = run(["stage=robot_setup", f"robot={robot}", *setup, *fast], work)
         for obj in args.objects:
             wall = {"robot_setup": setup_s}
