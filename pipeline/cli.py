@@ -76,7 +76,16 @@ def check_keys(argv: list[str]) -> None:
             if head not in hints:
                 continue
         if head not in hints:
-            continue
+            sections = ", ".join(sorted(h for h in hints if not h.startswith("_")))
+            hint = (
+                f"; a tool's parameters are stage.<key> (conf/stage/{head}.yaml)"
+                if head in COMMANDS
+                else ""
+            )
+            raise ConfigError(
+                f"unknown parameter '{key}': the config has no section '{head}' (sections: "
+                f"{sections}){hint}"
+            )
         _check_path(hints[head], parts[1:], head)
 
 

@@ -159,3 +159,18 @@ def test_unknown_parameter_with_plus_exits_2_with_one_line():
     assert r.returncode == 2
     assert r.stderr.strip().splitlines() == [r.stderr.strip()]
     assert r.stderr.startswith("error: unknown parameter 'mesh.coacd_treshold'")
+
+
+def test_a_parameter_of_a_section_that_does_not_exist_is_one_line() -> None:
+    """``robot_setup.n_samples=200`` (a tool's parameter under its name, not ``stage.``) was
+    Hydra's multi-line "Could not override" and exit 1: now one line naming the fix."""
+    import pytest
+
+    from pipeline.cli import check_keys
+    from pipeline.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"no section 'robot_setup'.*stage\.<key>"):
+        check_keys(["stage=robot_setup", "robot_setup.n_samples=200"])
+    with pytest.raises(ConfigError, match=r"no section 'meshh'"):
+        check_keys(["stage=mesh", "+meshh.coacd_threshold=0.1"])
+    check_keys(["stage=robot_setup", "stage.n_samples=200", "mesh.coacd_threshold=0.05"])
