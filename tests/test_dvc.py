@@ -317,12 +317,25 @@ def test_the_lock_is_current():
         [dvc, "status", "--json"], cwd=ROOT, capture_output=True, text=True, timeout=300
     )
     assert r.returncode == 0, r.stderr
+    # an upstream stage's output that is not built yet (a fresh clone) is a "deleted" dep
+    built = {
+        o["path"]
+        for body in yaml.safe_load((ROOT / "dvc.lock").read_text())["stages"].values()
+        for o in body.get("outs", [])
+    }
+
+    def unbuilt(path: str) -> bool:  # an output, or a folder of outputs (report's queries/)
+        return path in built or any(o.startswith(path.rstrip("/") + "/") for o in built)
+
     stale: dict[str, list[str]] = {}
     for stage, entries in json.loads(r.stdout or "{}").items():
         for entry in entries:
             if isinstance(entry, dict):
                 for kind in ("changed deps", "changed params"):
-                    stale.setdefault(stage, []).extend(entry.get(kind, {}))
+                    changed = entry.get(kind, {})
+                    stale.setdefault(stage, []).extend(
+                        p for p, how in changed.items() if not (how == "deleted" and unbuilt(p))
+                    )
     stale = {s: files for s, files in stale.items() if files}
     assert not stale, (
         f"dvc.lock is stale for {len(stale)} stage(s), e.g. {next(iter(stale.items()))}: "
