@@ -4,6 +4,9 @@ planner: rrtconnect  # rrtconnect (OMPL) | ddrrt (ours, as the paper)
 resolution_rad: 0.02  # max joint step between checked states while searching
 verify_resolution_rad: 0.005  # ... of the final paths (and of the validator)
 verify_step_m: 0.001  # ... and no moving point travels farther between two checked states
+# a sphere model of the moving links answers first: states it proves free, or proven free by
+# their clearance along a final path, skip coal; the statuses are coal's either way
+proxy: true
 verify_retries: 2
 jaw_step_m: 0.002
 # RRTConnect stops after this many motion checks per joint-space segment (deterministic;

@@ -18,6 +18,9 @@ class MotionParams:
     # ... and no point of the moving arms, grippers or held object moves farther than this
     # between two checked states of a final path (a bound from joint levers; 0: off)
     verify_step_m: float
+    # a conservative sphere proxy answers first (pipeline.motion.proxy): states it proves free
+    # skip coal; the answers are coal's either way (false: coal checks every state)
+    proxy: bool
     verify_retries: int  # searches again when a path fails verification
     jaw_step_m: float  # jaw states checked at a grasp / release
     # RRTConnect stops after this many motion checks per joint-space segment (deterministic;

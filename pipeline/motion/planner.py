@@ -29,9 +29,11 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from pipeline.motion.ddrrt import DDRRTParams, ddrrt_connect, rrt_connect
 from pipeline.motion.params import MotionParams
+from pipeline.motion.proxy import SegmentProxy, certified
 from pipeline.motion.segments import KeyStep, Segment, build_trajectory, expand
 from pipeline.motion.validator.trajectory import Trajectory
 from pipeline.regrasp.blacklist import Transition
+from pipeline.robot.collision import OK, STATUS_DTYPE
 from pipeline.robot.ik import IKParams
 from pipeline.robot.robot import Robot
 from pipeline.vocab import MOTION_PLANNERS
@@ -48,6 +50,7 @@ class SegmentChecker:
         seg: Segment,
         resolution_rad: float,
         step_m: float = 0.0,
+        use_proxy: bool = True,
     ):
         self.robot, self.seg, self.res = robot, seg, resolution_rad
         self.step_m = step_m  # > 0: also bound every point's displacement between states
@@ -68,9 +71,19 @@ class SegmentChecker:
             )
         elif obj is not None:
             self.kw.update(obj=obj, world_T_obj=seg.world_T_obj)
-        self.n_checked = 0
+        self.n_checked = 0  # states decided (by the proxy, a clearance or coal)
+        self.n_exact = 0  # ... of them sent to coal
         self._lever: np.ndarray | None = None
         self._obj = obj
+        self.use_proxy = use_proxy and len(self.idx) > 0
+        self._proxy: SegmentProxy | None = None
+
+    @property
+    def proxy(self) -> SegmentProxy | None:
+        """The segment's conservative sphere proxy (built on first use; None: off)."""
+        if self.use_proxy and self._proxy is None:
+            self._proxy = SegmentProxy(self.robot, self.seg.arms, self.seg.q_start, self.kw)
+        return self._proxy
 
     @property
     def lever(self) -> np.ndarray:
@@ -98,11 +111,21 @@ class SegmentChecker:
         q[:, self.idx] = x
         return q
 
-    def status(self, x: np.ndarray) -> np.ndarray:
-        """(n,) 'ok' or the collision category."""
+    def status(self, x: np.ndarray, skip: np.ndarray | None = None) -> np.ndarray:
+        """(n,) 'ok' or the collision category of states x (n, d), as ``robot.check`` says:
+        states the proxy proves free (or ``skip``: proven free already) are 'ok' without coal.
+        """
         q = self.full(x)
         self.n_checked += len(q)
-        return self.robot.check(q, **self.kw)
+        out = np.full(len(q), OK, dtype=STATUS_DTYPE)
+        todo = np.ones(len(q), dtype=bool) if skip is None else ~skip
+        px = self.proxy
+        if px is not None and todo.any():
+            todo[todo] = ~px.free(np.asarray(x, dtype=np.float64).reshape(len(q), -1)[todo])
+        if todo.any():
+            self.n_exact += int(todo.sum())
+            out[todo] = self.robot.check(q[todo], **self.kw)
+        return out
 
     def valid(self, x: np.ndarray) -> np.ndarray:
         """(n,) bool: the states x (n, d) are collision-free."""
@@ -136,9 +159,22 @@ class SegmentChecker:
         return bool(self.valid(self.states(a, b)).all())
 
     def path_status(self, path: np.ndarray) -> str:
-        """'ok' or the first collision category along a polyline (m, d), in one batch."""
-        parts = [path[:1]] + [self.states(a, b) for a, b in zip(path[:-1], path[1:], strict=True)]
-        st = self.status(np.concatenate(parts))
+        """'ok' or the first collision category along a polyline (m, d), in one batch: the
+        states of :meth:`states` on each edge, those within a proven clearance of a checked
+        one (:func:`~pipeline.motion.proxy.certified`) taken as free."""
+        lines = [self.states(a, b) for a, b in zip(path[:-1], path[1:], strict=True)]
+        parts = [path[:1], *lines]
+        skip = None
+        px = self.proxy
+        if px is not None and lines:
+            step = [
+                float(np.abs(b - a) @ self.lever) / len(s)
+                for a, b, s in zip(path[:-1], path[1:], lines, strict=True)
+            ]
+            skip = np.concatenate(
+                [[False], *(certified(px, s, d) for s, d in zip(lines, step, strict=True))]
+            )
+        st = self.status(np.concatenate(parts), skip)
         bad = np.flatnonzero(st != "ok")
         return "ok" if not len(bad) else str(st[bad[0]])
 
@@ -179,7 +215,9 @@ def plan_segment(
     t0 = time.perf_counter()
     if seg.event:
         return _event(robot, obj, seg, before, params, t0)
-    check = SegmentChecker(robot, obj, seg, params.verify_resolution_rad, params.verify_step_m)
+    check = SegmentChecker(
+        robot, obj, seg, params.verify_resolution_rad, params.verify_step_m, params.proxy
+    )
     a, b = seg.q_start[check.idx], seg.q_goal[check.idx]
     for name, x in (("start", a), ("goal", b)):
         if np.any(x < check.lower - 1e-9) or np.any(x > check.upper + 1e-9):
