@@ -131,6 +131,28 @@ class SegmentChecker:
         """(n,) bool: the states x (n, d) are collision-free."""
         return self.status(x) == "ok"
 
+    def first_bad(self, x: np.ndarray, skip: np.ndarray | None = None) -> tuple[int, str]:
+        """The first colliding state of x (n, d), in order, and its category ((-1, 'ok'):
+        none), as :meth:`status` says: coal sees the states the proxy (or ``skip``) does not
+        prove free in growing chunks, and stops at the chunk of the first colliding one."""
+        x = np.asarray(x, dtype=np.float64).reshape(-1, len(self.idx))
+        self.n_checked += len(x)
+        todo = np.ones(len(x), dtype=bool) if skip is None else ~skip
+        px = self.proxy
+        if px is not None and todo.any():
+            todo[todo] = ~px.free(x[todo])
+        rows = np.flatnonzero(todo)
+        lo, size = 0, 8
+        while lo < len(rows):
+            r = rows[lo : lo + size]
+            self.n_exact += len(r)
+            st = self.robot.check(self.full(x[r]), **self.kw)
+            bad = np.flatnonzero(st != OK)
+            if len(bad):
+                return int(r[bad[0]]), str(st[bad[0]])
+            lo, size = lo + size, size * 2
+        return -1, OK
+
     def states(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """(k, d) states after a up to b on the straight line: max joint step <= resolution and,
         with ``step_m``, no point of the moving arms (gripper, held object) moves farther than
@@ -156,7 +178,7 @@ class SegmentChecker:
 
     def motion_ok(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether every state of the straight line a -> b (a excluded) is valid."""
-        return bool(self.valid(self.states(a, b)).all())
+        return self.first_bad(self.states(a, b))[0] < 0
 
     def path_status(self, path: np.ndarray) -> str:
         """'ok' or the first collision category along a polyline (m, d), in one batch: the
@@ -174,9 +196,7 @@ class SegmentChecker:
             skip = np.concatenate(
                 [[False], *(certified(px, s, d) for s, d in zip(lines, step, strict=True))]
             )
-        st = self.status(np.concatenate(parts), skip)
-        bad = np.flatnonzero(st != "ok")
-        return "ok" if not len(bad) else str(st[bad[0]])
+        return self.first_bad(np.concatenate(parts), skip)[1]
 
 
 @dataclass
@@ -348,7 +368,7 @@ def shortcut(
             continue
         p1, p2 = (_along(path, cum, i, s) for i, s in ((i1, s1), (i2, s2)))
         parts = [check.states(path[i1], p1), check.states(p1, p2), check.states(p2, path[i2 + 1])]
-        if check.valid(np.vstack(parts)).all():  # the cut motions are checked as new ones
+        if check.first_bad(np.vstack(parts))[0] < 0:  # the cut motions are checked as new ones
             path = np.vstack([path[: i1 + 1], p1, p2, path[i2 + 1 :]])
     return path
 

@@ -5,7 +5,7 @@ jaws and a resting object fixed at the segment's start), every shape the exact c
 (:meth:`pipeline.robot.robot.Robot.check`) tests that can move:
 
 * moving shapes: the moving arms' links, their grippers' boxes (fingers at the segment's jaw
-  width) and a held object's convex parts, as spheres (:mod:`pipeline.robot.spheres`) in the
+  width) and a held object's convex parts, as spheres (:mod:`pipeline.motion.spheres`) in the
   frame of the moving joint that carries them;
 * fixed shapes: the body, an idle arm with its gripper, a resting object (or one held by the
   idle arm), as spheres in the world;
@@ -36,10 +36,10 @@ import numba as nb
 import numpy as np
 import pinocchio as pin
 
+from pipeline.motion.spheres import shape_spheres
 from pipeline.robot.chain import _matmul4, _motion
 from pipeline.robot.gjk import GJK_TOLERANCE
 from pipeline.robot.robot import Robot
-from pipeline.robot.spheres import shape_spheres
 
 MM, MF, ENV = 0, 1, 2  # pair kinds: moving-moving, moving-fixed, moving-environment
 BOX, CYLINDER, MESH, CAPSULE, SPHERE = 0, 1, 2, 3, 4

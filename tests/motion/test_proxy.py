@@ -18,9 +18,9 @@ import trimesh
 from pipeline.motion.planner import SegmentChecker, plan_motion
 from pipeline.motion.proxy import SegmentProxy, certified
 from pipeline.motion.segments import expand
+from pipeline.motion.spheres import shape_spheres
 from pipeline.robot.gripper import convex_shape
 from pipeline.robot.obstacles import Obstacle
-from pipeline.robot.spheres import shape_spheres
 from tests.conftest import default_config
 from tests.motion.conftest import handover_plan, over_block_segment, pick_place_plan, scene
 
