@@ -27,3 +27,9 @@ max_joint_step_rad: 0.15
 return_home: true
 dual_arm_handover: true
 max_replans: 20
+# time parameterisation of validated plans (pipeline/motion/timing.py: TOPP-RA per straight
+# line, rest to rest) and the validator's timing check against the URDF's limits
+velocity_rad_s: 1.0  # where the URDF's <limit velocity> is missing or 0
+acceleration_rad_s2: 2.0  # URDFs give none; about half of what arms of this size allow
+gripper_speed_m_s: 0.05  # a Robotiq 2F-85 closes at 20-150 mm/s
+timing_dt_s: 0.01

@@ -38,3 +38,8 @@ class MotionParams:
     return_home: bool  # the last arm goes back to its start posture
     dual_arm_handover: bool  # giver's carry and receiver's reach planned together
     max_replans: int  # Alg. 1: blocked-edge removals per task
+    # time parameterisation (pipeline.motion.timing) and the validator's timing check
+    velocity_rad_s: float  # a joint's velocity limit where the URDF gives none
+    acceleration_rad_s2: float  # every joint's acceleration limit (URDFs carry none)
+    gripper_speed_m_s: float  # jaw opening / closing speed at grasps, releases, preshapes
+    timing_dt_s: float  # the timed trajectory's sample step

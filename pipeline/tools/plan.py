@@ -29,6 +29,7 @@ range, pose off the table, unknown planner/condition): one line ``error: ...`` a
 
 from __future__ import annotations
 
+import json
 import logging
 import math
 from dataclasses import replace
@@ -44,6 +45,14 @@ from pipeline.errors import ConfigError
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.online import OnlineInputs, grip_index, load_online
 from pipeline.inputs.scene import blocking_obstacle
+from pipeline.motion.timing import (
+    joint_names,
+    joint_trajectory,
+    robot_limits,
+    time_trajectory,
+    trajectory_csv,
+)
+from pipeline.motion.validator.dynamics import timing_reasons
 from pipeline.online.search import TaskPlan, step_poses
 from pipeline.online.solve import MotionInputs, Row, Solved, solve
 from pipeline.online.tasks import Task, table_bounds
@@ -236,11 +245,43 @@ def run(cfg: Config) -> None:
         return
     write_plan(cfg, inputs, solved, out)
     print(f"wrote {out}")
+    timed = png.with_name("trajectory.json"), png.with_name("trajectory.csv")
     if row.motion is not None and row.motion.success:
         draw(cfg, inputs, solved, mesh, png, f"{cfg.robot.name}_{cfg.object.name}_{key}")
         print(f"wrote {png}")
+        export_timed(cfg, inputs, solved, *timed)
     else:
-        png.unlink(missing_ok=True)
+        for p in (png, *timed):
+            p.unlink(missing_ok=True)
+
+
+def export_timed(
+    cfg: Config, inputs: OnlineInputs, solved: Solved, json_path: Path, csv_path: Path
+) -> None:
+    """The validated trajectory timed (:mod:`pipeline.motion.timing`), checked by the validator
+    against the URDF's limits (:mod:`pipeline.motion.validator.dynamics`) and written as a
+    JointTrajectory-shaped JSON and a CSV; a timing the validator refuses is an error."""
+    row = solved.rows[0]
+    assert row.motion is not None and row.motion.outcome.motion is not None
+    traj = row.motion.outcome.motion.trajectory
+    assert traj is not None
+    robot, m = inputs.robot, cfg.motion
+    limits = robot_limits(robot, m.velocity_rad_s, m.acceleration_rad_s2, m.gripper_speed_m_s)
+    timed = time_trajectory(traj, limits, m.timing_dt_s)
+    names = joint_names(robot)
+    reasons = timing_reasons(robot, timed, traj, names, m)
+    if reasons:
+        raise RuntimeError(f"the timed plan fails the validator: {reasons[0]}")
+    doc = joint_trajectory(timed, names, robot.arm_names)
+    with io.atomic_path(json_path) as tmp:
+        tmp.write_text(json.dumps(doc))
+    with io.atomic_path(csv_path) as tmp:
+        tmp.write_text(trajectory_csv(timed, names, robot.arm_names))
+    print(
+        f"timed: {timed.duration_s:.2f} s to execute ({len(timed.t)} samples every "
+        f"{m.timing_dt_s * 1e3:g} ms, within the URDF's velocity and "
+        f"{m.acceleration_rad_s2:g} rad/s² limits); wrote {json_path} and {csv_path.name}"
+    )
 
 
 def write_plan(cfg: Config, inputs: OnlineInputs, solved: Solved, out: Path) -> None:

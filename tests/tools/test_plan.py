@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -96,7 +97,20 @@ def test_plan_cli_prints_steps_and_writes_the_plan(online, partials):
     verdict = [ln for ln in lines if ln.startswith("motion: ")]
     assert len(verdict) == 1
     png = catalog.path(cfg, "plan.png", task=key)
-    assert png.exists() == verdict[0].startswith("motion: validated")
+    validated = verdict[0].startswith("motion: validated")
+    assert png.exists() == validated
+    # a validated plan is timed, checked and exported as a JointTrajectory
+    exported = png.with_name("trajectory.json")
+    assert exported.exists() == validated == png.with_name("trajectory.csv").exists()
+    if validated:
+        doc = json.loads(exported.read_text())
+        t = [
+            p["time_from_start"]["sec"] + p["time_from_start"]["nanosec"] * 1e-9
+            for p in doc["points"]
+        ]
+        assert len(doc["joint_names"]) == len(doc["points"][0]["positions"]) == inp.robot.nq
+        assert t[0] == 0.0 and np.all(np.diff(t) > 0)
+        assert any(ln.startswith("timed: ") and "s to execute" in ln for ln in lines)
 
 
 def test_unreachable_task_says_why_and_writes_nothing(online, partials):
