@@ -432,6 +432,22 @@ stages:
       - pipeline/inputs/online.py
       - pipeline/inputs/robot.py
       - pipeline/inputs/scene.py
+      - pipeline/motion/__init__.py
+      - pipeline/motion/ddrrt.py
+      - pipeline/motion/params.py
+      - pipeline/motion/planner.py
+      - pipeline/motion/proxy.py
+      - pipeline/motion/replanning.py
+      - pipeline/motion/segments.py
+      - pipeline/motion/spheres.py
+      - pipeline/motion/validator/__init__.py
+      - pipeline/motion/validator/build.py
+      - pipeline/motion/validator/model.py
+      - pipeline/motion/validator/shapes.py
+      - pipeline/motion/validator/trajectory.py
+      - pipeline/motion/validator/urdf.py
+      - pipeline/motion/validator/verdict.py
+      - pipeline/motion/validator/walk.py
       - pipeline/robot/__init__.py
       - pipeline/robot/broadphase.py
       - pipeline/robot/cell.py
@@ -458,7 +474,6 @@ stages:
       - pipeline/feasibility
       - pipeline/io.py
       - pipeline/memory.py
-      - pipeline/motion
       - pipeline/online
       - pipeline/parallel.py
       - pipeline/paths.py
