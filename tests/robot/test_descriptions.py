@@ -230,3 +230,52 @@ def test_continuous_arm_joints_plan_as_angles_the_validator_agrees(tmp_path: Pat
     tcp = cm.tcp_poses(cm.link_poses(robot.full_q(q_arm)))
     for arm in ("right", "left"):
         assert np.allclose(tcp[arm][0], robot.fk(arm, q_arm[arm][0]), atol=1e-9)
+
+
+def test_continuous_wrists_plan_time_and_pass_the_timing_check(tmp_path: Path) -> None:
+    """End to end through motion: a transit that turns a continuous wrist roll from -2.5 to
+    2.9 rad (the long way: no wrap-around, limits ±3) is planned, certified, timed within the
+    limits of the description the planner wrote, and the validator's timing check passes."""
+    from pipeline.motion.planner import plan_segment
+    from pipeline.motion.segments import Segment
+    from pipeline.motion.timing import joint_names, robot_limits, time_trajectory
+    from pipeline.motion.validator.dynamics import timing_reasons
+    from pipeline.motion.validator.trajectory import Trajectory
+    from tests.conftest import default_config
+    from tests.robot.helpers import USER_GRIPPER, USER_YAML, gripper_config, user_config
+
+    root = ET.fromstring((USER_YAML.parent / "twoarm.urdf").read_text())
+    for joint in root.findall("joint"):
+        if joint.get("name") in ("r_j6", "l_j6"):
+            joint.set("type", "continuous")
+            limit = joint.find("limit")
+            if limit is not None:
+                for key in ("lower", "upper"):
+                    limit.attrib.pop(key, None)
+    urdf = tmp_path / "continuous.urdf"
+    urdf.write_text(ET.tostring(root, encoding="unicode"))
+    cfg = asdict(user_config()) | {"urdf": str(urdf), "continuous_limit_rad": 3.0}
+    robot = build_from_config(cfg, asdict(gripper_config(USER_GRIPPER)))
+    arm = robot.arm("right")
+    q0, q1 = robot.q_home, robot.q_home
+    q0[arm.q_idx[-1]], q1[arm.q_idx[-1]] = -2.5, 2.9
+    q1[arm.q_idx[0]] += 0.3
+    params = default_config().motion
+    open_m = robot.grippers["right"].stroke_max_m
+    seg = Segment("transit", 0, ("right",), q0, q1, (open_m, open_m), (-1, -1), (None, None),
+                  np.eye(4))  # fmt: skip
+    res = plan_segment(robot, None, seg, params, seed=3)
+    assert res.ok and res.path is not None, res.cause
+    wrist = res.path[:, arm.q_idx[-1]]
+    assert wrist[0] == -2.5 and wrist[-1] == 2.9 and np.all(np.abs(wrist) <= 3.0)
+    n = len(res.path)
+    traj = Trajectory(
+        robot.arm_names, res.path, np.full((n, 2), open_m), np.full((n, 2), -1),
+        np.repeat(np.eye(4)[None], n, axis=0), np.zeros(n, dtype=np.int64),
+        np.zeros(n, dtype=np.int64), np.arange(n), np.full(n, "transit"), np.full(n, "right"),
+    )  # fmt: skip
+    m = params
+    limits = robot_limits(robot, m.velocity_rad_s, m.acceleration_rad_s2, m.gripper_speed_m_s)
+    timed = time_trajectory(traj, limits, m.timing_dt_s)
+    assert timed.duration_s > 5.4 / limits.velocity[arm.q_idx[-1]]  # the wrist turns 5.4 rad
+    assert timing_reasons(robot, timed, traj, joint_names(robot), m) == []
