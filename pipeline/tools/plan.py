@@ -223,6 +223,9 @@ def run(cfg: Config) -> None:
     goal = parse_task_pose(task.goal, "goal", inputs.obj.n_placements, inputs.robot.table)
     key = task_key(task, cfg.scene.name)
     out, png = catalog.path(cfg, "plan", task=key), catalog.path(cfg, "plan.png", task=key)
+    timed = png.with_name("trajectory.json"), png.with_name("trajectory.csv")
+    for p in timed:  # an older run's timing is never left beside this run's plan
+        p.unlink(missing_ok=True)
     print(f"task {cfg.robot.name}/{cfg.object.name}: from {init.describe()} to {goal.describe()}")
     why = blocked(inputs, init, goal)
     if why is not None:
@@ -245,14 +248,12 @@ def run(cfg: Config) -> None:
         return
     write_plan(cfg, inputs, solved, out)
     print(f"wrote {out}")
-    timed = png.with_name("trajectory.json"), png.with_name("trajectory.csv")
     if row.motion is not None and row.motion.success:
         draw(cfg, inputs, solved, mesh, png, f"{cfg.robot.name}_{cfg.object.name}_{key}")
         print(f"wrote {png}")
         export_timed(cfg, inputs, solved, *timed)
     else:
-        for p in (png, *timed):
-            p.unlink(missing_ok=True)
+        png.unlink(missing_ok=True)
 
 
 def export_timed(
@@ -266,7 +267,10 @@ def export_timed(
     traj = row.motion.outcome.motion.trajectory
     assert traj is not None
     robot, m = inputs.robot, cfg.motion
-    limits = robot_limits(robot, m.velocity_rad_s, m.acceleration_rad_s2, m.gripper_speed_m_s)
+    try:
+        limits = robot_limits(robot, m.velocity_rad_s, m.acceleration_rad_s2, m.gripper_speed_m_s)
+    except ValueError as exc:  # a limit of zero or less in the config
+        raise ConfigError(str(exc)) from None
     timed = time_trajectory(traj, limits, m.timing_dt_s)
     names = joint_names(robot)
     reasons = timing_reasons(robot, timed, traj, names, m)

@@ -119,6 +119,9 @@ def test_unreachable_task_says_why_and_writes_nothing(online, partials):
     over = [f"task.init={task_arg(p)}", f"task.goal={task_arg(p)}", "task.planner=single"]
     over.append("task.condition=ir-gl")
     out = catalog.path(cfg, "plan", task=task_key(make_config(tmp, ["stage=plan", *over]).task))
+    stale = out.with_name("trajectory.json")  # an earlier run's timing of this task
+    stale.parent.mkdir(parents=True, exist_ok=True)
+    stale.write_text("{}")
     r = run_cli(
         "stage=plan",
         *SMOKE,
@@ -130,7 +133,7 @@ def test_unreachable_task_says_why_and_writes_nothing(online, partials):
     )
     assert r.returncode == 0, r.stderr
     assert "no plan: not_applicable" in r.stdout
-    assert not out.exists()
+    assert not out.exists() and not stale.exists()
 
 
 @pytest.mark.parametrize(

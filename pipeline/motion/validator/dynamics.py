@@ -75,26 +75,26 @@ def check_timing(
     dt = np.diff(t)
     if len(t) == 0 or abs(t[0]) > 1e-12 or np.any(dt <= 0):
         return ["timing: times do not start at 0 and increase"]
-    out += _over("position below the lower limit", lower - q, 1e-9, t[:, None])
-    out += _over("position above the upper limit", q - upper, 1e-9, t[:, None])
+    out += _over("position below the lower limit", lower - q, 1e-9, t)
+    out += _over("position above the upper limit", q - upper, 1e-9, t)
     v = np.abs(np.diff(q, axis=0)) / dt[:, None]
-    out += _over("velocity over the limit", v - vmax * (1 + tol), 0.0, t[1:, None])
+    out += _over("velocity over the limit", v - vmax * (1 + tol), 0.0, t[1:])
     if len(t) > 2:  # second differences: a mean of the acceleration over two steps
         mid = (dt[1:] + dt[:-1]) / 2.0
         a = np.abs(np.diff(np.diff(q, axis=0) / dt[:, None], axis=0)) / mid[:, None]
-        out += _over("acceleration over the limit", a - acceleration_rad_s2 * (1 + tol), 0.0,
-                     t[1:-1, None])  # fmt: skip
+        excess = a - acceleration_rad_s2 * (1 + tol)
+        out += _over("acceleration over the limit", excess, 0.0, t[1:-1])
     out += _on_path(t, q, segment, traj, path_tol)
     out += _events(t, q, jaw_m, segment, traj, gripper_speed_m_s * (1 + tol))
     return out
 
 
 def _over(what: str, excess: np.ndarray, tol: float, t: np.ndarray) -> list[str]:
-    bad = np.argwhere(excess > tol)
-    if not len(bad):
+    """The worst (sample, joint) of ``excess`` (n, nq) above ``tol``, at times t (n,)."""
+    i, j = np.unravel_index(np.argmax(excess), excess.shape)
+    if excess[i, j] <= tol:
         return []
-    i, j = bad[np.argmax(excess[bad[:, 0], bad[:, 1]])]
-    return [f"timing: {what} at t = {float(t[i, 0]):.3f} s, joint {int(j)} (by {excess[i, j]:.3g})"]
+    return [f"timing: {what} at t = {float(t[i]):.3f} s, joint {int(j)} (by {excess[i, j]:.3g})"]
 
 
 def _on_path(
