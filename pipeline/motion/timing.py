@@ -22,7 +22,9 @@ from __future__ import annotations
 
 import functools
 import logging
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import toppra as ta
@@ -94,61 +96,108 @@ def time_trajectory(traj: Trajectory, limits: Limits, dt_s: float) -> TimedTraje
     """The trajectory timed segment by segment (see the module docstring), sampled every
     ``dt_s`` seconds and at each segment's end. Raises ValueError when TOPP-RA finds no time
     law (a limit of zero, say)."""
-    parts: list[tuple[np.ndarray, ...]] = []
+    return time_samplings(traj, limits, (dt_s,))[0]
+
+
+def time_samplings(
+    traj: Trajectory, limits: Limits, steps: Sequence[float]
+) -> list[TimedTrajectory]:
+    """The trajectory timed once (:func:`time_trajectory`) and sampled at each of ``steps``
+    (seconds): one :class:`TimedTrajectory` per step, all of the same time law (a fine one to
+    check, a coarse one to store, say)."""
+    parts: list[list[tuple[np.ndarray, ...]]] = [[] for _ in steps]
     t0 = 0.0
     for seg in np.unique(traj.segment):
         rows = np.flatnonzero(traj.segment == seg)
         kind = str(traj.kind[rows[0]])
         if kind in EVENT_KINDS or len(rows) < 2 or _still(traj.q[rows]):
-            t, q, qd, qdd, jaw = _event(traj, rows, limits, dt_s)
+            sampled = [_event(traj, rows, limits, dt) for dt in steps]
         else:
-            t, q, qd, qdd = _move(traj.q[rows], limits, dt_s, int(seg))
-            jaw = np.repeat(traj.jaw_m[rows[0]][None], len(t), axis=0)
-        keep = slice(1, None) if parts else slice(None)  # the previous end is this start
-        parts.append((t[keep] + t0, q[keep], qd[keep], qdd[keep], jaw[keep]))
-        parts[-1] += (np.full(len(t[keep]), seg), np.full(len(t[keep]), kind))
-        t0 += float(t[-1])
-    cols = [np.concatenate([p[i] for p in parts]) for i in range(7)]
-    return TimedTrajectory(*cols)
+            laws = _laws(traj.q[rows], limits, int(seg))
+            jaw = traj.jaw_m[rows[0]][None]
+            sampled = [(*m, np.repeat(jaw, len(m[0]), axis=0)) for m in _move(laws, steps)]
+        for out, (t, q, qd, qdd, jw) in zip(parts, sampled, strict=True):
+            keep = slice(1, None) if out else slice(None)  # the previous end is this start
+            n = len(t[keep])
+            out.append((t[keep] + t0, q[keep], qd[keep], qdd[keep], jw[keep]))
+            out[-1] += (np.full(n, seg), np.full(n, kind))
+        t0 += float(sampled[0][0][-1])
+    return [TimedTrajectory(*(np.concatenate([p[i] for p in o]) for i in range(7))) for o in parts]
+
+
+def waypoint_times(traj: Trajectory, limits: Limits) -> np.ndarray:
+    """When the timed plan (:func:`time_trajectory`, the same time law) is at each waypoint of
+    ``traj``: (n,) s from the start; a repeated waypoint's is the time it is reached, an
+    event's rows are spread by the jaws' travel."""
+    out = np.zeros(len(traj))
+    t0 = 0.0
+    for seg in np.unique(traj.segment):
+        rows = np.flatnonzero(traj.segment == seg)
+        kind = str(traj.kind[rows[0]])
+        if kind in EVENT_KINDS or len(rows) < 2 or _still(traj.q[rows]):
+            jaw = traj.jaw_m[rows]
+            T = float(np.abs(jaw[-1] - jaw[0]).max(initial=0.0)) / limits.gripper_speed_m_s
+            travel = np.r_[0.0, np.cumsum(np.abs(np.diff(jaw, axis=0)).max(axis=1, initial=0.0))]
+            f = travel / travel[-1] if travel[-1] > 0 else np.ones(len(rows))
+            out[rows] = t0 + f * T
+        else:
+            laws = _laws(traj.q[rows], limits, int(seg))
+            ends = t0 + np.r_[0.0, np.cumsum([float(law.duration) for _, _, law in laws])]
+            new = np.r_[True, np.abs(np.diff(traj.q[rows], axis=0)).max(axis=1) > 1e-12]
+            out[rows] = ends[np.cumsum(new) - 1]
+        t0 = float(out[rows[-1]])
+    return out
 
 
 def _still(q: np.ndarray) -> bool:
     return bool(np.abs(q - q[0]).max(initial=0.0) < 1e-12)
 
 
-def _move(waypoints: np.ndarray, limits: Limits, dt_s: float, seg: int) -> tuple[np.ndarray, ...]:
-    """Each straight line of the segment from rest to rest (TOPP-RA on the line), one after
-    the other, sampled every ``dt_s`` and at each waypoint."""
+_Law = tuple[np.ndarray, np.ndarray, Any]  # a straight line's ends and its TOPP-RA time law
+
+
+def _laws(waypoints: np.ndarray, limits: Limits, seg: int) -> list[_Law]:
+    """The time law of each straight line of a segment, from rest to rest (TOPP-RA)."""
     w = _distinct(waypoints)
-    z = np.zeros((1, w.shape[1]))
-    out = [(np.zeros(1), w[:1], z, z)]
-    t0 = 0.0
-    for k in range(len(w) - 1):
-        t, q, qd, qdd = _line(w[k], w[k + 1], limits, dt_s, seg)
-        out.append((t[1:] + t0, q[1:], qd[1:], qdd[1:]))
-        t0 += float(t[-1])
-    return tuple(np.concatenate([o[i] for o in out]) for i in range(4))
+    out = []
+    for a, b in zip(w[:-1], w[1:], strict=True):
+        # two points: the line, its parameter the largest joint's displacement (on [0, 1] a
+        # line of 1e-5 rad asks TOPP-RA for path speeds ~1e5 and it finds no law)
+        length = float(np.abs(b - a).max())
+        path = ta.SplineInterpolator([0.0, length], np.stack([a, b]))
+        solver = algo.TOPPRA(
+            limits.constraints,
+            path,
+            gridpoints=np.linspace(0.0, length, GRIDPOINTS),
+            solver_wrapper="seidel",
+            parametrizer="ParametrizeConstAccel",
+        )
+        law = solver.compute_trajectory(0.0, 0.0)
+        if law is None:
+            raise ValueError(f"segment {seg}: TOPP-RA found no time law within the joint limits")
+        out.append((a, b, law))
+    return out
 
 
-def _line(
-    a: np.ndarray, b: np.ndarray, limits: Limits, dt_s: float, seg: int
-) -> tuple[np.ndarray, ...]:
-    path = ta.SplineInterpolator([0.0, 1.0], np.stack([a, b]))  # two points: the line
-    solver = algo.TOPPRA(
-        limits.constraints,
-        path,
-        gridpoints=np.linspace(0.0, 1.0, GRIDPOINTS),
-        solver_wrapper="seidel",
-        parametrizer="ParametrizeConstAccel",
-    )
-    law = solver.compute_trajectory(0.0, 0.0)
-    if law is None:
-        raise ValueError(f"segment {seg}: TOPP-RA found no time law within the joint limits")
-    T = float(law.duration)
-    t = _times(T, dt_s)
-    q = law(t)
-    q[0], q[-1] = a, b  # exactly the line's ends
-    return t, q, law(t, 1), law(t, 2)
+def _move(laws: list[_Law], steps: Sequence[float]) -> list[tuple[np.ndarray, ...]]:
+    """Per step: the lines one after the other, each sampled every step and at its ends."""
+    out = []
+    for dt_s in steps:
+        a0 = laws[0][0] if laws else np.zeros(0)
+        z = np.zeros((1, len(a0)))
+        pieces = [(np.zeros(1), a0[None], z, z)]
+        t0 = 0.0
+        for a, b, law in laws:
+            T = float(law.duration)
+            t = _times(T, dt_s)
+            q = law(t)
+            q[0], q[-1] = a, b  # exactly the line's ends, at rest
+            qd = law(t, 1)
+            qd[0], qd[-1] = 0.0, 0.0
+            pieces.append((t[1:] + t0, q[1:], qd[1:], law(t, 2)[1:]))
+            t0 += T
+        out.append(tuple(np.concatenate([p[i] for p in pieces]) for i in range(4)))
+    return out
 
 
 def _times(T: float, dt_s: float) -> np.ndarray:

@@ -15,13 +15,17 @@ import pytest
 
 from pipeline.motion.planner import plan_motion
 from pipeline.motion.timing import (
+    Limits,
     joint_names,
     joint_trajectory,
     robot_limits,
+    time_samplings,
     time_trajectory,
     trajectory_csv,
+    waypoint_times,
 )
 from pipeline.motion.validator.dynamics import check_timing, timing_reasons, urdf_limits
+from pipeline.motion.validator.trajectory import Trajectory
 from tests.conftest import default_config
 from tests.motion.conftest import handover_plan, pick_place_plan, scene
 
@@ -116,3 +120,65 @@ def test_limits_that_allow_no_motion_are_refused() -> None:
         replace(limits, velocity=np.zeros_like(limits.velocity))
     with pytest.raises(ValueError, match="gripper_speed_m_s is 0"):
         replace(limits, gripper_speed_m_s=0.0)
+
+
+def _line_trajectory(step: np.ndarray) -> Trajectory:
+    """A one-segment transit from 0 to ``step`` (nq,) and back, then a grasp closing the right
+    jaws from 8 to 2 cm."""
+    nq = len(step)
+    q = np.stack([np.zeros(nq), step, np.zeros(nq), np.zeros(nq), np.zeros(nq)])
+    jaw = np.array([[0.08, 0.08]] * 4 + [[0.02, 0.08]])
+    return Trajectory(
+        ("right", "left"),
+        q,
+        jaw,
+        np.full((5, 2), -1),
+        np.repeat(np.eye(4)[None], 5, axis=0),
+        np.zeros(5, dtype=np.int64),
+        np.array([0, 0, 0, 1, 1]),
+        np.array([0, 1, 2, 0, 1]),
+        np.array(["transit"] * 3 + ["grasp"] * 2),
+        np.array(["right"] * 5),
+    )
+
+
+@pytest.mark.parametrize("size", [1.4e-5, 1e-9, 0.3, 3.0])
+def test_lines_of_every_length_get_a_time_law_within_the_limits(size: float) -> None:
+    """A nextage x drill plan had a 1.4e-5 rad line, for which TOPP-RA on [0, 1] found no law."""
+    step = np.array([1.0, 0.85, 0.85, 0.35, 0.96, 0.94, 0, 0, 0, 0, 0, 0]) * size
+    traj = _line_trajectory(step)
+    limits = Limits(np.full(12, 1.0), np.full(12, 2.0), 0.05)
+    timed = time_trajectory(traj, limits, 0.01)
+    urdf = (np.full(12, -9.0), np.full(12, 9.0), np.full(12, 1.0))
+    reasons = check_timing(timed.t, timed.q, timed.jaw_m, timed.segment, traj, urdf, 2.0, 0.05)
+    assert reasons == []
+    assert timed.duration_s > 0.06 / 0.05 - 1e-9  # the grasp closes 6 cm at 5 cm/s
+    np.testing.assert_array_equal(timed.q[-1], traj.q[-1])
+
+
+def test_samplings_of_one_law_agree_where_they_meet() -> None:
+    """The fine (checked) and coarse (stored) samplings are one time law: same duration, same
+    states at the line ends, and the coarse samples lie on the fine law."""
+    traj = _line_trajectory(np.linspace(0.1, 0.6, 12))
+    limits = Limits(np.full(12, 1.0), np.full(12, 2.0), 0.05)
+    fine, coarse = time_samplings(traj, limits, (0.01, 0.1))
+    assert fine.duration_s == coarse.duration_s
+    assert len(coarse.t) < len(fine.t) / 5
+    common, i, j = np.intersect1d(np.round(fine.t, 9), np.round(coarse.t, 9), return_indices=True)
+    assert len(common) >= 4  # at least the ends of the two lines and of the grasp
+    np.testing.assert_allclose(fine.q[i], coarse.q[j], atol=1e-12)
+    np.testing.assert_allclose(fine.qd[i], coarse.qd[j], atol=1e-12)
+    assert time_trajectory(traj, limits, 0.01).t.tolist() == fine.t.tolist()
+
+
+@pytest.mark.parametrize("which", ["pick_place", "handover"])
+def test_waypoint_times_are_when_the_timed_plan_is_at_each_waypoint(which: str) -> None:
+    """The real-time views (GIF, viewer) place each waypoint at this time."""
+    _, traj, timed, limits = _timed(which)
+    t = waypoint_times(traj, limits)
+    assert t[0] == 0.0 and np.all(np.diff(t) >= 0) and t[-1] == pytest.approx(timed.duration_s)
+    moving = ~np.isin(traj.kind, ["grasp", "release", "preshape"])
+    for i in np.flatnonzero(moving):
+        k = np.flatnonzero(np.abs(timed.t - t[i]) < 1e-9)
+        assert len(k), f"no sample at waypoint {i}'s time"
+        np.testing.assert_allclose(timed.q[k[-1]], traj.q[i], atol=1e-12)

@@ -153,23 +153,29 @@ def _events(
     return out
 
 
-def timing_reasons(
-    robot: Robot, timed: TimedTrajectory, traj: Trajectory, names: list[str], params: MotionParams
-) -> list[str]:
-    """:func:`check_timing` of a timed plan against the limits of the robot's URDF text (the
-    description file the planner loaded; ``motion.velocity_rad_s`` where it gives none) and
-    the configured acceleration and gripper speed."""
+def robot_urdf_limits(
+    robot: Robot, names: list[str], velocity_rad_s: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(lower, upper, velocity) of joints ``names`` read from the robot's URDF text (the
+    description file the planner loaded), ``velocity_rad_s`` where it gives no velocity."""
     if robot.urdf_path is None:
         raise ValueError(f"robot '{robot.name}' has no description file to read limits from")
     lower, upper, vel = urdf_limits(Path(robot.urdf_path).read_text(), names)
-    vel = np.where(np.isfinite(vel), vel, params.velocity_rad_s)
+    return lower, upper, np.where(np.isfinite(vel), vel, velocity_rad_s)
+
+
+def timing_reasons(
+    robot: Robot, timed: TimedTrajectory, traj: Trajectory, names: list[str], params: MotionParams
+) -> list[str]:
+    """:func:`check_timing` of a timed plan against the limits of the robot's URDF text
+    (:func:`robot_urdf_limits`) and the configured acceleration and gripper speed."""
     return check_timing(
         timed.t,
         timed.q,
         timed.jaw_m,
         timed.segment,
         traj,
-        (lower, upper, vel),
+        robot_urdf_limits(robot, names, params.velocity_rad_s),
         params.acceleration_rad_s2,
         params.gripper_speed_m_s,
     )
