@@ -7,8 +7,8 @@
 # is a dep; a package folder the stage imports wholly is one dep (one line of dvc.lock, which
 # DVC rewrites after every stage). The object/robot lists come from conf/config.yaml.
 #
-# Cheap stages (mesh, placements, grasps, poses, graph, render: ~0.1-3 s of work a run) are one
-# DVC stage each, whose one process runs every name of the dataset: a DVC stage a run cost
+# Cheap stages (mesh, placements, grasps, poses, graph, execution, render: ~0.1-10 s of work a
+# run) are one DVC stage each, whose one process runs every name of the dataset: a DVC stage a run cost
 # ~7.5 s of start-up and bookkeeping, 63 % of the offline build (docs/decisions.md#the-build).
 # Their deps and outs are listed per name (tests/test_dvc.py keeps them equal to the dataset), so
 # DVC owns exactly those folders, and the heavy stages (ikcd, handover, queries) stay one per
@@ -496,6 +496,95 @@ stages:
         - seed
       outs:
       - data/processed/queries/${item.robot.name}/${item.object}
+  execution:
+    # 15 runs in one process: see "cheap stages" at the top
+    cmd: python -m pipeline stage=execution
+    deps:
+    - data/processed/queries/nextage/ttube
+    - data/processed/queries/nextage/drill
+    - data/processed/queries/nextage/workpiece
+    - data/processed/queries/nextage/connector
+    - data/processed/queries/nextage/planerear
+    - data/processed/queries/hrp2kai/ttube
+    - data/processed/queries/hrp2kai/drill
+    - data/processed/queries/hrp2kai/workpiece
+    - data/processed/queries/hrp2kai/connector
+    - data/processed/queries/hrp2kai/planerear
+    - data/processed/queries/hrp5p/ttube
+    - data/processed/queries/hrp5p/drill
+    - data/processed/queries/hrp5p/workpiece
+    - data/processed/queries/hrp5p/connector
+    - data/processed/queries/hrp5p/planerear
+    - data/raw/robots/nextage
+    - data/raw/robots/hrp2kai
+    - data/raw/robots/hrp5p
+    - conf/robot/nextage.yaml
+    - conf/robot/hrp2kai.yaml
+    - conf/robot/hrp5p.yaml
+    - conf/gripper/robotiq85.yaml
+    - conf/gripper/hrp5p_hand.yaml
+    - pipeline/inputs/__init__.py
+    - pipeline/inputs/robot.py
+    - pipeline/motion/__init__.py
+    - pipeline/motion/timing.py
+    - pipeline/motion/validator/__init__.py
+    - pipeline/motion/validator/dynamics.py
+    - pipeline/motion/validator/trajectory.py
+    - pipeline/robot/__init__.py
+    - pipeline/robot/broadphase.py
+    - pipeline/robot/cell.py
+    - pipeline/robot/chain.py
+    - pipeline/robot/collision.py
+    - pipeline/robot/collision_objects.py
+    - pipeline/robot/collision_pairs.py
+    - pipeline/robot/collision_scene.py
+    - pipeline/robot/gjk.py
+    - pipeline/robot/gripper.py
+    - pipeline/robot/hand.py
+    - pipeline/robot/ik.py
+    - pipeline/robot/meshes.py
+    - pipeline/robot/model.py
+    - pipeline/robot/obstacles.py
+    - pipeline/robot/pairs.py
+    - pipeline/robot/robot.py
+    - pipeline/robot/rotation.py
+    - pipeline/robot/threads.py
+    - pipeline/stages/execution.py
+    - pipeline/catalog.py
+    - pipeline/errors.py
+    - pipeline/io.py
+    - pipeline/memory.py
+    - pipeline/parallel.py
+    - pipeline/paths.py
+    - pipeline/progress.py
+    - pipeline/schemas.py
+    - pipeline/timing.py
+    - pipeline/vocab.py
+    params:
+    - conf/stage/execution.yaml:
+    - conf/motion/default.yaml:
+      - velocity_rad_s
+      - acceleration_rad_s2
+      - gripper_speed_m_s
+      - timing_dt_s
+    - conf/config.yaml:
+      - seed
+    outs:
+    - data/processed/execution/nextage/ttube
+    - data/processed/execution/nextage/drill
+    - data/processed/execution/nextage/workpiece
+    - data/processed/execution/nextage/connector
+    - data/processed/execution/nextage/planerear
+    - data/processed/execution/hrp2kai/ttube
+    - data/processed/execution/hrp2kai/drill
+    - data/processed/execution/hrp2kai/workpiece
+    - data/processed/execution/hrp2kai/connector
+    - data/processed/execution/hrp2kai/planerear
+    - data/processed/execution/hrp5p/ttube
+    - data/processed/execution/hrp5p/drill
+    - data/processed/execution/hrp5p/workpiece
+    - data/processed/execution/hrp5p/connector
+    - data/processed/execution/hrp5p/planerear
   render:
     # 3 runs in one process: see "cheap stages" at the top
     cmd: python -m pipeline stage=render object=ttube
@@ -518,6 +607,7 @@ stages:
     - pipeline/inputs/robot.py
     - pipeline/inputs/scene.py
     - pipeline/motion/__init__.py
+    - pipeline/motion/timing.py
     - pipeline/motion/validator/__init__.py
     - pipeline/motion/validator/trajectory.py
     - pipeline/report/__init__.py
@@ -554,6 +644,10 @@ stages:
     - pipeline/vocab.py
     params:
     - conf/stage/render.yaml:
+    - conf/motion/default.yaml:
+      - velocity_rad_s
+      - acceleration_rad_s2
+      - gripper_speed_m_s
     - conf/scene/empty.yaml:
     - conf/config.yaml:
       - seed
@@ -574,6 +668,7 @@ stages:
     cmd: python -m pipeline stage=report
     deps:
     - data/processed/queries
+    - data/processed/execution
     - reports/figures/plans
     - pipeline/report/__init__.py
     - pipeline/report/figures.py
@@ -588,6 +683,8 @@ stages:
     - conf/stage/report.yaml:
     outs:
     - reports/success.md:
+        cache: false
+    - reports/execution.md:
         cache: false
     - reports/figures/success.png:
         cache: false

@@ -15,6 +15,8 @@ defaults:
   - stage@handover: handover
   - stage@graph: graph
   - stage@queries: queries
+  - stage@execution: execution
+  - stage@export: export
   - stage@report: report
   - stage@render: render
   - stage@show: show

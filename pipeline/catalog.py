@@ -59,6 +59,8 @@ TABLES: dict[str, Entry] = {
     "plans": Entry("queries", _RO, "plans.parquet"),
     "trajectories": Entry("queries", _RO, "trajectories.parquet"),
     "online_timings": Entry("queries", _RO, "", under="reports"),
+    "execution": Entry("execution", _RO, "execution.parquet"),
+    "timed_trajectories": Entry("execution", _RO, "timed.parquet"),
 }
 # files of a stage's output folder that are not tables
 FILES: dict[str, Entry] = {

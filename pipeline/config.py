@@ -368,6 +368,25 @@ class QueriesStageConfig:
 
 
 @dataclass
+class ExecutionStageConfig:
+    """The ``execution`` stage: the validated trajectories timed (``motion.*`` limits)."""
+
+    name: str = MISSING  # the stage
+    table_dt_s: float = MISSING  # the stored samples' step (the validator checks every
+    # motion.timing_dt_s)
+
+
+@dataclass
+class ExportStageConfig:
+    """The ``export`` tool: which validated plan of ``queries`` to time and write."""
+
+    name: str = MISSING  # the tool
+    task_id: int | None = MISSING  # null: the render stage's example
+    planner: str = MISSING  # single | dual | auto
+    condition: str | None = MISSING  # null: the task's condition
+
+
+@dataclass
 class ReportStageConfig:
     """The ``report`` stage (reports/time_cost.md, success.md, figures, metrics.json)."""
 
@@ -418,6 +437,8 @@ class Config:
     graph: GraphStageConfig = field(default_factory=GraphStageConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
     queries: QueriesStageConfig = field(default_factory=QueriesStageConfig)
+    execution: ExecutionStageConfig = field(default_factory=ExecutionStageConfig)
+    export: ExportStageConfig = field(default_factory=ExportStageConfig)
     report: ReportStageConfig = field(default_factory=ReportStageConfig)
     motion: MotionParams = MISSING
     render: RenderStageConfig = field(default_factory=RenderStageConfig)

@@ -45,6 +45,7 @@ STAGES: dict[str, Command] = {
     "handover": _stage("handover", RO, "hand-over poses, grasps and pairs"),
     "graph": _stage("graph", RO, "the super regrasp graph (nodes, edges)"),
     "queries": _stage("queries", RO, "tasks per condition x planners, validated motion"),
+    "execution": _stage("execution", RO, "validated trajectories timed, limits checked"),
     "render": _stage("render", RO, "keyframe strip PNG + GIF of a plan"),
     "report": _stage("report", (), "Tables I and II, figures, metrics"),
 }
@@ -52,6 +53,7 @@ TOOLS: dict[str, Command] = {
     "make_objects": _tool("make_objects", ("object",), "generate the parametric objects' STLs"),
     "make_robots": _tool("make_robots", ("robot",), "author the project's robot URDFs"),
     "plan": _tool("plan", RO, "plan one task (task.init, task.goal)"),
+    "export": _tool("export", RO, "one validated plan, timed, as JointTrajectory JSON + CSV"),
     "view": _tool("view", RO, "interactive 3-D replay of a plan (viser)"),
     "show_robot": _tool("show_robot", ("robot",), "PNG of a robot at home with its table"),
     "robot_setup": _tool("robot_setup", ("robot",), "write a robot's collision filter"),

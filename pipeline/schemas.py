@@ -478,6 +478,56 @@ TRAJECTORIES = declare(
 )
 
 
+# --- execution --------------------------------------------------------------------------------
+EXECUTION = declare(
+    "execution",
+    {
+        "task_id": ID,
+        "planner": pl.String,
+        "condition": pl.String,
+        "duration_s": pl.Float64,
+        "move_s": pl.Float64,
+        "event_s": pl.Float64,
+        "n_segments": ID,
+        "n_lines": ID,
+        "timing_ok": pl.Boolean,
+        "reason": pl.String,
+    },
+    key=("task_id", "planner", "condition"),
+    version=1,
+    doc="per validated trajectory of `trajectories`: the time a robot takes to execute it "
+    "(s; TOPP-RA within the URDF's velocity and the configured acceleration limits, rest to "
+    "rest on every straight line), of it moving and in grasp/release/preshape events, its "
+    "segments and straight lines, and the validator's verdict on the timed samples "
+    "(timing_ok; reason: the first limit or path check it breaks, empty when it passes)",
+)
+
+TIMED_TRAJECTORIES = declare(
+    "timed_trajectories",
+    {
+        "task_id": ID,
+        "planner": pl.String,
+        "condition": pl.String,
+        "sample": ID,
+        "segment": ID,
+        "kind": pl.String,
+        "t_s": pl.Float64,
+        "q": FLOAT_LIST,
+        "qd": FLOAT_LIST,
+        "qdd": FLOAT_LIST,
+        "jaw_right_m": pl.Float64,
+        "jaw_left_m": pl.Float64,
+    },
+    key=("task_id", "planner", "condition", "sample"),
+    version=1,
+    doc="the timed trajectories of `execution`, sampled every `execution.table_dt_s` and at "
+    "every straight line's and event's end (where the robot is at rest): t_s from the plan's "
+    "start, q, qd, qdd the full configuration's positions (rad), velocities (rad/s) and "
+    "accelerations (rad/s²) from the time law, jaw widths (m); segment and kind as in "
+    "`trajectories` (kind grasp | release | preshape: joints still, jaws moving)",
+)
+
+
 def markdown_catalogue() -> str:
     """The README's table catalogue, generated from :data:`TABLES` (a test keeps them equal)."""
     lines = ["| table | key | columns | what |", "|---|---|---|---|"]

@@ -199,6 +199,7 @@ ONE_PROCESS = {
     "grasps": "data/processed/grasps/{gripper}/{object}",
     "poses": "data/processed/poses/{robot}/{object}",
     "graph": "data/processed/graph/{robot}/{object}",
+    "execution": "data/processed/execution/{robot}/{object}",
     "render": "reports/figures/plans/{robot}_ttube_example.{ext}",
 }
 
@@ -216,7 +217,7 @@ def test_one_process_stages_list_an_output_per_name_of_the_dataset(stage):
         for o in dataset["objects"]
         for g in dataset["grippers"]
         for e in ("png", "gif")
-        if stage not in ("poses", "graph") or g == robots[r]["gripper"]
+        if stage not in ("poses", "graph", "execution") or g == robots[r]["gripper"]
     ]
     if stage == "render":
         grid = [row for row in grid if row["object"] == "ttube"]
@@ -236,6 +237,10 @@ def test_one_process_stages_list_an_output_per_name_of_the_dataset(stage):
         if stage == "graph":
             pair = "/".join(parts[3:5])
             assert {f"data/processed/ikcd/{pair}", f"data/processed/handover/{pair}"} <= deps
+        if stage == "execution":
+            grip = robots[parts[3]]["gripper"]
+            assert f"data/processed/queries/{'/'.join(parts[3:5])}" in deps
+            assert {f"conf/robot/{parts[3]}.yaml", f"conf/gripper/{grip}.yaml"} <= deps
 
 
 def _outs_and_deps() -> set[str]:

@@ -8,8 +8,8 @@ task_id: null  # null: an example (the first plan with a hand-over)
 planner: auto  # the graph planner of the trajectory (single | dual | auto)
 condition: null  # null: the first condition with a trajectory
 n_keyframes: 6
-gif_frames: 48
-fps: 12
+gif_frames: 48  # evenly spread in time: the GIF plays in the plan's real time
+fps: 12  # view: states shown a second of the plan's real time (and a GIF without times)
 dpi: 100
 host: 127.0.0.1
 port: 8080

@@ -4,7 +4,8 @@
 planner / condition`` and returns a :class:`~pipeline.report.scene.PlanView`: the robot, the
 low-poly scene model with the object's mesh, the trajectory, and the task's start and goal
 poses (from ``tasks`` when it has the task, else the trajectory's first and last object
-poses). Reads through :mod:`pipeline.catalog`; draws nothing.
+poses), and when the timed plan is at each waypoint (its time law, :mod:`pipeline.motion.timing`,
+so that the views play it in real time). Reads through :mod:`pipeline.catalog`; draws nothing.
 """
 
 from __future__ import annotations
@@ -14,10 +15,11 @@ import polars as pl
 
 from pipeline import catalog
 from pipeline.config import Config
-from pipeline.errors import InputError
+from pipeline.errors import ConfigError, InputError
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.robot import load_robot
 from pipeline.inputs.scene import load_scene, robot_in_scene
+from pipeline.motion.timing import robot_limits, waypoint_times
 from pipeline.motion.validator.trajectory import trajectory_from_frame
 from pipeline.report.scene import PlanView, SceneModel
 
@@ -27,16 +29,7 @@ def load_plan(cfg: Config) -> PlanView:
     assert cfg.robot is not None and cfg.object is not None
     r, obj, sel = cfg.robot.name, cfg.object.name, cfg.render
     df = catalog.read(cfg, "trajectories")
-    task_id = sel.task_id if sel.task_id is not None else example_task(df, sel.planner)
-    mine = select_trajectory(df, task_id, sel.planner, sel.condition)
-    if mine.is_empty():
-        have = df.select("task_id", "planner", "condition").unique().sort(pl.all()).rows()
-        listed = ", ".join(f"{t}/{p}/{c}" for t, p, c in have[:20]) or "none"
-        raise InputError(
-            f"{catalog.path(cfg, 'trajectories')}: no trajectory for task {task_id}, planner "
-            f"'{sel.planner}', condition '{sel.condition or 'any'}'; (task/planner/condition) "
-            f"with one: {listed}"
-        )
+    task_id, mine = chosen_trajectory(cfg, df, sel.task_id, sel.planner, sel.condition, "render")
     condition = str(mine["condition"][0])
     robot = load_robot(cfg.robot, cfg.gripper)
     assert robot.table is not None
@@ -54,7 +47,36 @@ def load_plan(cfg: Config) -> PlanView:
         if sel.task_id is not None
         else f"{r}_{obj}_example"
     )
-    return PlanView(robot, model, traj, init, goal, label)
+    m = cfg.motion
+    try:  # the plan's own time law: the views play it in real time
+        limits = robot_limits(robot, m.velocity_rad_s, m.acceleration_rad_s2, m.gripper_speed_m_s)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    return PlanView(robot, model, traj, init, goal, label, waypoint_times(traj, limits))
+
+
+def chosen_trajectory(
+    cfg: Config,
+    df: pl.DataFrame,
+    task_id: int | None,
+    planner: str,
+    condition: str | None,
+    section: str,
+) -> tuple[int, pl.DataFrame]:
+    """(task id, rows) of the trajectory ``<section>.task_id / planner / condition`` selects
+    (task None: :func:`example_task`); an :class:`InputError` naming the plans there are when
+    there is none."""
+    task = task_id if task_id is not None else example_task(df, planner)
+    mine = select_trajectory(df, task, planner, condition)
+    if mine.is_empty():
+        have = df.select("task_id", "planner", "condition").unique().sort(pl.all()).rows()
+        listed = ", ".join(f"{t}/{p}/{c}" for t, p, c in have[:20]) or "none"
+        raise InputError(
+            f"{catalog.path(cfg, 'trajectories')}: no validated trajectory for task {task}, "
+            f"planner '{planner}', condition '{condition or 'any'}'; give {section}.task_id, "
+            f"{section}.planner, {section}.condition of one of (task/planner/condition): {listed}"
+        )
+    return task, mine
 
 
 def select_trajectory(

@@ -96,7 +96,6 @@ class SegmentProxy:
         self.keys, self.m_joint = st.keys, st.m_joint
         self.p_kind, self.p_a, self.p_b = st.p_kind, st.p_a, st.p_b
         self.p_start, self.g_start, self.n_pairs = st.p_start, st.g_start, len(st.p_kind)
-        self._owner = {k: scene.info[k[1]].owner for k in shapes if k[0] == "g"}
         self.shapes = shapes
         mkeys, fkeys, ekeys = st.keys[MM], st.keys[MF], st.keys[ENV]
         self.m_bc, self.m_br, self.m_s, self.ms_c, self.ms_r = _sphere_sets(
@@ -172,17 +171,6 @@ class SegmentProxy:
             tf = coal.Transform3s(W[:3, :3].copy(), W[:3, 3].copy())
             (cache if m >= 0 else self._fixed_tf)[key] = tf
         return tf
-
-    def pair_category(self, p: int) -> str:
-        """The exact check's category of pair p (for a failure's cause)."""
-        a = self.keys[MM][self.p_a[p]]
-        b = self.keys[int(self.p_kind[p])][self.p_b[p]]
-        if "o" in (a[0], b[0]):
-            return "object_collision"
-        if self._owner[b] in ("table", "obstacle"):
-            return "table_collision"
-        arms = {self._owner[a], self._owner[b]} - {"body"}
-        return "arm_collision" if len(arms) == 2 else "self_collision"
 
 
 def _shapes(scene, moving: dict[int, int], Q0: np.ndarray, obj: str | None, mode: str | None):  # noqa: ANN001, ANN202

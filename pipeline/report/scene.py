@@ -89,6 +89,14 @@ class PlanView:
     world_T_init: np.ndarray  # (4, 4) the task's start pose of the object
     world_T_goal: np.ndarray  # (4, 4) its goal pose
     label: str  # "<robot>_<object>_task<id>_<planner>_<condition>" or "<robot>_<object>_example"
+    # when the timed plan is at each waypoint (s, :func:`pipeline.motion.timing.waypoint_times`):
+    # the views then play in real time; None: a pseudo-time (see :func:`states_along`)
+    times: np.ndarray | None = None
+
+    @property
+    def duration_s(self) -> float | None:
+        """How long the timed plan takes (None when the view has no times)."""
+        return float(self.times[-1]) if self.times is not None and len(self.times) else None
 
     @property
     def ghosts(self) -> dict[str, np.ndarray]:
@@ -248,15 +256,27 @@ class States:
     row: np.ndarray
 
 
-def states_along(robot: Robot, traj: Trajectory, n: int, event_rad: float = 0.3) -> States:
-    """``n`` states spread by time, a row-to-row move taking its max joint change (rad) and a
-    grasp / release the time of ``event_rad``."""
-    dq = np.abs(np.diff(traj.q, axis=0)).max(axis=1) if len(traj) > 1 else np.zeros(0)
-    event = np.any(np.diff(traj.grasp, axis=0) != 0, axis=1) | np.any(
-        np.abs(np.diff(traj.jaw_m, axis=0)) > 1e-9, axis=1
-    )
-    dt = np.where(event, np.maximum(dq, event_rad), dq)
-    t = np.r_[0.0, np.cumsum(dt)]
+def states_along(
+    robot: Robot,
+    traj: Trajectory,
+    n: int,
+    event_rad: float = 0.3,
+    times: np.ndarray | None = None,
+) -> States:
+    """``n`` states evenly spread in time. ``times``: when the timed plan is at each waypoint
+    (s; the states are then the plan in real time, linear between waypoints); None: a
+    pseudo-time, a row-to-row move taking its max joint change (rad) and a grasp / release the
+    time of ``event_rad``."""
+    if times is not None:
+        t = np.asarray(times, dtype=np.float64)
+        dt = np.diff(t)
+    else:
+        dq = np.abs(np.diff(traj.q, axis=0)).max(axis=1) if len(traj) > 1 else np.zeros(0)
+        event = np.any(np.diff(traj.grasp, axis=0) != 0, axis=1) | np.any(
+            np.abs(np.diff(traj.jaw_m, axis=0)) > 1e-9, axis=1
+        )
+        dt = np.where(event, np.maximum(dq, event_rad), dq)
+        t = np.r_[0.0, np.cumsum(dt)]
     samples = np.linspace(0.0, t[-1], max(n, 2))
     row = np.clip(np.searchsorted(t, samples, side="right") - 1, 0, max(len(traj) - 2, 0))
     if len(traj) == 1:

@@ -121,10 +121,11 @@ def strip_figure(view: PlanView, rows: np.ndarray) -> Figure:
 
 
 def animation_frames(view: PlanView, n_frames: int) -> np.ndarray:
-    """``n_frames`` evenly timed states, the wide view beside a close-up, drawn at 7.2 x 4.0 in,
-    100 dpi: (n, h, w, 3) uint8."""
+    """``n_frames`` evenly timed states (in real time when the view has its plan's times), the
+    wide view beside a close-up, drawn at 7.2 x 4.0 in, 100 dpi: (n, h, w, 3) uint8."""
     t, wide = view.traj, scene_limits(view.model, view.traj)
-    st = states_along(view.robot, t, n_frames)
+    st = states_along(view.robot, t, n_frames, times=view.times)
+    clock = np.linspace(0.0, view.duration_s or 0.0, len(st.q))
     grasp = t.grasp[st.row]
     boxes = closeups(
         [closeup_points(view, st.q[k], st.world_T_obj[k], grasp[k]) for k in range(len(st.q))]
@@ -138,7 +139,9 @@ def animation_frames(view: PlanView, n_frames: int) -> np.ndarray:
         draw_box(_panel(fig, (1, 2, 1), parts, wide, clip=False), boxes[k])
         _panel(fig, (1, 2, 2), parts, boxes[k], clip=True)
         i = int(st.row[k])
-        fig.suptitle(f"{view.label}, segment {t.segment[i]}: {t.kind[i]} [{t.arm[i]}]", fontsize=9)
+        at = f", t = {clock[k]:.1f} s" if view.times is not None else ""
+        title = f"{view.label}, segment {t.segment[i]}: {t.kind[i]} [{t.arm[i]}]{at}"
+        fig.suptitle(title, fontsize=9)
         add_legend(fig, view, parts, rows=2)
         fig.subplots_adjust(left=0.0, right=1.0, bottom=0.1, top=0.95, wspace=0.0)
         canvas.draw()

@@ -7,7 +7,8 @@ Inputs, one row per item, ``robot`` and ``object`` columns added by the caller:
 - ``offline``: one row per robot x object x column (``gp_s`` grasp planning, ``pp_s`` stable
   placements, ``ikcd_gx_s`` poses + ikcd, ``ikcd_go_s`` hand-over, ``graph_s`` the graph stage)
   with ``wall_s``;
-- ``results``: the ``results`` tables.
+- ``results``: the ``results`` tables;
+- ``execution``: the ``execution`` tables (per validated plan: duration_s, timing_ok, ...).
 """
 
 from __future__ import annotations
@@ -25,14 +26,20 @@ PLANNER_TITLES = {"single": "Sgl-arm planner", "dual": "Dual-arm planner", "auto
 ALL = "all"
 
 
-def time_cost(online: pl.DataFrame, offline: pl.DataFrame, dofs: dict[str, int]) -> pl.DataFrame:
+def time_cost(
+    online: pl.DataFrame,
+    offline: pl.DataFrame,
+    dofs: dict[str, int],
+    execution: pl.DataFrame | None = None,
+) -> pl.DataFrame:
     """Our Table I: one row per robot x object, then one per robot (object ``all``).
 
     Online columns are means over tasks (wall s), as the paper reports; a task's ``online_s``
     is the sum of its parts, so the mean ``online_s`` is the sum of the mean parts;
     ``online_median_s`` is the median task beside it; ``n_paths`` a mean, ``tasks`` a count;
     offline columns are the stage wall times (a robot's row: the mean over its objects) and
-    ``offline_s`` their sum.
+    ``offline_s`` their sum; ``exec_median_s`` and ``exec_p90_s`` the execution time of the
+    auto planner's validated plans (``execution``, timings the validator passed).
     """
     keys = ["robot", "object"]
     on = _online_by(online, keys)
@@ -48,9 +55,27 @@ def time_cost(online: pl.DataFrame, offline: pl.DataFrame, dofs: dict[str, int])
     )
     out = pl.concat([per, robot.select(per.columns)], how="vertical_relaxed")
     out = out.with_columns(pl.col("robot").replace_strict(dofs, default=None).alias("dofs"))
+    out = out.join(_auto_execution(execution), on=["robot", "object"], how="left")
     order = ["robot", "object", "dofs", *ONLINE, "online_median_s", "n_paths", "tasks"]
-    order += [*OFFLINE, "offline_s"]
+    order += [*OFFLINE, "offline_s", "exec_median_s", "exec_p90_s"]
     return out.select(order).sort(["robot", pl.col("object") == ALL, "object"])
+
+
+def _auto_execution(execution: pl.DataFrame | None) -> pl.DataFrame:
+    """exec_median_s, exec_p90_s of the auto planner's passed timings per robot x object and
+    per robot (object ``all``)."""
+    schema = {"robot": pl.String, "object": pl.String}
+    schema |= {"exec_median_s": pl.Float64, "exec_p90_s": pl.Float64}
+    if execution is None or not execution.height:
+        return pl.DataFrame(schema=schema)
+    auto = execution.filter((pl.col("planner") == "auto") & pl.col("timing_ok"))
+    stats = [
+        pl.col("duration_s").median().alias("exec_median_s"),
+        pl.col("duration_s").quantile(0.9, "linear").alias("exec_p90_s"),
+    ]
+    per = auto.group_by("robot", "object").agg(stats)
+    robot = auto.group_by("robot").agg(stats).with_columns(pl.lit(ALL).alias("object"))
+    return pl.concat([per, robot.select(per.columns)]).select(list(schema))
 
 
 def _online_by(online: pl.DataFrame, keys: list[str]) -> pl.DataFrame:
@@ -101,8 +126,9 @@ def _fmt(v: object, digits: int = 2) -> str:
 
 TIME_HEADER = (
     "| robot | objects | DoFs | IK,CD(G_i) | IK,CD(G_g) | SG | search | t | gp | pp | "
-    "IK,CD(G_x) | hp | IK,CD(G_o) | graph | t | # paths |"
+    "IK,CD(G_x) | hp | IK,CD(G_o) | graph | t | # paths | exec. | exec. p90 |"
 )
+N_TIME_COLUMNS = TIME_HEADER.count("|") - 1
 
 
 def time_cost_markdown(table: pl.DataFrame, missing: list[str]) -> str:
@@ -120,18 +146,21 @@ def time_cost_markdown(table: pl.DataFrame, missing: list[str]) -> str:
         "IK,CD(G_o) `handover` (our hand-over planning, hp, is part of it), graph `graph` (not in "
         "the paper); a robot's row is the mean over its objects. # paths: mean number of "
         "(initial grasp, goal grasp) pairs joined by a path with the fewest regrasps + "
-        "hand-overs (the paper does not define its count). Paper: Intel Xeon 2.8 GHz, "
+        "hand-overs (the paper does not define its count). exec.: the median (and p90) time a "
+        "robot takes to execute the auto planner's validated plans (s, `execution`: TOPP-RA "
+        "within the URDF's velocity and the configured acceleration limits; not in the paper; "
+        "per planner and condition in `execution.md`). Paper: Intel Xeon 2.8 GHz, "
         "Python 2.7; ours: this machine.",
         "",
         TIME_HEADER,
-        "|" + "---|" * 16,
+        "|" + "---|" * N_TIME_COLUMNS,
     ]
     for row in table.filter(pl.col("object") == ALL).iter_rows(named=True):
         lines.append(_time_row(f"{row['robot']} (ours)", _objects(table, row["robot"]), row))
         paper = TABLE_I.get(row["robot"])
         if paper:
             lines.append(_paper_row(row["robot"], paper))
-    lines += ["", "## Per robot and object", "", TIME_HEADER, "|" + "---|" * 16]
+    lines += ["", "## Per robot and object", "", TIME_HEADER, "|" + "---|" * N_TIME_COLUMNS]
     for row in table.filter(pl.col("object") != ALL).iter_rows(named=True):
         lines.append(_time_row(row["robot"], row["object"], row))
     lines += ["", _missing_note(missing)]
@@ -150,6 +179,7 @@ def _time_row(robot: str, objects: str, r: dict[str, object]) -> str:
     cells += [_fmt(r["gp_s"]), _fmt(r["pp_s"]), _fmt(r["ikcd_gx_s"]), "(in G_o)"]
     cells += [_fmt(r["ikcd_go_s"]), _fmt(r["graph_s"]), _fmt(r["offline_s"])]
     cells.append(_fmt(r["n_paths"], 1))
+    cells += [_fmt(r["exec_median_s"], 1), _fmt(r["exec_p90_s"], 1)]
     return "| " + " | ".join(cells) + " |"
 
 
@@ -158,7 +188,7 @@ def _paper_row(robot: str, p: dict[str, float]) -> str:
     cells += [_fmt(p["ikcd_init_s"]), _fmt(p["ikcd_goal_s"]), _fmt(p["sg_s"]), "–"]
     cells += [_fmt(p["online_s"]), _fmt(p["gp_s"]), _fmt(p["pp_s"]), _fmt(p["ikcd_gx_s"])]
     cells += [_fmt(p["hp_s"]), _fmt(p["ikcd_go_s"]), "–", _fmt(p["offline_s"])]
-    cells.append(_fmt(p["n_paths"]))
+    cells += [_fmt(p["n_paths"]), "–", "–"]
     return "| " + " | ".join(cells) + " |"
 
 
@@ -180,6 +210,91 @@ def time_cost_csv(table: pl.DataFrame) -> pl.DataFrame:
         ["source", *[c for c in ours.columns if c != "source"]]
         + [c for c in paper.columns if c not in ours.columns]
     )
+
+
+# --- execution --------------------------------------------------------------------------------
+
+
+def execution(executed: pl.DataFrame) -> pl.DataFrame:
+    """Per robot (and ``all``) x planner x condition (and ``all``): timed plans, refused by the
+    validator, median and p90 execution time of the passed ones, the median share of it in
+    gripper events."""
+    schema = {"robot": pl.String, "planner": pl.String, "condition": pl.String}
+    schema |= {"plans": pl.UInt32, "refused": pl.UInt32}
+    schema |= {"median_s": pl.Float64, "p90_s": pl.Float64, "event_share": pl.Float64}
+    if not executed.height:
+        return pl.DataFrame(schema=schema)
+    ok = pl.col("timing_ok")
+    stats = [
+        pl.len().alias("plans"),
+        (~ok).sum().cast(pl.UInt32).alias("refused"),
+        pl.col("duration_s").filter(ok).median().alias("median_s"),
+        pl.col("duration_s").filter(ok).quantile(0.9, "linear").alias("p90_s"),
+        (pl.col("event_s") / pl.col("duration_s")).filter(ok).median().alias("event_share"),
+    ]
+    frames = []
+    for robot in (True, False):
+        for cond in (True, False):
+            keys = ["planner", *(["robot"] if robot else []), *(["condition"] if cond else [])]
+            g = executed.group_by(keys).agg(stats)
+            if not robot:
+                g = g.with_columns(pl.lit(ALL).alias("robot"))
+            if not cond:
+                g = g.with_columns(pl.lit(ALL).alias("condition"))
+            frames.append(g.select(list(schema)).cast(schema))  # type: ignore[arg-type]
+    order = {c: i for i, c in enumerate([*CONDITIONS, ALL])}
+    porder = {p: i for i, p in enumerate(PLANNERS)}
+    out = pl.concat(frames)
+    return out.sort(
+        pl.col("robot") == ALL,
+        "robot",
+        pl.col("planner").replace_strict(porder, default=99),
+        pl.col("condition").replace_strict(order, default=99),
+    )
+
+
+def execution_markdown(table: pl.DataFrame, missing: list[str]) -> str:
+    """reports/execution.md: the median / p90 execution time of the validated plans per robot,
+    planner and condition."""
+    conds = [c for c in CONDITIONS if c in set(table["condition"].to_list())] + [ALL]
+    lines = [
+        "# Execution time of the validated plans",
+        "",
+        "The time a robot takes to execute each validated plan of `queries` (s): every straight "
+        "joint-space line of the collision-checked path timed by TOPP-RA from rest to rest, "
+        "within the URDF's joint velocity limits and `motion.acceleration_rad_s2`, grasps and "
+        "releases at `motion.gripper_speed_m_s` (stage `execution`; tables `execution` and "
+        "`timed_trajectories`). Each cell: median / p90 over the plans whose timing the "
+        "validator passed, their count in parentheses. Events: the median share of a plan's "
+        "time spent opening and closing the grippers.",
+        "",
+    ]
+    refused = (
+        int(table.filter((pl.col("robot") == ALL) & (pl.col("condition") == ALL))["refused"].sum())
+        if table.height
+        else 0
+    )
+    lines += [
+        f"Timings the validator refused: {refused}.",
+        "",
+        "| robot | planner | " + " | ".join(conds) + " | events |",
+        "|" + "---|" * (len(conds) + 3),
+    ]
+    for (robot, planner), g in table.group_by("robot", "planner", maintain_order=True):
+        cells = {r["condition"]: r for r in g.iter_rows(named=True)}
+        row = [str(robot), PLANNER_TITLES.get(str(planner), str(planner))]
+        for c in conds:
+            r = cells.get(c)
+            ok = (r["plans"] - r["refused"]) if r else 0
+            row.append(
+                f"{_fmt(r['median_s'], 1)} / {_fmt(r['p90_s'], 1)} ({ok})" if r and ok else "–"
+            )
+        share = cells.get(ALL, {}).get("event_share")
+        row.append(f"{100 * share:.0f} %" if share is not None else "–")
+        lines.append("| " + " | ".join(row) + " |")
+    if missing:
+        lines += ["", "Not available (no `execution` tables): " + ", ".join(missing) + "."]
+    return "\n".join(lines) + "\n"
 
 
 # --- Table II ---------------------------------------------------------------------------------
@@ -364,8 +479,14 @@ def _success_block(t: pl.DataFrame, with_paper: bool, column: str = "successes")
     return lines
 
 
-def metrics(results: pl.DataFrame, online: pl.DataFrame, table: pl.DataFrame) -> dict:
-    """reports/metrics.json (DVC metrics): pooled success rates, median online time."""
+def metrics(
+    results: pl.DataFrame,
+    online: pl.DataFrame,
+    table: pl.DataFrame,
+    executed: pl.DataFrame | None = None,
+) -> dict:
+    """reports/metrics.json (DVC metrics): pooled success rates, median online time, the median
+    execution time per planner and the timings the validator refused."""
     pooled = table.filter((pl.col("scope") == "pooled") & pl.col("applicable"))
     by_planner = pooled.group_by("planner").agg(pl.col("successes").sum(), pl.col("tasks").sum())
     out: dict[str, object] = {
@@ -383,6 +504,16 @@ def metrics(results: pl.DataFrame, online: pl.DataFrame, table: pl.DataFrame) ->
             if r["tasks"]
         },
     }
+    if executed is not None and executed.height:
+        ok = executed.filter(pl.col("timing_ok"))
+        out["execution_median_s"] = {
+            str(r["planner"]): round(float(r["duration_s"]), 3)
+            for r in ok.group_by("planner")
+            .agg(pl.col("duration_s").median())
+            .sort("planner")
+            .iter_rows(named=True)
+        }
+        out["execution_refused"] = int((~executed["timing_ok"]).sum())
     for c in ONLINE:
         med = online[c].median() if online.height else None
         out[f"median_{c}"] = round(float(med), 5) if med is not None else None  # type: ignore[arg-type]

@@ -38,6 +38,13 @@ def compute(view: PlanView, n_keyframes: int, n_frames: int) -> tuple[Figure, np
     return strip, animation_frames(view, n_frames)
 
 
+def frame_ms(view: PlanView, n_frames: int, fps: float) -> float:
+    """How long the GIF shows each frame (ms): the plan's duration over the frames (real time;
+    the frames are evenly spread in time), or 1000 / ``fps`` for a view without times."""
+    T = view.duration_s
+    return 1000.0 * T / max(n_frames, 1) if T else 1000.0 / fps
+
+
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
     key = (cfg.robot.name, cfg.object.name)
@@ -50,6 +57,7 @@ def run(cfg: Config) -> None:
         with io.atomic_path(png) as tmp:
             strip.savefig(tmp, format="png", dpi=p.dpi)
         with io.atomic_path(gif) as tmp:
-            iio.imwrite(tmp, frames, extension=".gif", duration=1000.0 / p.fps, loop=0)
+            ms = frame_ms(view, len(frames), p.fps)
+            iio.imwrite(tmp, frames, extension=".gif", duration=ms, loop=0)
         info.update(rows=len(view.traj), png=str(png), gif=str(gif))
     log.info("render: wrote %s and %s", png, gif)

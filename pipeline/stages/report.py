@@ -1,11 +1,13 @@
 """``report`` stage: the paper's Tables I and II, figures and DVC metrics (runs once).
 
 Reads, for every robot x object of ``dataset`` that has them, ``queries/<robot>/<object>/
-results.parquet`` (with the tasks' strata), ``reports/timings/queries/<robot>/<object>.parquet``
+results.parquet`` (with the tasks' strata), ``execution/<robot>/<object>/execution.parquet``
+(the validated plans' execution times), ``reports/timings/queries/<robot>/<object>.parquet``
 and the offline stage timings ``reports/timings/<stage>/...json``. Writes two kinds of file:
 
 - from the results alone, so byte-identical on every rebuild (the DVC outputs, committed):
-  ``reports/success.md``, ``reports/figures/{success,counts}.png``, ``reports/metrics.json``;
+  ``reports/success.md``, ``reports/execution.md``, ``reports/figures/{success,counts}.png``,
+  ``reports/metrics.json``;
 - from wall times (:data:`TIMED_FILES`, git-ignored and not DVC outputs: an output's hash is in
   ``dvc.lock``, which would then change on every build): ``reports/time_cost.{md,csv,json}``,
   ``reports/figures/{online,offline}_time.png``. Copies from the last clean rebuild are committed
@@ -52,6 +54,8 @@ class ReportInputs:
     available: list[str]  # "robot/object" with results
     missing: list[str]  # "robot/object" of the dataset without results
     untimed: list[str]  # "robot/object" with results but no queries timings (not in Table I)
+    execution: pl.DataFrame  # execution + robot, object
+    unexecuted: list[str]  # "robot/object" with results but no execution table
 
 
 def offline_frame(reports: Path, robot: str, gripper: str, obj: str) -> pl.DataFrame:
@@ -79,6 +83,7 @@ def load_inputs(
 ) -> ReportInputs:
     """Everything the report needs, for the robot x object pairs that have results."""
     results, online, offline, available, missing, untimed = [], [], [], [], [], []
+    executed, unexecuted = [], []
     dofs: dict[str, int] = {}
     for robot in robots:
         for obj in objects:
@@ -94,6 +99,11 @@ def load_inputs(
             )
             results.append(res.with_columns(tag))
             available.append(name)
+            epath = processed / "execution" / robot / obj / "execution.parquet"
+            if epath.is_file():
+                executed.append(io.read_table(epath, "execution").with_columns(tag))
+            else:
+                unexecuted.append(name)
             tpath = reports / "timings" / "queries" / robot / f"{obj}.parquet"
             run = tpath.with_suffix(".json")
             if not tpath.is_file() or not run.is_file():
@@ -111,6 +121,11 @@ def load_inputs(
         )
     if untimed:
         log.warning("report: no queries timings for %s: not in Table I", ", ".join(untimed))
+    if unexecuted:
+        log.warning(
+            "report: no execution table for %s (run stage=execution): no execution times",
+            ", ".join(unexecuted),
+        )
     return ReportInputs(
         pl.concat(results),
         pl.concat(online) if online else _empty("online_timings"),
@@ -119,6 +134,8 @@ def load_inputs(
         available,
         missing,
         untimed,
+        pl.concat(executed) if executed else _empty("execution"),
+        unexecuted,
     )
 
 
@@ -130,9 +147,9 @@ def _empty(table: str) -> pl.DataFrame:
 def compute(inputs: ReportInputs, dpi: int = 120) -> dict[str, object]:
     """Every report file's content by relative path: str, DataFrame (CSV), dict (JSON) or
     Figure (PNG). The keys of :data:`TIMED_FILES` hold wall times, the others results only."""
-    cost = tables.time_cost(inputs.online, inputs.offline, inputs.dofs)
+    cost = tables.time_cost(inputs.online, inputs.offline, inputs.dofs, inputs.execution)
     succ = tables.success(inputs.results)
-    metrics = tables.metrics(inputs.results, inputs.online, succ)
+    metrics = tables.metrics(inputs.results, inputs.online, succ, inputs.execution)
     timed = {k: v for k, v in metrics.items() if k.startswith("median_")}
     return {
         "time_cost.md": tables.time_cost_markdown(cost, inputs.missing + inputs.untimed),
@@ -146,6 +163,9 @@ def compute(inputs: ReportInputs, dpi: int = 120) -> dict[str, object]:
             "available": inputs.available,
             "missing": inputs.missing,
         },
+        "execution.md": tables.execution_markdown(
+            tables.execution(inputs.execution), inputs.missing + inputs.unexecuted
+        ),
         "figures/success.png": figures.success_figure(succ),
         "figures/online_time.png": figures.online_figure(inputs.online),
         "figures/offline_time.png": figures.offline_figure(inputs.offline),

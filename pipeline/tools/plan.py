@@ -46,6 +46,7 @@ from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.online import OnlineInputs, grip_index, load_online
 from pipeline.inputs.scene import blocking_obstacle
 from pipeline.motion.timing import (
+    TimedTrajectory,
     joint_names,
     joint_trajectory,
     robot_limits,
@@ -53,6 +54,7 @@ from pipeline.motion.timing import (
     trajectory_csv,
 )
 from pipeline.motion.validator.dynamics import timing_reasons
+from pipeline.motion.validator.trajectory import Trajectory
 from pipeline.online.search import TaskPlan, step_poses
 from pipeline.online.solve import MotionInputs, Row, Solved, solve
 from pipeline.online.tasks import Task, table_bounds
@@ -62,6 +64,7 @@ from pipeline.regrasp.task_graphs import TaskPose, rest_failure
 from pipeline.report.scene import PlanView, SceneModel
 from pipeline.report.strips import keyframe_rows, strip_figure
 from pipeline.robot.collision_scene import TableSpec
+from pipeline.robot.robot import Robot
 from pipeline.vocab import ARM_NAMES, CONDITIONS, PLANNERS, START_IN_COLLISION
 
 log = logging.getLogger(__name__)
@@ -251,22 +254,22 @@ def run(cfg: Config) -> None:
     if row.motion is not None and row.motion.success:
         draw(cfg, inputs, solved, mesh, png, f"{cfg.robot.name}_{cfg.object.name}_{key}")
         print(f"wrote {png}")
-        export_timed(cfg, inputs, solved, *timed)
+        assert row.motion.outcome.motion is not None
+        traj = row.motion.outcome.motion.trajectory
+        assert traj is not None
+        export_timed(cfg, inputs.robot, traj, *timed)
     else:
         png.unlink(missing_ok=True)
 
 
 def export_timed(
-    cfg: Config, inputs: OnlineInputs, solved: Solved, json_path: Path, csv_path: Path
-) -> None:
-    """The validated trajectory timed (:mod:`pipeline.motion.timing`), checked by the validator
+    cfg: Config, robot: Robot, traj: Trajectory, json_path: Path, csv_path: Path
+) -> TimedTrajectory:
+    """A validated trajectory timed (:mod:`pipeline.motion.timing`), checked by the validator
     against the URDF's limits (:mod:`pipeline.motion.validator.dynamics`) and written as a
-    JointTrajectory-shaped JSON and a CSV; a timing the validator refuses is an error."""
-    row = solved.rows[0]
-    assert row.motion is not None and row.motion.outcome.motion is not None
-    traj = row.motion.outcome.motion.trajectory
-    assert traj is not None
-    robot, m = inputs.robot, cfg.motion
+    JointTrajectory-shaped JSON and a CSV; a timing the validator refuses is an error (nothing
+    written)."""
+    m = cfg.motion
     try:
         limits = robot_limits(robot, m.velocity_rad_s, m.acceleration_rad_s2, m.gripper_speed_m_s)
     except ValueError as exc:  # a limit of zero or less in the config
@@ -286,6 +289,7 @@ def export_timed(
         f"{m.timing_dt_s * 1e3:g} ms, within the URDF's velocity and "
         f"{m.acceleration_rad_s2:g} rad/s² limits); wrote {json_path} and {csv_path.name}"
     )
+    return timed
 
 
 def write_plan(cfg: Config, inputs: OnlineInputs, solved: Solved, out: Path) -> None:

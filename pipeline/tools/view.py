@@ -32,11 +32,15 @@ def _wxyz(T: np.ndarray) -> np.ndarray:
 
 
 def serve(view: PlanView, host: str, port: int, n_states: int = 200, fps: float = 15.0) -> Any:
-    """Start a viser server showing the plan; returns it (call ``.stop()`` to end)."""
+    """Start a viser server showing the plan; returns it (call ``.stop()`` to end). "play"
+    shows ``fps`` states a second, in real time when the view has its plan's times (else
+    ``n_states`` states in a pseudo-time)."""
     import viser
 
     server = viser.ViserServer(host=host, port=port, verbose=False)
-    st = states_along(view.robot, view.traj, n_states)
+    if view.duration_s:  # real time: fps states a second of the plan's execution
+        n_states = max(2, int(np.ceil(view.duration_s * fps)) + 1)
+    st = states_along(view.robot, view.traj, n_states, times=view.times)
     model: SceneModel = view.model
     traj = view.traj
     obj = model.object
@@ -99,7 +103,7 @@ def serve(view: PlanView, host: str, port: int, n_states: int = 200, fps: float 
 def run(cfg: Config) -> None:
     view = load_plan(cfg)
     p = cfg.render
-    server = serve(view, p.host, p.port)
+    server = serve(view, p.host, p.port, fps=p.fps)
     log.info("view: %s on http://%s:%d (Ctrl-C to stop)", view.label, p.host, p.port)
     try:
         if p.serve_s > 0:

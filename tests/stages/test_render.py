@@ -78,6 +78,14 @@ def test_render_writes_strip_and_gif(plan_data):
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 50  # drawn, not blank
     with Image.open(gif) as g:
         assert g.n_frames == 5
+        shown_ms = 0
+        for k in range(g.n_frames):
+            g.seek(k)
+            shown_ms += g.info["duration"]
+    # the GIF plays in real time: its frames last as long as the timed plan
+    view = load_plan(make_config(plan_data, SEL))
+    assert view.duration_s is not None and view.duration_s > 1.0
+    assert shown_ms == pytest.approx(1000.0 * view.duration_s, abs=5 * 10)  # GIF: 10 ms steps
     assert (plan_data / "reports" / "timings" / "render" / "nextage" / "ttube.json").exists()
     assert cfg.render.task_id == 0
 
@@ -99,7 +107,7 @@ def test_render_names_the_plans_it_has(plan_data):
         f"paths.reports={plan_data}/reports",
     )
     assert r.returncode != 0
-    assert "no trajectory for task 99" in r.stderr and "0/auto/any" in r.stderr
+    assert "no validated trajectory for task 99" in r.stderr and "0/auto/any" in r.stderr
 
 
 def _free_port() -> int:

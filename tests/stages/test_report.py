@@ -7,15 +7,17 @@ import json
 import polars as pl
 import pytest
 
+from pipeline import catalog
 from pipeline.errors import InputError
 from pipeline.report import tables
-from tests.conftest import ensure_queries, run_stage
+from tests.conftest import SMOKE, ensure_queries, make_config, run_stage
 
 FILES = [
     "time_cost.md",
     "time_cost.csv",
     "time_cost.json",
     "success.md",
+    "execution.md",
     "metrics.json",
     "figures/success.png",
     "figures/online_time.png",
@@ -29,6 +31,8 @@ DATASET = ["dataset.robots=[nextage,hrp2kai]", "dataset.objects=[ttube,drill]"]
 def report(smoke_data):
     tmp, _ = smoke_data
     ensure_queries(tmp)
+    if not catalog.path(make_config(tmp, SMOKE), "execution").is_file():
+        run_stage(tmp, "execution", SMOKE)
     cfg = run_stage(tmp, "report", ["scale=smoke", *DATASET])
     return cfg, tmp / "reports"
 
@@ -102,6 +106,29 @@ def test_metrics(report):
     t = json.loads((reports / "time_cost.json").read_text())
     assert t["median_online_s"] > 0 and t["median_search_s"] >= 0 and t["untimed"] == []
     assert m["available"] == ["nextage/ttube"] and "hrp2kai/ttube" in m["missing"]
+
+
+def test_execution_times_trace_to_the_execution_table(report, smoke_data):
+    """Table I's exec. columns and execution.md's cells are the medians of the passed timings."""
+    _, reports = report
+    tmp, _ = smoke_data
+    ex = catalog.read(make_config(tmp, SMOKE), "execution")
+    auto = ex.filter((pl.col("planner") == "auto") & pl.col("timing_ok"))["duration_s"]
+    csv = pl.read_csv(reports / "time_cost.csv")
+    ours = csv.filter((pl.col("source") == "ours") & (pl.col("object") == "ttube"))
+    assert ours["exec_median_s"][0] == pytest.approx(auto.median(), abs=1e-4)
+    md = (reports / "execution.md").read_text()
+    assert "Timings the validator refused: 0." in md
+    assert "Not available (no `execution` tables): nextage/drill" in md
+    for planner, title in tables.PLANNER_TITLES.items():
+        d = ex.filter((pl.col("planner") == planner) & (pl.col("condition") == "ir-gr"))
+        line = next(ln for ln in md.splitlines() if ln.startswith(f"| nextage | {title} |"))
+        cell = line.split("|")[3].strip()
+        assert cell == f"{d['duration_s'].median():.1f} / " + cell.split(" / ")[1]
+        assert cell.endswith(f"({d.height})")
+    m = json.loads((reports / "metrics.json").read_text())
+    assert m["execution_refused"] == 0
+    assert m["execution_median_s"]["auto"] == pytest.approx(auto.median(), abs=1e-3)
 
 
 def test_no_results_is_one_clear_error(tmp_path):
