@@ -486,6 +486,7 @@ stages:
       - pipeline/vocab.py
       params:
       - conf/stage/queries.yaml:
+      - conf/stage/search.yaml:
       - conf/stage/graph.yaml:
       - conf/stage/ikcd.yaml:
       - conf/motion/default.yaml:

@@ -15,6 +15,7 @@ defaults:
   - stage@handover: handover
   - stage@graph: graph
   - stage@queries: queries
+  - stage@search: search  # the graph search's cost (plan, queries)
   - stage@execution: execution
   - stage@export: export
   - stage@report: report

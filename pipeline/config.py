@@ -368,6 +368,17 @@ class QueriesStageConfig:
 
 
 @dataclass
+class SearchConfig:
+    """The graph search's cost (``plan``, ``queries``): ``regrasps`` (the paper's: fewest
+    regrasps + hand-overs) or ``time`` (each kind of step by its estimated execution time)."""
+
+    name: str = MISSING  # the section
+    cost: str = MISSING  # regrasps | time
+    regrasp_s: float = MISSING  # a table regrasp's execution time (s), cost=time
+    handover_s: float = MISSING  # a hand-over's execution time (s), cost=time
+
+
+@dataclass
 class ExecutionStageConfig:
     """The ``execution`` stage: the validated trajectories timed (``motion.*`` limits)."""
 
@@ -436,6 +447,7 @@ class Config:
     handover: HandoverStageConfig = field(default_factory=HandoverStageConfig)
     graph: GraphStageConfig = field(default_factory=GraphStageConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
+    search: SearchConfig = field(default_factory=SearchConfig)
     queries: QueriesStageConfig = field(default_factory=QueriesStageConfig)
     execution: ExecutionStageConfig = field(default_factory=ExecutionStageConfig)
     export: ExportStageConfig = field(default_factory=ExportStageConfig)

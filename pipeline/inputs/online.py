@@ -24,7 +24,7 @@ from pipeline.inputs.scene import Scene, load_scene, robot_in_scene
 from pipeline.memory import MEMORY_FIX, check_memory
 from pipeline.motion.replanning import ArmGrips, GripIndex
 from pipeline.online.cell import Cell
-from pipeline.regrasp.kinds import EdgeKind, Grips, HandoverPairs, NodeKind
+from pipeline.regrasp.kinds import EdgeKind, Grips, HandoverPairs, NodeKind, time_costs
 from pipeline.regrasp.search import build_search_graphs
 from pipeline.regrasp.search_graph import SearchGraph
 from pipeline.regrasp.task_graphs import ObjectGrasps, TaskPose, partial_graph
@@ -160,18 +160,38 @@ def load_search_graphs(cfg: Config) -> dict[str, SearchGraph]:
             f"{d}: the graph was built with graph.allow_cross_arm_table_regrasp={cross}; "
             "rerun stage=graph with the new value"
         )
-    graphs = search_graphs_from_tables(nodes, hand, int(meta["n_grasps"]), cross)
+    kind_cost = search_kind_cost(cfg)
+    graphs = search_graphs_from_tables(nodes, hand, int(meta["n_grasps"]), cross, kind_cost)
     auto = graphs["auto"].graph
     if (auto.n_nodes, auto.n_edges) != (nodes.height, n_edges):
         raise TableError(f"{d}: nodes/edges do not rebuild to the same graph; rerun stage=graph")
     return graphs
 
 
+def search_kind_cost(cfg: Config) -> tuple[float, float, float, float] | None:
+    """The edge kinds' costs of ``search.cost`` (None: ``regrasps``, the paper's)."""
+    s = cfg.search
+    if s.cost == "regrasps":
+        return None
+    if s.cost != "time":
+        raise ConfigError(f"search.cost={s.cost!r}: the costs are regrasps (the paper's) or time")
+    try:
+        return time_costs(s.regrasp_s, s.handover_s)
+    except ValueError as exc:
+        fix = "(search.regrasp_s, search.handover_s)"
+        raise ConfigError(f"search.cost=time: {exc} {fix}") from None
+
+
 def search_graphs_from_tables(
-    nodes: pl.DataFrame, edges: pl.DataFrame, n_grasps: int, cross_arm: bool
+    nodes: pl.DataFrame,
+    edges: pl.DataFrame,
+    n_grasps: int,
+    cross_arm: bool,
+    kind_cost: tuple[float, float, float, float] | None = None,
 ) -> dict[str, SearchGraph]:
     """Rebuild every planner's search graph from a ``nodes`` and an ``edges`` table (its
-    hand-over rows suffice: ``src`` and ``dst`` of kind HANDOVER)."""
+    hand-over rows suffice: ``src`` and ``dst`` of kind HANDOVER); ``kind_cost``: the edge
+    kinds' costs (:func:`search_kind_cost`; None: the paper's)."""
     kind = nodes["kind"].to_numpy()
     arm = nodes["arm"].to_numpy().astype(np.int64)
     pose, hid = nodes["pose_id"].to_numpy(), nodes["handover_id"].to_numpy()
@@ -194,6 +214,7 @@ def search_graphs_from_tables(
         pairs,
         allow_cross_arm_table_regrasp=cross_arm,
         n_grasps=n_grasps,
+        kind_cost=kind_cost,
     )
 
 

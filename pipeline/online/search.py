@@ -148,11 +148,15 @@ def _counts(c: dict[str, int]) -> str:
     return ", ".join(f"{v} {k}" for k, v in sorted(c.items(), key=lambda kv: -kv[1])) or "none"
 
 
-def count_paths(search_graph: SearchGraph, query: Query, condition: str | None = None) -> int:
+def count_paths(
+    search_graph: SearchGraph, query: Query, condition: str | None = None
+) -> int | None:
     """Alternatives of equal quality: the (initial grasp, goal grasp) pairs joined by a path with
-    the fewest regrasps + hand-overs (the paper's ``# paths`` column, our definition). 0 if none.
-    """
+    the fewest regrasps + hand-overs (the paper's ``# paths`` column, our definition). 0 if none;
+    None when the graph's costs are not counts (``search.cost=time``)."""
     graph = search_graph.graph
+    if not graph.config.counts:
+        return None
     arms = condition_arms(condition, graph)
     if arms is None:
         return 0

@@ -96,7 +96,7 @@ class Solved:
     goal: PartialGraph
     rows: list[Row]
     timed_plan: TaskPlan
-    n_paths: int
+    n_paths: int | None  # None: the search's costs are not counts (search.cost=time)
     stratum: int | None
 
     @property

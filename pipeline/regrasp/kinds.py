@@ -59,6 +59,22 @@ QUERY_EDGE_KIND = np.array(
 REST_KINDS = (NodeKind.REST, NodeKind.REST_INIT, NodeKind.REST_GOAL)
 
 
+COST_STEP = 0.05  # edge kind costs are multiples of it (GraphConfig.tie_scale)
+
+
+def time_costs(regrasp_s: float, handover_s: float) -> tuple[float, float, float, float]:
+    """Edge kind costs by estimated execution time, in units of a table regrasp's time
+    (``regrasp_s``): a table regrasp still costs 1 (0.5 to put the object down, 0.5 to pick it
+    up again), a hand-over ``handover_s / regrasp_s`` rounded to a multiple of COST_STEP (at
+    least one)."""
+    if not (regrasp_s > 0 and handover_s > 0):
+        raise ValueError(
+            f"regrasp_s = {regrasp_s}, handover_s = {handover_s}: execution times must be > 0"
+        )
+    h = max(1, round(float(handover_s) / float(regrasp_s) / COST_STEP))
+    return (0.5, 0.0, round(h * COST_STEP, 10), 0.0)
+
+
 @dataclass(frozen=True)
 class Grips:
     """Feasible grips (rows of ``ikcd`` or ``handover_grasps`` with status ok).
@@ -150,14 +166,49 @@ class GraphConfig:
     allow_cross_arm_table_regrasp: bool = False
     min_tie: float = 0.01
     travel_scale: float | None = None
+    # the base cost of each edge kind (TABLE, TRANSFER, HANDOVER, DIRECT): BASE_COST, one per
+    # regrasp or hand-over (the paper's); :func:`time_costs` weighs them by execution time
+    kind_cost: tuple[float, float, float, float] = (0.5, 0.0, 1.0, 0.0)
 
     def __post_init__(self) -> None:
+        c = self.kind_cost
+        steps = np.asarray(c, dtype=np.float64) / COST_STEP
+        if (
+            len(c) != 4
+            or not np.all(np.isfinite(steps))
+            or min(c) < 0
+            or c[0] <= 0
+            or c[2] <= 0
+            or np.abs(steps - np.round(steps)).max() > 1e-9
+        ):
+            raise ValueError(
+                f"kind_cost {tuple(c)}: four costs >= 0 (TABLE, TRANSFER, HANDOVER, DIRECT), "
+                f"multiples of {COST_STEP}, a table regrasp's and a hand-over's > 0"
+            )
         if self.planner not in PLANNERS:
             raise ValueError(f"unknown planner '{self.planner}'; planners are: {PLANNERS}")
         if self.single_arm not in ARMS:
             raise ValueError(f"single_arm must be 0 (right) or 1 (left), got {self.single_arm}")
         if not 0.0 < self.min_tie <= 1.0:
             raise ValueError(f"min_tie must be in (0, 1], got {self.min_tie}")
+
+    @property
+    def base_cost(self) -> FloatArray:
+        """(4,) the base cost of each :class:`EdgeKind`."""
+        return np.asarray(self.kind_cost, dtype=np.float64)
+
+    @property
+    def tie_scale(self) -> float:
+        """The tie-breaks' scale: 1 with the default costs (their sum stays below 1/2, a count
+        apart); ``2 COST_STEP`` otherwise, so that it stays below ``COST_STEP``, the least
+        difference of two paths' base costs, and ties still never change the best base cost."""
+        return 1.0 if self.counts else 2.0 * COST_STEP
+
+    @property
+    def counts(self) -> bool:
+        """Whether a path's cost counts its regrasps + hand-overs (the default costs), so that
+        ``floor(path_cost)`` is that count (:mod:`pipeline.regrasp.super_graph`)."""
+        return tuple(self.kind_cost) == tuple(BASE_COST.tolist())
 
     @property
     def arms(self) -> tuple[int, ...]:

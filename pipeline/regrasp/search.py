@@ -41,7 +41,6 @@ from pipeline.regrasp.search_graph import LIMIT, SearchGraph, contract
 from pipeline.regrasp.steps import Step, path_steps
 from pipeline.regrasp.super_graph import (
     ARMS,
-    BASE_COST,
     LEFT,
     REST_KINDS,
     RIGHT,
@@ -166,7 +165,7 @@ def query_edges(graph: SuperGraph, query: Query, partial_regrasp: bool | None = 
     eid = np.concatenate([p[0] for p in parts]).astype(np.int64)
     dist = np.concatenate([p[1] for p in parts])
     src, dst, kind = edge_endpoints(graph, eid)
-    cost = BASE_COST[kind] + normalised_tie(dist, graph)
+    cost = graph.config.base_cost[kind] + normalised_tie(dist, graph)
     return QueryEdges(eid, src, dst, kind, cost)
 
 
@@ -254,14 +253,17 @@ def build_search_graphs(
     pairs: HandoverPairs | None = None,
     allow_cross_arm_table_regrasp: bool = False,
     n_grasps: int | None = None,
+    kind_cost: tuple[float, float, float, float] | None = None,
 ) -> dict[str, SearchGraph]:
-    """Search graphs of all planners: ``single-right``, ``single-left``, ``dual``, ``auto``."""
+    """Search graphs of all planners: ``single-right``, ``single-left``, ``dual``, ``auto``
+    (``kind_cost``: the edge kinds' costs, :attr:`GraphConfig.kind_cost`; None: the paper's)."""
     cross = allow_cross_arm_table_regrasp
+    c = {} if kind_cost is None else {"kind_cost": tuple(kind_cost)}
     configs = {
-        "single-right": GraphConfig("single", RIGHT, cross),
-        "single-left": GraphConfig("single", LEFT, cross),
-        "dual": GraphConfig("dual", allow_cross_arm_table_regrasp=cross),
-        "auto": GraphConfig("auto", allow_cross_arm_table_regrasp=cross),
+        "single-right": GraphConfig("single", RIGHT, cross, **c),  # type: ignore[arg-type]
+        "single-left": GraphConfig("single", LEFT, cross, **c),  # type: ignore[arg-type]
+        "dual": GraphConfig("dual", allow_cross_arm_table_regrasp=cross, **c),  # type: ignore[arg-type]
+        "auto": GraphConfig("auto", allow_cross_arm_table_regrasp=cross, **c),  # type: ignore[arg-type]
     }
     # dual and auto clean the same inputs (their pair lookup is most of a build): once, kept
     # until the last planner that uses them is built

@@ -61,6 +61,12 @@ search graph (:mod:`pipeline.regrasp.search_graph`) has at most ``N + M`` nodes 
 at most three compact ties, so there ``tie < 3 w (N + M) = 1/2``. Any path of count ``>= c* + 1``
 costs ``>= c* + 1 > c* + 1/2 > cost(P)``: the optimum has count ``c*`` and
 ``count == floor(path_cost)``.
+
+Other base costs (:attr:`GraphConfig.kind_cost`, ``search.cost=time``: a hand-over weighed by its
+execution time against a table regrasp's) are multiples of ``COST_STEP``, so two paths' base
+costs differ by 0 or at least ``COST_STEP``; the ties are then scaled by ``2 COST_STEP``
+(:attr:`GraphConfig.tie_scale`), stay below ``COST_STEP`` by the same argument, and never change
+the best base cost either (the count is then the path's own, not ``floor(path_cost)``).
 """
 
 from __future__ import annotations
@@ -397,7 +403,7 @@ def build_from_prepared(prepared: Prepared, config: GraphConfig) -> SuperGraph:
     dist, hold_q = _travel(table, handover, hold_inv, nd)
     dist = dist[nt - nte :]  # grip edges; a hand-over moves no arm (its travel is NaN: 0)
     scale = config.travel_scale or float(np.nanmax(dist, initial=0.0)) or 1.0
-    weight = tie_weight(hub0 + nr + nd, 4 * g + 4)
+    weight = tie_weight(hub0 + nr + nd, 4 * g + 4) * config.tie_scale
     tie = np.empty(n_edges)
     tie[: len(dist)] = _tie(dist, scale, weight, config.min_tie)
     tie[len(dist) :] = _tie(np.full(1, np.nan), scale, weight, config.min_tie)
@@ -415,7 +421,7 @@ def build_from_prepared(prepared: Prepared, config: GraphConfig) -> SuperGraph:
         edge_src=src,
         edge_dst=dst,
         edge_kind=kind,
-        edge_base=BASE_COST[kind],
+        edge_base=config.base_cost[kind],
         edge_tie=tie,
         hold_of=hold_of,
         hold_q=hold_q,

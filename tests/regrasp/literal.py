@@ -49,9 +49,11 @@ def literal_graph(
     partial_regrasp: bool | None = None,
     blocked: frozenset[int] = frozenset(),
     opening: Sequence[float] = (),
+    handover_weight: float = 1.0,
 ) -> nx.Graph:
     """``blocked``: table poses where the object touches the robot at rest; there a transit
-    clique joins only the grips of one arm with one opening (``opening`` by grasp)."""
+    clique joins only the grips of one arm with one opening (``opening`` by grasp).
+    ``handover_weight``: a hand-over edge's weight (a transit clique's is 1)."""
     if partial_regrasp is None:
         partial_regrasp = planner != "dual"
     arms = {single_arm} if planner == "single" else {0, 1}
@@ -106,7 +108,7 @@ def literal_graph(
     ):
         left, right = ("h", 1, h, gl), ("h", 0, h, gr)
         if left in graph and right in graph:
-            graph.add_edge(left, right, weight=1.0)
+            graph.add_edge(left, right, weight=handover_weight)
     return graph
 
 
