@@ -12,7 +12,7 @@ every ``motion.timing_dt_s``), has the validator check the timing and writes
 ``trajectory_msgs/JointTrajectory``: ``joint_names`` and ``points`` with ``positions``,
 ``velocities``, ``accelerations``, ``time_from_start``; each point also has its jaw widths and
 its segment's kind) and ``.csv`` (the same samples, one row each). A plan that is not there is
-one ``error:`` line naming the plans that are, and exit 2.
+one ``error:`` line naming the plans that are, and exit 1.
 """
 
 from __future__ import annotations

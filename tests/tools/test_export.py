@@ -1,6 +1,6 @@
 """The export tool: one validated plan of queries as a JointTrajectory-shaped JSON and a CSV
 with monotonic times, the same time law as the execution stage's table; a plan that is not
-there is one line naming the ones that are, exit 2."""
+there is one line naming the ones that are, exit 1."""
 
 from __future__ import annotations
 
@@ -49,10 +49,10 @@ def test_export_writes_a_joint_trajectory_of_the_plan(queries):
     assert "timed: " in r.stdout and "s to execute" in r.stdout
 
 
-def test_a_plan_that_is_not_there_is_one_line_exit_2(queries):
+def test_a_plan_that_is_not_there_is_one_line_and_fails(queries):
     tmp, _ = queries
     r = run_cli("stage=export", *SMOKE, "export.task_id=99999", tmp_path=tmp)
-    assert r.returncode == 2
+    assert r.returncode == 1  # an InputError: the data has no such plan
     err = [ln for ln in r.stderr.splitlines() if ln.strip()]
     assert len(err) == 1 and err[0].startswith("error: ") and "no validated trajectory" in err[0]
     assert "export.task_id" in err[0]
