@@ -29,10 +29,10 @@ from pipeline.errors import ConfigError, RobotModelError
 from pipeline.robot.cell import CellPart, compose, continuous_as_revolute, drop_collisions
 from pipeline.robot.collision_scene import TableSpec, mounted_gripper_link
 from pipeline.robot.gripper import Gripper, flange_T_tcp, rpy_to_matrix
-from pipeline.robot.hand import hand_gripper
+from pipeline.robot.hand import box_exemptions, hand_base_links, hand_gripper
 from pipeline.robot.meshes import resolve, search_dirs, with_resolved_meshes
 from pipeline.robot.model import ArmSpec, build_robot_model, collision_geometry, parse_urdf
-from pipeline.robot.pairs import parse_pairs
+from pipeline.robot.pairs import parse_pairs, srdf_pairs
 from pipeline.robot.robot import Box3, Robot
 
 log = logging.getLogger(__name__)
@@ -84,7 +84,7 @@ def build_from_config(robot: dict, gripper: dict, n_threads: int = 1) -> Robot:
         )
     g = Gripper.from_config(GripperConfig(**gripper))
     hands = own_hands(robot, gripper.get("clearance_m", GripperConfig.clearance_m))
-    for arm_name, (fields_, _) in hands.items():
+    for arm_name, (fields_, *_) in hands.items():
         if not same_gripper(fields_, gripper):
             raise ConfigError(
                 f"robot '{name}': arms.{arm_name}.hand is the robot's own hand, but the gripper "
@@ -92,7 +92,7 @@ def build_from_config(robot: dict, gripper: dict, n_threads: int = 1) -> Robot:
                 f"robot={name}` (it writes conf/gripper/{name}_hand.yaml) and select it: "
                 f"defaults: [override /gripper@_global_.gripper: {name}_hand]"
             )
-    fingers = sorted({link for _, links in hands.values() for link in links})
+    fingers = sorted({link for _, links, _ in hands.values() for link in links})
     desc = read_description(robot, extra_drops=fingers)
     mounted = {}
     specs = []
@@ -124,6 +124,11 @@ def build_from_config(robot: dict, gripper: dict, n_threads: int = 1) -> Robot:
     )
     if robot.get("disabled_pairs"):
         model.disabled = _read_pairs(description_path(robot, robot["disabled_pairs"]), model, desc)
+    if hands:
+        maker = _maker_pairs(robot, desc)
+        model.gripper_exempt = {
+            a: box_exemptions(palm, links, maker) for a, (_, links, palm) in hands.items()
+        }
     table = _table(name, robot["table"])
     box = _box(name, robot["handover_box"])
     out = Robot(model, mounted, table, box, n_threads=n_threads)
@@ -131,6 +136,7 @@ def build_from_config(robot: dict, gripper: dict, n_threads: int = 1) -> Robot:
     out.package_dirs = (*desc.dirs, desc.urdf_dir, desc.urdf_dir.parent)
     out.dropped_links = desc.dropped
     out.srdf_sources = srdf_sources(robot)  # the maker's collision statement, for the validator
+    out.hand_fingers = {a: tuple(arms[a]["hand"]["finger_joints"]) for a in hands}
     hits = out.scene.table_body_overlap()
     if hits:
         raise ConfigError(
@@ -186,16 +192,18 @@ def _urdf_names(robot: dict) -> list[str]:
     return [robot["urdf"]]
 
 
-def own_hands(robot: dict, clearance_m: float) -> dict[str, tuple[dict, list[str]]]:
+def own_hands(robot: dict, clearance_m: float) -> dict[str, tuple[dict, list[str], list[str]]]:
     """Per arm with ``arms.<arm>.hand``: the gripper fields of the robot's own hand
-    (:func:`pipeline.robot.hand.hand_gripper`) and the finger links (the finger joints'
-    subtrees), whose collision geometry the gripper's boxes replace."""
+    (:func:`pipeline.robot.hand.hand_gripper`), the finger links (the finger joints'
+    subtrees), whose collision geometry the gripper's boxes replace, and the hand's base links
+    with collision geometry (the flange and the links fixed to it), which its palm box models."""
     todo = {a: arm for a, arm in robot["arms"].items() if arm.get("hand")}
     if not todo:
         return {}
     desc = read_description(robot)
     model, root = parse_urdf(desc.xml, desc.where)
     geom = collision_geometry(model, desc.xml, root, desc.where, desc.urdf_dir, desc.dirs, "hull")
+    shaped = {model.frames[g.parentFrame].name for g in geom.geometryObjects}
     out = {}
     for a, arm in todo.items():
         joints = list(arm["hand"].get("finger_joints") or [])
@@ -212,7 +220,8 @@ def own_hands(robot: dict, clearance_m: float) -> dict[str, tuple[dict, list[str
         for j in joints:
             sub = set(model.subtrees[model.getJointId(j)]) if model.existJointName(j) else set()
             links |= {f.name for f in model.frames if f.parentJoint in sub and f.type == pin.BODY}
-        out[a] = (fields_, sorted(links))
+        palm = set(hand_base_links(model, arm["flange"])) - links
+        out[a] = (fields_, sorted(links), sorted(palm & shaped))
     return out
 
 
@@ -328,6 +337,17 @@ def full_geometry(robot: dict) -> tuple[pin.Model, pin.GeometryModel, str, Path]
     mode = (robot.get("collision") or {}).get("mesh_mode", "hull")
     geom = collision_geometry(model, desc.xml, root, desc.where, desc.urdf_dir, desc.dirs, mode)
     return model, geom, desc.xml, desc.path
+
+
+def _maker_pairs(robot: dict, desc: Description) -> set[frozenset[str]]:
+    """The link pairs the robot maker's SRDFs disable (robot.srdf, each cell part's)."""
+    import xml.etree.ElementTree as ET
+
+    links = {link.get("name", "") for link in ET.fromstring(desc.xml).findall("link")}
+    out: set[frozenset[str]] = set()
+    for path, prefix in srdf_sources(robot):
+        out |= {frozenset(p[:2]) for p in srdf_pairs(Path(path).read_text(), links, path, prefix)}
+    return out
 
 
 def _read_pairs(path: Path, model, desc: Description) -> set[frozenset[str]]:

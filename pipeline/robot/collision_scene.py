@@ -74,6 +74,7 @@ class _Geom:
     owner: str  # "body", an arm name, "table" or "object"
     link: str  # link name (gripper shapes: mounted_gripper_link, "<arm>_gripper")
     body: int  # joint id of the moving body in the robot model (0: fixed)
+    exempt: frozenset[str] = frozenset()  # a robot hand's box: links it is never checked against
 
 
 def mounted_gripper_link(arm: str, robot_links: set[str]) -> str:
@@ -223,7 +224,8 @@ class SceneGeometry:
                 else:
                     go = pin.GeometryObject(gname, joint, _se3(joint_T_tcp @ T0), box)
                 self._gripper_geoms.add(len(self.info))
-                self._add(go, _Geom(gname, arm_name, link, joint))
+                exempt = rm.gripper_exempt.get(arm_name, {}).get(name, frozenset())
+                self._add(go, _Geom(gname, arm_name, link, joint, exempt))
 
     def _add_object_joints(self) -> None:
         rm = self.robot
@@ -244,6 +246,8 @@ class SceneGeometry:
         if a.body == b.body:
             return False
         if frozenset((a.link, b.link)) in self.robot.disabled:
+            return False
+        if b.link in a.exempt or a.link in b.exempt:  # the maker's word on the hand's links
             return False
         return not self._adjacent(a.body, b.body)
 

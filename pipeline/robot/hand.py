@@ -67,6 +67,7 @@ import numpy as np
 import pinocchio as pin
 
 from pipeline.errors import ConfigError
+from pipeline.robot.gripper import SHAPE_NAMES
 
 TIP_FRACTION = 0.4  # of the finger's length, from its tip: where it can touch an object
 CONTACT_TOL_M = 0.002  # a point this close to the inner face is part of the pad
@@ -269,6 +270,34 @@ def _valid(kind: str, names: list[str], wrong: str) -> str:
         return f"{kind} are: {', '.join(names) or '(none)'}"
     close = difflib.get_close_matches(wrong, names, n=6, cutoff=0.3) or names[:6]
     return f"{len(names)} {kind}, e.g. {', '.join(close)}"
+
+
+def hand_base_links(model: pin.Model, flange: str) -> list[str]:
+    """The links of a hand's base: the flange link and the links fixed to it (no moving joint
+    in between), whose collision geometry the palm box covers."""
+    hand = _hand_frames(model, _link(model, flange, flange))
+    return sorted({model.frames[f].name for f in hand if model.frames[f].type == pin.BODY})
+
+
+def box_exemptions(
+    palm_links: Sequence[str], finger_links: Sequence[str], disabled: set[frozenset[str]]
+) -> dict[str, frozenset[str]]:
+    """Per box of a hand's box model (:data:`~pipeline.robot.gripper.SHAPE_NAMES`), the robot
+    links it is not checked against: those that ``disabled`` (the maker's SRDF pairs) exempts
+    from every link the box stands for, the palm for the hand's base links, the fingers and
+    pads for the finger links. The boxes model those links; the maker's word on them holds for
+    their model (Panda's SRDF disables its hand against link 5, which the palm box always
+    nears), and a link the maker pairs with only some of them stays checked."""
+    links = {n for p in disabled for n in p}
+    out = {}
+    for shape in SHAPE_NAMES:
+        stands = palm_links if shape == "palm" else finger_links
+        out[shape] = frozenset(
+            n
+            for n in links - set(stands)
+            if stands and all(frozenset((s, n)) in disabled for s in stands)
+        )
+    return out
 
 
 def _hand_frames(model: pin.Model, flange_id: int) -> set[int]:

@@ -73,6 +73,9 @@ class RobotModel:
     q_home: np.ndarray  # (nq,) rad
     locked: dict[str, float]  # every locked joint and its value, rad
     disabled: set[frozenset[str]] = field(default_factory=set)  # link pairs never checked
+    # arm -> gripper box (palm, finger_left, ...) -> robot links it is never checked against: a
+    # robot's own hand, whose boxes stand for links the maker's SRDF exempts (inputs.robot)
+    gripper_exempt: dict[str, dict[str, frozenset[str]]] = field(default_factory=dict)
 
     @property
     def nq(self) -> int:

@@ -60,6 +60,8 @@ class Robot:
         self.dropped_links: tuple[str, ...] = ()  # links without collision (robot.drop_links)
         # the robot maker's SRDFs and the link-name prefix of each (robot.srdf, cell parts)
         self.srdf_sources: tuple[tuple[str, str], ...] = ()
+        # arm -> the finger joints of the robot's own hand, where that hand is its gripper
+        self.hand_fingers: dict[str, tuple[str, ...]] = {}
         self._object_radius: dict[str, float] = {}
         self._levers: dict[str, np.ndarray] = {}
 
@@ -278,6 +280,7 @@ class Robot:
         )
         out.urdf_path, out.package_dirs = self.urdf_path, self.package_dirs
         out.dropped_links, out.srdf_sources = self.dropped_links, self.srdf_sources
+        out.hand_fingers = self.hand_fingers
         out._ik = self._ik
         return out
 

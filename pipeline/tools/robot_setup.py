@@ -106,8 +106,8 @@ def _write_hand(cfg: Config, robot: dict) -> dict | None:
             f"robot '{robot['name']}': arms.<arm>.hand is given for {', '.join(hands)} only; "
             "the planner mounts one gripper on both arms: give both arms their hand"
         )
-    (first, (fields_, _)), *rest = hands.items()
-    for arm, (other, _) in rest:
+    (first, (fields_, *_)), *rest = hands.items()
+    for arm, (other, *_) in rest:
         if not same_gripper(other, fields_):
             raise ConfigError(
                 f"robot '{robot['name']}': the {first} and {arm} hands differ; the planner "

@@ -20,6 +20,7 @@ from pipeline.motion.validator.model import CollisionModel
 from pipeline.motion.validator.urdf import maker_disabled
 from pipeline.robot.cell import CellPart, compose, drop_collisions
 from pipeline.robot.gripper import flange_T_tcp, rpy_to_matrix
+from pipeline.robot.hand import box_exemptions
 
 from .helpers import load, robot_config, robot_gripper
 
@@ -99,14 +100,55 @@ def test_mount_and_hand_are_one_clear_line_when_wrong() -> None:
         build_from_config(cfg, asdict(robot_gripper("dualpanda")))
 
 
+def _pair_names(names: list[str], pairs) -> set[frozenset[str]]:  # noqa: ANN001
+    return {frozenset((names[int(i)], names[int(j)])) for i, j in pairs}
+
+
+def test_own_hand_boxes_keep_the_makers_word_on_the_links_they_model() -> None:
+    """Panda's SRDF disables its hand against link 5 and its fingers against links 3, 4, 6, 7
+    (not 5): the boxes that model them are exempt from those links, in the planner and,
+    derived again from the SRDF, in the validator; everything else stays checked."""
+    robot = load("dualpanda")
+    sc = robot.scene
+    planner = _pair_names(
+        [g.name for g in sc.info], [p for c in ("self", "arm") for p in sc._pair_sets[c]]
+    )
+    cm = CollisionModel.for_robot(robot, np.random.default_rng(0).random((8, 3)))
+    validator = _pair_names([sh.name for sh in cm.shapes], cm.pairs)
+    for box, link, checked in (
+        ("palm", "link5", False),
+        ("palm", "link2", True),
+        ("finger_left", "link5", True),
+        ("finger_left", "link4", False),
+        ("pad_right", "link6", False),
+    ):
+        assert (frozenset((f"right_gripper_{box}", "r_panda_" + link + "_0")) in planner) == checked
+        vbox = {"palm": "palm", "finger_left": "finger+y", "pad_right": "pad-y"}[box]
+        got = frozenset((f"right_gripper/{vbox}", f"r_panda_{link}/0")) in validator
+        assert got == checked, (box, link)
+    # the other arm's links: the SRDF says nothing of them
+    assert frozenset(("right_gripper_palm", "l_panda_link5_0")) in planner
+    assert frozenset(("right_gripper/palm", "l_panda_link5/0")) in validator
+    assert load("nextage").model.gripper_exempt == {}  # a mounted gripper models no link
+
+
+def test_a_box_is_exempt_only_from_links_disabled_against_all_it_models() -> None:
+    disabled = {frozenset(p) for p in (("hand", "l5"), ("fa", "l4"), ("fb", "l4"), ("fa", "l6"))}
+    out = box_exemptions(["hand"], ["fa", "fb"], disabled)
+    assert out["palm"] == {"l5"}
+    assert out["finger_left"] == out["pad_right"] == {"l4"}  # l6: disabled against fa only
+    assert box_exemptions([], ["fa", "fb"], disabled)["palm"] == frozenset()
+
+
 def test_own_hand_is_the_committed_gripper_and_its_fingers_leave_collision() -> None:
     cfg = asdict(robot_config("dualpanda"))
     hands = own_hands(cfg, GripperConfig.clearance_m)
     committed = OmegaConf.to_container(OmegaConf.load(CONF_DIR / "gripper/dualpanda_hand.yaml"))
     assert isinstance(committed, dict)
-    for arm, (fields, fingers) in hands.items():
+    for arm, (fields, fingers, palm) in hands.items():
         assert same_gripper(fields, committed), f"rerun stage=robot_setup robot=dualpanda ({arm})"
         assert {f"{arm[0]}_panda_leftfinger", f"{arm[0]}_panda_rightfinger"} <= set(fingers)
+        assert palm == [f"{arm[0]}_panda_hand"]
     robot = load("dualpanda")
     assert not [n for n in robot.model.geom_link if "finger" in n]
     assert "r_panda_hand" in robot.model.geom_link  # the hand's own palm stays

@@ -11,7 +11,10 @@ or locked: every non-arm joint) form one rigid body; the table belongs to the ro
 are all pairs of shapes on different bodies, except bodies joined directly by an arm joint
 (parent / child), and except link pairs the robot maker's SRDF disables (``robot.srdf``, parsed
 here: the vendor's statement about its real meshes, which the convex hulls here overestimate; the
-planner's sampled ``disabled_pairs.txt`` is never read). The object is checked against every
+planner's sampled ``disabled_pairs.txt`` is never read). Where the gripper is the robot's own
+hand (its finger joints named in the config), each of its boxes stands for the hand's links
+(palm: the flange's; fingers and pads: the fingers'), and a link the SRDF disables against all
+of them is not checked against that box. The object is checked against every
 robot and gripper shape, the table and the obstacles (which of these count at a state is the
 walk's choice: :mod:`~pipeline.motion.validator.walk`).
 """
@@ -82,8 +85,9 @@ def model_fields(
         robot, shapes, object_vertices, object_faces
     )
     maker = maker_disabled(getattr(robot, "srdf_sources", ()))
+    exempt = _hand_exempt(robot, joints, link_shapes, flange_link, links, first, maker)
     pairs, cats = _pairs(
-        shapes, link_shapes, adjacent, maker, table_index, object_index, obstacle_T
+        shapes, link_shapes, adjacent, maker, exempt, table_index, object_index, obstacle_T
     )
     fields = dict(
         arm_names=tuple(robot.arm_names),
@@ -171,6 +175,49 @@ def _add_grippers(
     return flange_link, tcp, first
 
 
+def _hand_exempt(
+    robot: Robot,
+    joints: list[Joint],
+    link_shapes: list[LinkShape],
+    flange_link: dict[str, int],
+    links: list[str],
+    first: dict[str, int],
+    maker: set[frozenset[str]],
+) -> dict[int, set[str]]:
+    """Per gripper box of an arm whose gripper is the robot's own hand (``robot.hand_fingers``:
+    its finger joints), the links it is not checked against: those the maker's SRDF disables
+    against every link the box stands for (the palm: the flange link and the links fixed below
+    it, those with a shape; fingers and pads: the finger joints' subtrees, whose shapes the
+    description leaves out)."""
+    shaped = {ls.link for ls in link_shapes}
+    children: dict[str, list[Joint]] = {}
+    for j in joints:
+        children.setdefault(j.parent, []).append(j)
+
+    def below(link: str, fixed_only: bool) -> set[str]:
+        out, todo = {link}, [link]
+        while todo:
+            for j in children.get(todo.pop(), []):
+                if (j.kind == "fixed" or not fixed_only) and j.child not in out:
+                    out.add(j.child)
+                    todo.append(j.child)
+        return out
+
+    exempt: dict[int, set[str]] = {}
+    by_name = {j.name: j for j in joints}
+    for a, fingers in getattr(robot, "hand_fingers", {}).items():
+        finger = set().union(*(below(by_name[f].child, False) for f in fingers if f in by_name))
+        palm = below(links[flange_link[a]], True) - finger
+        named = {n for p in maker for n in p}
+        for k, name in enumerate(GRIPPER_SHAPES):
+            stands = palm & shaped if name == "palm" else finger
+            if stands:
+                exempt[first[a] + k] = {
+                    n for n in named - stands if all(frozenset((s, n)) in maker for s in stands)
+                }
+    return exempt
+
+
 def _add_table(robot: Robot, shapes: list[Shape], body: list[int]) -> int:
     """Appends the table box to ``shapes`` (on the root body); its index, -1 without a table."""
     if robot.table is None:
@@ -210,6 +257,7 @@ def _pairs(
     link_shapes: list[LinkShape],
     adjacent: set[frozenset[int]],
     maker: set[frozenset[str]],
+    exempt: dict[int, set[str]],
     table_index: int,
     object_index: int,
     obstacle_T: dict[int, np.ndarray],
@@ -228,6 +276,8 @@ def _pairs(
                 continue
             if i2 < len(shape_link) and frozenset((shape_link[i], shape_link[i2])) in maker:
                 continue  # the robot maker's SRDF: these links never touch
+            if i < len(shape_link) and shape_link[i] in exempt.get(i2, ()):
+                continue  # ... nor the hand's links that this gripper box models
             arms = {sa.owner, sb.owner} - {BODY_OWNER}
             pairs.append((i, i2))
             cats.append(ARM if len(arms) == 2 else SELF)
