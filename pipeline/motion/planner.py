@@ -19,6 +19,7 @@ Deterministic for a seed: each segment reseeds OMPL's RNG and a numpy generator 
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
@@ -133,24 +134,38 @@ class SegmentChecker:
 
     def first_bad(self, x: np.ndarray, skip: np.ndarray | None = None) -> tuple[int, str]:
         """The first colliding state of x (n, d), in order, and its category ((-1, 'ok'):
-        none), as :meth:`status` says: coal sees the states the proxy (or ``skip``) does not
-        prove free in growing chunks, and stops at the chunk of the first colliding one."""
+        none), as :meth:`status` says (``skip``: proven free already)."""
         x = np.asarray(x, dtype=np.float64).reshape(-1, len(self.idx))
+        rows = np.arange(len(x)) if skip is None else np.flatnonzero(~skip)
+        return self._first_bad(x, rows)
+
+    def all_free(self, x: np.ndarray) -> bool:
+        """Whether every state of x (n, d), the states of one motion, is collision-free; they
+        are taken in bisection order (:func:`bisection_order`), which meets an obstacle
+        across the motion sooner than walking it. Only the answer is used, so the order
+        changes the cost, never the result."""
+        x = np.asarray(x, dtype=np.float64).reshape(-1, len(self.idx))
+        return self._first_bad(x, bisection_order(len(x)))[0] < 0
+
+    def _first_bad(self, x: np.ndarray, rows: np.ndarray) -> tuple[int, str]:
+        """The first colliding state of x among ``rows``, in their order: the proxy walks the
+        rows until it has found a chunk of states it cannot prove free (8, then twice as many
+        each time), coal checks the chunk, and both stop at the first colliding state."""
         self.n_checked += len(x)
-        todo = np.ones(len(x), dtype=bool) if skip is None else ~skip
         px = self.proxy
-        if px is not None and todo.any():
-            todo[todo] = ~px.free(x[todo])
-        rows = np.flatnonzero(todo)
         lo, size = 0, 8
         while lo < len(rows):
-            r = rows[lo : lo + size]
-            self.n_exact += len(r)
-            st = self.robot.check(self.full(x[r]), **self.kw)
-            bad = np.flatnonzero(st != OK)
-            if len(bad):
-                return int(r[bad[0]]), str(st[bad[0]])
-            lo, size = lo + size, size * 2
+            if px is None:
+                r, lo = rows[lo : lo + size], lo + size
+            else:
+                r, lo = px.scan(x, rows, lo, size)
+            if len(r):
+                self.n_exact += len(r)
+                st = self.robot.check(self.full(x[r]), **self.kw)
+                bad = np.flatnonzero(st != OK)
+                if len(bad):
+                    return int(r[bad[0]]), str(st[bad[0]])
+            size *= 2
         return -1, OK
 
     def states(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -178,7 +193,7 @@ class SegmentChecker:
 
     def motion_ok(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether every state of the straight line a -> b (a excluded) is valid."""
-        return self.first_bad(self.states(a, b))[0] < 0
+        return self.all_free(self.states(a, b))
 
     def path_status(self, path: np.ndarray) -> str:
         """'ok' or the first collision category along a polyline (m, d), in one batch: the
@@ -197,6 +212,22 @@ class SegmentChecker:
                 [[False], *(certified(px, s, d) for s, d in zip(lines, step, strict=True))]
             )
         return self.first_bad(np.concatenate(parts), skip)[1]
+
+
+@functools.lru_cache(maxsize=1024)
+def bisection_order(n: int) -> np.ndarray:
+    """0..n-1 coarse to fine: the middle, then the middles of both halves, and so on (breadth
+    first); the same array for every call (read-only)."""
+    out, lo, hi = [], np.zeros(1, dtype=np.int64), np.full(1, n, dtype=np.int64)
+    while len(lo):
+        keep = lo < hi
+        lo, hi = lo[keep], hi[keep]
+        mid = (lo + hi) // 2
+        out.append(mid)
+        lo, hi = np.column_stack([lo, mid + 1]).ravel(), np.column_stack([mid, hi]).ravel()
+    order = np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
+    order.setflags(write=False)
+    return order
 
 
 @dataclass
@@ -368,7 +399,7 @@ def shortcut(
             continue
         p1, p2 = (_along(path, cum, i, s) for i, s in ((i1, s1), (i2, s2)))
         parts = [check.states(path[i1], p1), check.states(p1, p2), check.states(p2, path[i2 + 1])]
-        if check.first_bad(np.vstack(parts))[0] < 0:  # the cut motions are checked as new ones
+        if check.all_free(np.vstack(parts)):  # the cut motions are checked as new ones
             path = np.vstack([path[: i1 + 1], p1, p2, path[i2 + 1 :]])
     return path
 

@@ -126,6 +126,16 @@ class SegmentProxy:
         _batch(X, FREE_EPS_M, np.empty((len(X), 0)), out, self._args())
         return out
 
+    def scan(
+        self, x: np.ndarray, order: np.ndarray, start: int, want: int
+    ) -> tuple[np.ndarray, int]:
+        """The next (at most ``want``) states of x (n, d), taken in ``order`` from position
+        ``start`` on, that the proxy does not prove free, and the position after the last
+        state looked at: the proxy stops as soon as it has found ``want`` of them."""
+        found = np.empty(want, dtype=np.int64)
+        n, nxt = _scan(x, order, start, found, FREE_EPS_M, self._args())
+        return found[:n], int(nxt)
+
     def clearance(self, x: np.ndarray, fine_below_m: float) -> np.ndarray:
         """(n, pairs) lower bounds (m) of each pair's distance at states x (n, d): the sphere
         distance where the bounding spheres are closer than ``fine_below_m``, else theirs."""
@@ -548,6 +558,26 @@ def _batch(X, stop, out, res, G):  # noqa: ANN001, ANN202
     tmp, tmp2 = np.empty((4, 4)), np.empty((4, 4))
     for i in range(len(X)):
         res[i] = _state(X[i], stop, out[i], T, wc, wbc, placed, tmp, tmp2, G)
+
+
+@nb.njit(cache=True, nogil=True)
+def _scan(X, order, start, found, stop, G):  # noqa: ANN001, ANN202
+    """From position ``start`` of ``order``, the states of X not proven free into ``found``
+    until it is full; returns their count and the next position."""
+    K, ms_r, m_br = G[2], G[14], G[11]
+    T = np.empty((len(K), 4, 4))
+    wc = np.empty((len(ms_r), 3))
+    wbc = np.empty((len(m_br), 3))
+    placed = np.zeros(len(m_br), dtype=np.bool_)
+    tmp, tmp2, none = np.empty((4, 4)), np.empty((4, 4)), np.empty(0)
+    n, p = 0, start
+    while p < len(order) and n < len(found):
+        i = order[p]
+        p += 1
+        if not _state(X[i], stop, none, T, wc, wbc, placed, tmp, tmp2, G):
+            found[n] = i
+            n += 1
+    return n, p
 
 
 CERTIFY_STRIDE = 16  # states between the anchors whose clearance is computed

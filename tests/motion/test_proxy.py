@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from pipeline.motion.planner import SegmentChecker, plan_motion
+from pipeline.motion.planner import SegmentChecker, bisection_order, plan_motion
 from pipeline.motion.proxy import SegmentProxy, certified
 from pipeline.motion.segments import expand
 from pipeline.motion.spheres import shape_spheres
@@ -127,6 +127,35 @@ def test_plans_are_the_same_with_and_without_the_proxy() -> None:
         assert on.trajectory is not None and off.trajectory is not None
         assert np.array_equal(on.trajectory.q, off.trajectory.q)
         assert [r.planner for r in on.reports] == [r.planner for r in off.reports]
+
+
+def test_motion_checks_answer_the_same_in_any_order() -> None:
+    """``all_free`` (bisection order) and ``first_bad`` (in order) agree on every line, with
+    the proxy and without; ``first_bad`` names the same first colliding state either way."""
+    robot = _cluttered(scene()[0])
+    rng = np.random.default_rng(5)
+    n_free = n_bad = 0
+    for seg in _segments(scene()[0])[:8]:
+        on = SegmentChecker(robot, "block", seg, 0.02)
+        off = SegmentChecker(robot, "block", seg, 0.02, use_proxy=False)
+        for _ in range(6):
+            a = seg.q_start[on.idx]
+            b = np.clip(a + rng.normal(0.0, 0.6, len(a)), on.lower, on.upper)
+            s = on.states(a, b)
+            truth = bool(off.valid(s).all())
+            assert on.all_free(s) == off.all_free(s) == truth
+            assert on.first_bad(s) == off.first_bad(s)
+            assert (on.first_bad(s)[0] < 0) == truth
+            n_free, n_bad = n_free + truth, n_bad + (not truth)
+    assert n_free >= 5 and n_bad >= 5  # both kinds of lines were there
+
+
+@pytest.mark.parametrize("n", [1, 2, 7, 64, 1000])
+def test_bisection_order_is_a_permutation_middle_first(n: int) -> None:
+    order = bisection_order(n)
+    assert sorted(order.tolist()) == list(range(n))
+    if n >= 7:
+        assert abs(int(order[0]) - n // 2) <= n // 4  # a middle state first, not an end
 
 
 @pytest.mark.parametrize(
