@@ -217,29 +217,79 @@ def scene_blocked(
     clear: set[int],
 ) -> Transition:
     """The offline grips of a path that the scene's obstacles block, as a Transition that
-    removes them (empty: all clear). Checked lazily, only the grips a found path visits, in
-    batched calls (two per arm): each grip's stored pre-grasp and grasp configurations with the
-    object resting at its pose, and its lift (at a hand-over pose: its grasp) holding it,
-    against the obstacles. The start and goal grips come from G_i and G_g, computed in the
-    scene already. ``clear`` collects the grips that passed, so a replan does not check them
-    again."""
+    removes them (empty: all clear). Checked lazily, only the grips a found path visits, and,
+    where one of them is blocked, the same arm's other grips at that pose: an obstacle that
+    blocks one grip there often blocks its neighbours, and one batch for all of them costs less
+    than a replan for each (on nextage x ttube with 10 boxes, auto spent its 20 replans on one
+    pose's grips, one or two a replan). A grip's check (:func:`_scene_ok`) is the same whether
+    it is visited or a neighbour, so the grips removed are those the lazy check would remove
+    one replan at a time. The start and goal grips come from G_i and G_g, computed in the scene
+    already. ``clear`` collects the grips that passed, so a replan does not check them again."""
     g = graph.graph
     info = g.node_info(nodes)
     todo = [
-        k
+        int(n)
         for k, n in enumerate(np.asarray(nodes).tolist())
         if n < g.hub0 and n not in clear and info["kind"][k] in (NodeKind.GRIP, NodeKind.HGRIP)
     ]
     if not todo:
         return Transition()
+    ok = _scene_ok(robot, obj, graph, todo, grip_of)
+    bad = [n for n, good in zip(todo, ok, strict=True) if not good]
+    clear.update(n for n, good in zip(todo, ok, strict=True) if good)
+    if bad:
+        near = [n for n in _same_pose(graph, bad).tolist() if n not in clear and n not in bad]
+        ok = _scene_ok(robot, obj, graph, near, grip_of)
+        bad += [n for n, good in zip(near, ok, strict=True) if not good]
+        clear.update(n for n, good in zip(near, ok, strict=True) if good)
+    return Transition(removed=grip_edges(graph, np.asarray(sorted(bad)))) if bad else Transition()
+
+
+def _same_pose(graph: SearchGraph, nodes: list[int]) -> np.ndarray:
+    """Every grip node of the offline graph with the arm and pose (table or hand-over) of one
+    of ``nodes``, sorted."""
+    g = graph.graph
+    info = g.node_info(np.asarray(nodes, dtype=np.int64))
+    kind, arm = g.node_kind[: g.hub0], g.node_arm[: g.hub0]
+    out = []
+    groups = zip(
+        info["kind"].tolist(),
+        info["arm"].tolist(),
+        info["pose"].tolist(),
+        info["handover"].tolist(),
+        strict=True,
+    )
+    for k, a, pose, handover in sorted(set(groups)):
+        where = (
+            g.node_pose[: g.hub0] == pose
+            if k == NodeKind.GRIP
+            else g.node_handover[: g.hub0] == handover
+        )
+        out.append(np.flatnonzero((kind == k) & (arm == a) & where))
+    return np.unique(np.concatenate(out)) if out else np.zeros(0, dtype=np.int64)
+
+
+def _scene_ok(
+    robot: Robot,
+    obj: str,
+    graph: SearchGraph,
+    nodes: list[int],
+    grip_of: Callable[[str, int, str, int, int], Grip],
+) -> np.ndarray:
+    """(k,) bool: whether each grip node clears the scene's obstacles, in batched calls (two
+    per arm): its stored pre-grasp and grasp configurations with the object resting at its
+    pose, and its lift (at a hand-over pose: its grasp) holding it."""
+    ok = np.ones(len(nodes), dtype=bool)
+    if not nodes:
+        return ok
+    info = graph.graph.node_info(np.asarray(nodes, dtype=np.int64))
     grips = []
-    for k in todo:
+    for k in range(len(nodes)):
         arm = ARM_NAMES[int(info["arm"][k])]
         table = int(info["kind"][k]) == NodeKind.GRIP
         pose, handover = (int(info["pose"][k]), -1) if table else (-1, int(info["handover"][k]))
         at = "table" if table else "handover"
         grips.append((arm, grip_of(arm, int(info["grasp"][k]), at, pose, handover)))
-    ok = np.ones(len(grips), dtype=bool)
     cats = ("table_collision", "object_collision")
     for arm in robot.arm_names:  # per arm: one call at rest, one holding (<= 4 calls in all)
         mine = [i for i, (a, _) in enumerate(grips) if a == arm]
@@ -265,9 +315,7 @@ def scene_blocked(
             categories=cats,
         )
         ok[mine] &= st == "ok"
-    bad = [int(nodes[k]) for k, good in zip(todo, ok, strict=True) if not good]
-    clear.update(int(nodes[k]) for k, good in zip(todo, ok, strict=True) if good)
-    return Transition(removed=grip_edges(graph, np.asarray(bad))) if bad else Transition()
+    return ok
 
 
 def search_in_scene(

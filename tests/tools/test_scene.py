@@ -10,9 +10,15 @@ from pipeline.errors import ConfigError
 from pipeline.inputs.mesh import load_mesh_outputs
 from pipeline.inputs.online import grip_index, load_online
 from pipeline.inputs.scene import Scene, blocking_obstacle, robot_in_scene
-from pipeline.motion.replanning import grip_lookup, scene_blocked, search_in_scene
+from pipeline.motion.replanning import (
+    _scene_ok,
+    grip_lookup,
+    scene_blocked,
+    search_in_scene,
+)
 from pipeline.online.search import search_task as solve
 from pipeline.online.tasks import random_boxes
+from pipeline.regrasp.blacklist import grip_edges
 from pipeline.regrasp.task_graphs import TaskPose, partial_graph
 from pipeline.robot.obstacles import Obstacle, pose
 from tests.conftest import SMOKE, ensure_graph, make_config, run_cli
@@ -77,6 +83,38 @@ def test_plans_in_clutter_visit_no_grip_that_hits_a_box(base):
     assert res.success
     grip_of = grip_lookup(index, inp.obj, gi, gg)
     assert not scene_blocked(inp.robot, inp.obj.name, inp.graphs["auto"], res.nodes, grip_of, set())
+
+
+def test_a_blocked_grip_takes_the_blocked_grips_beside_it_and_no_other(base):
+    """A box beside a table pose blocks some of an arm's grips there: a path visiting one of
+    them loses all the blocked ones in one check (each by the check a visit would make), and
+    keeps the others, the other arm's and the other poses'."""
+    tmp, cfg, inp = base
+    graph, index = inp.graphs["auto"], grip_index(cfg, inp)
+    g = graph.graph
+    gi = partial_graph(inp.robot, inp.obj, TASK[0], inp.params)
+    gg = partial_graph(inp.robot, inp.obj, TASK[1], inp.params)
+    grip_of = grip_lookup(index, inp.obj, gi, gg)
+    arm, at = g.node_arm[: g.n_grip], g.node_pose[: g.n_grip]
+    p = int(np.bincount(at[arm == 0]).argmax())  # the right arm's most gripped table pose
+    mine = np.flatnonzero((arm == 0) & (at == p)).tolist()
+    xyz = index.pose_T[p][:3, 3]
+    assert inp.robot.table is not None
+    for dx, dy in ((0.0, 0.06), (0.0, -0.06), (0.06, 0.0), (-0.06, 0.0), (0.05, 0.05)):
+        T = pose((xyz[0] + dx, xyz[1] + dy, xyz[2]), (0, 0, 0))
+        box = Obstacle("post", "box", T, (0.02, 0.02, 0.3))
+        robot = robot_in_scene(inp.robot, Scene("post", inp.robot.table, (box,)))
+        robot.add_object(inp.obj.name, load_mesh_outputs(cfg, inp.obj.name).parts)
+        ok = _scene_ok(robot, inp.obj.name, graph, mine, grip_of)
+        if 0 < ok.sum() < len(ok):
+            break
+    else:
+        pytest.fail("no box position blocks some but not all of the pose's grips")
+    blocked = [n for n, good in zip(mine, ok, strict=True) if not good]
+    clear: set[int] = set()
+    out = scene_blocked(robot, inp.obj.name, graph, np.array([blocked[0]]), grip_of, clear)
+    assert set(out.removed) == set(grip_edges(graph, np.asarray(blocked)))
+    assert clear == {n for n, good in zip(mine, ok, strict=True) if good}
 
 
 def test_random_boxes_keep_clear_of_the_task_footprints():
