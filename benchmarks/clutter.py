@@ -8,7 +8,9 @@ offline tables from ``DIR`` (e.g. a clone built by ``benchmarks/rebuild.py --kee
 the offline stages run first into a scratch folder). Writes ``reports/benchmarks/clutter.json``
 and, beside it, the report section ``clutter.md`` with its figure ``clutter.png``. ``--scale
 paper`` runs every stage at that scale and writes ``clutter_paper.{json,md,png}`` instead.
-``--smoke``: K = 0 and 2, one task per condition, on the smoke-scale outputs
+``--before REF`` runs the same tasks and boxes with another checkout's code first (a folder, or
+a git ref checked out as a temporary worktree), into ``before``. ``--smoke``: K = 0 and 2, one
+task per condition, on the smoke-scale outputs
 (:func:`harness.smoke_data`); the three files go to a temporary folder (or ``--out``'s).
 """
 
@@ -20,17 +22,23 @@ import tempfile
 from pathlib import Path
 
 import polars as pl
-from harness import Bench, parser, pipeline_run, smoke_data
+from harness import ROOT, Bench, add_before, checkout, commit, parser, pipeline_run, smoke_data
 
 OFFLINE = ("mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph")
 
 
-def run(stage: str, processed: Path, reports: Path, *args: str) -> None:
-    pipeline_run([f"stage={stage}", *args], processed, reports, quiet=True)
+def run(stage: str, processed: Path, reports: Path, *args: str, src: Path = ROOT) -> None:
+    pipeline_run([f"stage={stage}", *args], processed, reports, src=src, quiet=True)
 
 
 def measure(
-    processed: Path, robot: str, obj: str, ks: list[int], n: int, scale: str = "default"
+    processed: Path,
+    robot: str,
+    obj: str,
+    ks: list[int],
+    n: int,
+    scale: str = "default",
+    src: Path = ROOT,
 ) -> dict:
     out = {}
     for k in ks:
@@ -47,6 +55,7 @@ def measure(
                 f"scale.n_queries={n}",
                 f"queries.scene={'random' if k else 'fixed'}",
                 f"queries.n_obstacles={k}",
+                src=src,
             )
             d = work / "queries" / robot / obj
             res = pl.read_parquet(d / "results.parquet")
@@ -66,6 +75,7 @@ def measure(
                 "tasks": r.height,
                 "validated": int(r["success"].sum()),
                 "graph": int(r["graph_success"].sum()),
+                "replans_mean": round(float(r["n_replans"].mean()), 3) if r.height else None,
                 "rate": round(float(r["success"].mean()), 4) if r.height else None,
                 "min_clearance_mm": round(float(r["min_clearance_m"].min()) * 1e3, 3)
                 if r.filter(pl.col("success")).height
@@ -92,11 +102,15 @@ def markdown(result: dict) -> str:
         "| K boxes | single | dual | auto | online median (s) | motion median (s) |",
         "|---:|---:|---:|---:|---:|---:|",
     ]
-    for k in ks:
-        r = result["by_k"][k]
-        cells = [f"{r[p]['validated']}/{r[p]['tasks']}" for p in ("single", "dual", "auto")]
-        cells += [f"{r['online_median_s']:.3f}", f"{r['motion_median_s']:.3f}"]
-        lines.append(f"| {k} | " + " | ".join(cells) + " |")
+    runs = [("", result["by_k"])]
+    if result.get("before"):
+        runs.append((f" ({result['before']['code']})", result["before"]["by_k"]))
+    for label, by_k in runs:
+        for k in ks:
+            r = by_k[k]
+            cells = [f"{r[p]['validated']}/{r[p]['tasks']}" for p in ("single", "dual", "auto")]
+            cells += [f"{r['online_median_s']:.3f}", f"{r['motion_median_s']:.3f}"]
+            lines.append(f"| {k}{label} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -139,6 +153,7 @@ def main() -> None:
     ap.add_argument("--k", type=int, nargs="*", default=[0, 3, 6, 10])
     ap.add_argument("--n", type=int, default=10, help="tasks per condition")
     ap.add_argument("--scale", default="default", help="scale of every stage (default, paper)")
+    add_before(ap)
     args = ap.parse_args()
     if args.smoke:
         args.processed, args.k, args.n, args.scale = smoke_data(), [0, 2], 1, "smoke"
@@ -152,6 +167,18 @@ def main() -> None:
                 extra = ["gripper=robotiq85"] if stage == "grasps" else [f"robot={args.robot}"]
                 scale = f"scale={args.scale}"
                 run(stage, processed, Path(tmp) / "reports", f"object={args.object}", scale, *extra)
+        before = {}
+        if args.before:  # the same tasks and boxes with another checkout's code, first
+            with checkout(args.before) as src:
+                label = args.before_label or str(args.before)
+                print(f"before: {label}", flush=True)
+                before = {
+                    "code": label,
+                    "commit": commit(src),
+                    "by_k": measure(
+                        processed, args.robot, args.object, args.k, args.n, args.scale, src
+                    ),
+                }
         by_k = measure(processed, args.robot, args.object, args.k, args.n, args.scale)
     result = {
         "robot": args.robot,
@@ -159,6 +186,7 @@ def main() -> None:
         "n_queries": args.n,
         "scale": args.scale,
         "by_k": by_k,
+        **({"before": before} if before else {}),
     }
     doc = bench.write(result)
     md = bench.beside(".md")
