@@ -76,6 +76,10 @@ def measure(
                 "validated": int(r["success"].sum()),
                 "graph": int(r["graph_success"].sum()),
                 "replans_mean": round(float(r["n_replans"].mean()), 3) if r.height else None,
+                "by_condition": {
+                    c: [int(g["success"].sum()), g.height]
+                    for (c,), g in sorted(r.group_by("condition"), key=lambda kv: kv[0])
+                },
                 "rate": round(float(r["success"].mean()), 4) if r.height else None,
                 "min_clearance_mm": round(float(r["min_clearance_m"].min()) * 1e3, 3)
                 if r.filter(pl.col("success")).height
