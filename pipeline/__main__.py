@@ -10,7 +10,7 @@ import sys
 import hydra
 from omegaconf import DictConfig
 
-from pipeline.cli import check_argv, check_stage_given
+from pipeline.cli import check_argv, check_stage_given, own_hand_overrides
 from pipeline.config import CONF_DIR, register_configs
 from pipeline.errors import PipelineError
 
@@ -78,6 +78,7 @@ def entry() -> None:
     try:
         check_argv(sys.argv[1:])
         check_stage_given(sys.argv[1:])
+        sys.argv += own_hand_overrides(sys.argv[1:])
     except PipelineError as exc:
         _fail(exc)
     main()

@@ -56,6 +56,38 @@ def check_stage_given(argv: list[str]) -> None:
         raise ConfigError(f"no stage given (stage=<name> ...); stages are: {stages}")
 
 
+def own_hand_overrides(argv: list[str]) -> list[str]:
+    """The overrides a run needs when ``robot=<r>``'s config selects a gripper file that does not
+    exist yet, which is what a robot with its own hand does before ``robot_setup`` writes
+    ``conf/gripper/<r>_hand.yaml``: for ``stage=robot_setup``, the first gripper there is (it
+    derives the hand from the robot and reads no gripper config for it), so that Hydra can
+    compose; for any other stage, a ConfigError saying to run robot_setup first."""
+    args = dict(a.lstrip("+").split("=", 1) for a in argv if "=" in a and not a.startswith("-"))
+    robot = args.get("robot")
+    if not robot or args.get("gripper") or not (CONF_DIR / "robot" / f"{robot}.yaml").is_file():
+        return []
+    from omegaconf import OmegaConf
+
+    defaults = OmegaConf.to_container(OmegaConf.load(CONF_DIR / "robot" / f"{robot}.yaml"))
+    chosen = [
+        v
+        for d in (defaults.get("defaults") or [] if isinstance(defaults, dict) else [])
+        if isinstance(d, dict)
+        for k, v in d.items()
+        if k.lstrip().removeprefix("override ").strip("/").startswith("gripper")
+    ]
+    missing = [g for g in chosen if isinstance(g, str) and g not in group_options("gripper")]
+    if not missing:
+        return []
+    if args.get("stage") == "robot_setup":
+        return [f"gripper={group_options('gripper')[0]}"]
+    raise ConfigError(
+        f"robot '{robot}' selects gripper '{missing[0]}', and conf/gripper/{missing[0]}.yaml does "
+        f"not exist yet: run `python -m pipeline stage=robot_setup robot={robot}` first (it "
+        "writes that file from the robot's own hand)"
+    )
+
+
 def check_keys(argv: list[str]) -> None:
     """An override of a parameter that does not exist is an error listing the valid ones, with
     or without Hydra's ``+`` (which would otherwise add the typo and ignore it)."""

@@ -174,3 +174,27 @@ def test_a_parameter_of_a_section_that_does_not_exist_is_one_line() -> None:
     with pytest.raises(ConfigError, match=r"no section 'meshh'"):
         check_keys(["stage=mesh", "+meshh.coacd_threshold=0.1"])
     check_keys(["stage=robot_setup", "stage.n_samples=200", "mesh.coacd_threshold=0.05"])
+
+
+def test_a_robot_whose_own_hand_is_not_written_yet_runs_robot_setup_first(tmp_path, monkeypatch):
+    """A new robot's config selects ``<robot>_hand`` before ``robot_setup`` has written it:
+    robot_setup composes anyway (it derives the hand and reads no gripper config), any other
+    stage is one line saying to run robot_setup first."""
+    import shutil
+
+    from pipeline import cli, config
+    from pipeline.errors import ConfigError
+
+    conf = tmp_path / "conf"
+    shutil.copytree(config.CONF_DIR, conf)
+    text = (conf / "robot/dualpanda.yaml").read_text().replace("dualpanda_hand", "newbot_hand")
+    (conf / "robot/newbot.yaml").write_text(text)
+    monkeypatch.setattr(cli, "CONF_DIR", conf)
+    monkeypatch.setattr(config, "CONF_DIR", conf)
+    first = config.group_options("gripper")[0]
+    assert cli.own_hand_overrides(["stage=robot_setup", "robot=newbot"]) == [f"gripper={first}"]
+    with pytest.raises(ConfigError, match=r"newbot_hand.*stage=robot_setup robot=newbot"):
+        cli.own_hand_overrides(["stage=ikcd", "robot=newbot", "object=ttube"])
+    assert cli.own_hand_overrides(["stage=ikcd", "robot=newbot", "gripper=robotiq85"]) == []
+    assert cli.own_hand_overrides(["stage=ikcd", "robot=dualpanda"]) == []  # its hand is there
+    assert cli.own_hand_overrides(["stage=mesh"]) == []
