@@ -9,6 +9,7 @@ without ``stage=`` is refused the same way (it would otherwise run the config's 
 from __future__ import annotations
 
 import dataclasses
+import re
 from types import UnionType
 from typing import Any, Union, get_args, get_origin, get_type_hints
 
@@ -56,27 +57,25 @@ def check_stage_given(argv: list[str]) -> None:
         raise ConfigError(f"no stage given (stage=<name> ...); stages are: {stages}")
 
 
+_GRIPPER_CHOICE = re.compile(r"override\s+/?gripper@_global_\.gripper\s*:\s*([\w.-]+)")
+
+
 def own_hand_overrides(argv: list[str]) -> list[str]:
     """The overrides a run needs when ``robot=<r>``'s config selects a gripper file that does not
     exist yet, which is what a robot with its own hand does before ``robot_setup`` writes
     ``conf/gripper/<r>_hand.yaml``: for ``stage=robot_setup``, the first gripper there is (it
     derives the hand from the robot and reads no gripper config for it), so that Hydra can
-    compose; for any other stage, a ConfigError saying to run robot_setup first."""
+    compose; for any other stage, a ConfigError saying to run robot_setup first. The choice is
+    read from the robot file's defaults line (``override /gripper@_global_.gripper: <name>``),
+    as text: Hydra cannot compose the config to tell."""
     args = dict(a.lstrip("+").split("=", 1) for a in argv if "=" in a and not a.startswith("-"))
     robot = args.get("robot")
-    if not robot or args.get("gripper") or not (CONF_DIR / "robot" / f"{robot}.yaml").is_file():
+    path = CONF_DIR / "robot" / f"{robot}.yaml"
+    if not robot or args.get("gripper") or not path.is_file():
         return []
-    from omegaconf import OmegaConf
-
-    defaults = OmegaConf.to_container(OmegaConf.load(CONF_DIR / "robot" / f"{robot}.yaml"))
-    chosen = [
-        v
-        for d in (defaults.get("defaults") or [] if isinstance(defaults, dict) else [])
-        if isinstance(d, dict)
-        for k, v in d.items()
-        if k.lstrip().removeprefix("override ").strip("/").startswith("gripper")
+    missing = [
+        g for g in _GRIPPER_CHOICE.findall(path.read_text()) if g not in group_options("gripper")
     ]
-    missing = [g for g in chosen if isinstance(g, str) and g not in group_options("gripper")]
     if not missing:
         return []
     if args.get("stage") == "robot_setup":
