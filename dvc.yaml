@@ -676,12 +676,15 @@ stages:
     - pipeline/report/paper.py
     - pipeline/report/tables.py
     - pipeline/stages/report.py
+    - pipeline/catalog.py
     - pipeline/errors.py
     - pipeline/io.py
     - pipeline/schemas.py
     - pipeline/vocab.py
     params:
     - conf/stage/report.yaml:
+    - conf/stage/queries.yaml:
+    - conf/scene/empty.yaml:
     outs:
     - reports/success.md:
         cache: false

@@ -12,7 +12,9 @@ it for Table I only). Stages and tools read and locate tables only through here:
     catalog.path(cfg, "nodes", robot="nextage", object="ttube")
 
 A key not given is taken from the composed config (``cfg.robot.name``, ``cfg.object.name``,
-``cfg.gripper.name``).
+``cfg.gripper.name``). The query-time stages' tables (queries, execution) of a run in another
+cell than the empty table live under ``<object>@<scene key>`` (:func:`scene_key`): a scene run
+never overwrites the default dataset's tables.
 """
 
 from __future__ import annotations
@@ -69,6 +71,37 @@ FILES: dict[str, Entry] = {
 }
 
 
+# the stages whose tables depend on the cell at query time (``scene=``, ``queries.scene``): a
+# scene run's tables go under ``<object>@<scene key>``, never over the empty cell's
+SCENE_STAGES = ("queries", "execution")
+
+
+def scene_key(cfg: Config) -> str:
+    """The cell a query-time table was computed in: '' for the empty table with no random
+    boxes (the default dataset's, at the plain paths), else the scene's name and/or
+    ``boxes<K>`` (``queries.scene=random queries.n_obstacles=K``), e.g. ``clutter``,
+    ``boxes10``, ``shelf-boxes5``."""
+    name = getattr(getattr(cfg, "scene", None), "name", None) or "empty"
+    parts = [] if name == "empty" else [name]
+    q = getattr(cfg, "queries", None)
+    if q is not None and q.scene == "random":
+        parts.append(f"boxes{q.n_obstacles}")
+    return "-".join(parts)
+
+
+def scene_object(cfg: Config, obj: str | None = None) -> str:
+    """The object key of the query-time tables: ``<object>`` or ``<object>@<scene key>``."""
+    name = obj if obj is not None else _key(cfg, "object", {})
+    key = scene_key(cfg)
+    return f"{name}@{key}" if key else name
+
+
+def _scene_keys(cfg: Config, stage: str, axes: tuple[str, ...], keys: dict[str, str]) -> dict:
+    if stage not in SCENE_STAGES or "object" not in axes or not scene_key(cfg):
+        return keys
+    return {**keys, "object": scene_object(cfg, _key(cfg, "object", keys))}
+
+
 def _key(cfg: Config, axis: str, keys: dict[str, str]) -> str:
     if axis in keys:
         return str(keys[axis])
@@ -79,7 +112,9 @@ def _key(cfg: Config, axis: str, keys: dict[str, str]) -> str:
 
 
 def stage_dir(cfg: Config, stage: str, axes: tuple[str, ...], **keys: str) -> Path:
-    """``<paths.processed>/<stage>/<key...>/``: a stage's output folder for one key."""
+    """``<paths.processed>/<stage>/<key...>/``: a stage's output folder for one key (a query-time
+    stage's object key carries the scene: :func:`scene_object`)."""
+    keys = _scene_keys(cfg, stage, axes, keys)
     return Path(cfg.paths.processed, stage, *(_key(cfg, a, keys) for a in axes))
 
 
@@ -87,6 +122,7 @@ def path(cfg: Config, table: str, **keys: str) -> Path:
     """Where ``table`` lives for the given (or composed) keys."""
     e = TABLES.get(table) or FILES[table]
     if e.under == "reports":
+        keys = _scene_keys(cfg, e.stage, e.axes, keys)
         *head, last = (_key(cfg, a, keys) for a in e.axes)
         return Path(cfg.paths.reports, "timings", e.stage, *head, f"{last}.parquet")
     return stage_dir(cfg, e.stage, e.axes, **keys) / e.file

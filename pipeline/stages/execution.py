@@ -220,7 +220,7 @@ def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
     robot_name, obj = cfg.robot.name, cfg.object.name
     m = cfg.motion
-    with timed(cfg, "execution", robot_name, obj) as info:
+    with timed(cfg, "execution", robot_name, catalog.scene_object(cfg, obj)) as info:
         trajectories = catalog.read(cfg, "trajectories")
         robot = load_robot(cfg.robot, cfg.gripper)
         names = joint_names(robot)

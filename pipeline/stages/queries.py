@@ -228,8 +228,15 @@ def run(cfg: Config) -> None:
         handover_T = catalog.read(cfg, "handover_poses")["world_T_obj"].to_numpy()
         handover_T = handover_T.reshape(-1, 4, 4)
     dof = sum(arms.arm(a).dof for a in arms.arm_names)
+    scene = catalog.scene_key(cfg)  # '' in the empty cell; else the tables' object key has it
     with timed(
-        cfg, "queries", robot, obj, gripper=cfg.gripper.name, dof=dof, processes=n_jobs
+        cfg,
+        "queries",
+        robot,
+        catalog.scene_object(cfg),
+        gripper=cfg.gripper.name,
+        dof=dof,
+        processes=n_jobs,
     ) as info:
         if n_jobs == 1:
             outcomes = compute(cfg, inputs, index, mesh)
@@ -237,6 +244,7 @@ def run(cfg: Config) -> None:
             outcomes = compute_parallel(cfg, n_jobs)
         results, timings = tables.results_frame(outcomes), tables.timings_frame(outcomes)
         meta = {"robot": robot, "object": obj, "seed": cfg.seed, "n_queries": cfg.scale.n_queries}
+        meta |= {"scene": scene} if scene else {}
         with io.OutputSet() as o:
             o.table(tables.tasks_frame(outcomes), "tasks", catalog.path(cfg, "tasks"), meta)
             o.table(results, "results", catalog.path(cfg, "results"), meta)

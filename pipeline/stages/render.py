@@ -22,7 +22,7 @@ import imageio.v3 as iio
 import numpy as np
 from matplotlib.figure import Figure
 
-from pipeline import io
+from pipeline import catalog, io
 from pipeline.config import Config
 from pipeline.inputs.plan_view import load_plan
 from pipeline.report.scene import PlanView
@@ -47,12 +47,13 @@ def frame_ms(view: PlanView, n_frames: int, fps: float) -> float:
 
 def run(cfg: Config) -> None:
     assert cfg.robot is not None and cfg.object is not None
-    key = (cfg.robot.name, cfg.object.name)
+    scene = catalog.scene_key(cfg)  # another cell's plans: their figures go beside, by scene
+    key = (cfg.robot.name, catalog.scene_object(cfg))
     p = cfg.render
     with timed(cfg, "render", *key, task_id=-1 if p.task_id is None else p.task_id) as info:
         view = load_plan(cfg)
         strip, frames = compute(view, p.n_keyframes, p.gif_frames)
-        out = Path(cfg.paths.reports, "figures", "plans")
+        out = Path(cfg.paths.reports, *(("scenes", scene) if scene else ()), "figures", "plans")
         png, gif = out / f"{view.label}.png", out / f"{view.label}.gif"
         with io.atomic_path(png) as tmp:
             strip.savefig(tmp, format="png", dpi=p.dpi)

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import polars as pl
 
-from pipeline import io, schemas
+from pipeline import catalog, io, schemas
 from pipeline.config import Config
 from pipeline.errors import InputError
 from pipeline.report import figures, tables
@@ -79,16 +79,18 @@ def offline_frame(reports: Path, robot: str, gripper: str, obj: str) -> pl.DataF
 
 
 def load_inputs(
-    processed: Path, reports: Path, robots: list[str], objects: list[str]
+    processed: Path, reports: Path, robots: list[str], objects: list[str], scene: str = ""
 ) -> ReportInputs:
-    """Everything the report needs, for the robot x object pairs that have results."""
+    """Everything the report needs, for the robot x object pairs that have results (in the
+    cell ``scene``: :func:`pipeline.catalog.scene_key`, '' for the empty table)."""
     results, online, offline, available, missing, untimed = [], [], [], [], [], []
     executed, unexecuted = [], []
     dofs: dict[str, int] = {}
     for robot in robots:
         for obj in objects:
             name = f"{robot}/{obj}"
-            rpath = processed / "queries" / robot / obj / "results.parquet"
+            at = f"{obj}@{scene}" if scene else obj  # the query-time tables' object key
+            rpath = processed / "queries" / robot / at / "results.parquet"
             if not rpath.is_file():
                 missing.append(name)
                 continue
@@ -99,12 +101,12 @@ def load_inputs(
             )
             results.append(res.with_columns(tag))
             available.append(name)
-            epath = processed / "execution" / robot / obj / "execution.parquet"
+            epath = processed / "execution" / robot / at / "execution.parquet"
             if epath.is_file():
                 executed.append(io.read_table(epath, "execution").with_columns(tag))
             else:
                 unexecuted.append(name)
-            tpath = reports / "timings" / "queries" / robot / f"{obj}.parquet"
+            tpath = reports / "timings" / "queries" / robot / f"{at}.parquet"
             run = tpath.with_suffix(".json")
             if not tpath.is_file() or not run.is_file():
                 untimed.append(name)
@@ -115,9 +117,10 @@ def load_inputs(
             online.append(io.read_table(tpath, "online_timings").with_columns(tag))
             offline.append(offline_frame(reports, robot, gripper, obj))
     if not results:
+        where = f" in scene '{scene}'" if scene else ""
         raise InputError(
-            f"{processed}/queries: no queries results for any of robots {robots} x objects "
-            f"{objects}; run stage=queries first"
+            f"{processed}/queries: no queries results{where} for any of robots {robots} x "
+            f"objects {objects}; run stage=queries first (with the same scene= / queries.scene)"
         )
     if untimed:
         log.warning("report: no queries timings for %s: not in Table I", ", ".join(untimed))
@@ -191,8 +194,15 @@ def run(cfg: Config) -> None:
     # robot= / object= on the command line: the report of those pairs (your own robot's)
     robots = [cfg.robot.name] if cfg.robot is not None else list(cfg.dataset.robots)
     objects = [cfg.object.name] if cfg.object is not None else list(cfg.dataset.objects)
-    inputs = load_inputs(processed, reports, robots, objects)
+    scene = catalog.scene_key(cfg)
+    inputs = load_inputs(processed, reports, robots, objects, scene)
     files = compute(inputs, cfg.report.dpi)
+    if scene:  # another cell's report goes beside the default one, and says which cell
+        reports = reports / "scenes" / scene
+        head = f"Scene: `{scene}` (queries in `{cfg.scene.name}`"
+        head += f" with {cfg.queries.n_obstacles} random boxes a task)" if "boxes" in scene else ")"
+        for rel in ("success.md", "time_cost.md", "execution.md"):
+            files[rel] = f"{head}\n\n{files[rel]}"
     files["success.md"] = str(files["success.md"]) + plan_strips(reports)
     (reports / "figures").mkdir(parents=True, exist_ok=True)
     with io.OutputSet() as out:

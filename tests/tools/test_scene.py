@@ -271,3 +271,62 @@ def test_under_the_shelf_only_side_grasps_remain(base):
         counts[name] = (int((z < -0.9).sum()), int((np.abs(z) < 0.5).sum()))
     assert counts["empty"][0] > 0 and counts["shelf"][0] == 0, counts
     assert counts["shelf"][1] > 0, counts
+
+
+@pytest.mark.parametrize(
+    ("overrides", "key"),
+    [
+        ([], ""),
+        (["scene=clutter"], "clutter"),
+        (["queries.scene=random", "queries.n_obstacles=10"], "boxes10"),
+        (["scene=shelf", "queries.scene=random", "queries.n_obstacles=5"], "shelf-boxes5"),
+    ],
+)
+def test_a_scene_runs_query_tables_live_under_its_own_key(tmp_path, overrides, key):
+    """The query-time tables (queries, execution, the online timings) of a run in another cell
+    go under ``<object>@<scene key>``; the offline tables and the empty cell's stay put."""
+    from pipeline import catalog
+
+    cfg = make_config(tmp_path, ["robot=nextage", "object=ttube", *overrides])
+    assert catalog.scene_key(cfg) == key
+    at = f"ttube@{key}" if key else "ttube"
+    proc = tmp_path / "processed"
+    assert catalog.path(cfg, "results") == proc / "queries/nextage" / at / "results.parquet"
+    assert catalog.path(cfg, "execution") == proc / "execution/nextage" / at / "execution.parquet"
+    timings = tmp_path / "reports/timings/queries/nextage" / f"{at}.parquet"
+    assert catalog.path(cfg, "online_timings") == timings
+    assert catalog.path(cfg, "ikcd") == proc / "ikcd/nextage/ttube/ikcd.parquet"
+    assert catalog.output_dir(cfg, "queries", object="drill") == proc / "queries/nextage" / (
+        f"drill@{key}" if key else "drill"
+    )
+
+
+@pytest.mark.slow
+def test_a_scene_run_keeps_the_empty_cells_tables_and_reports_its_scene(smoke_data, tmp_path):
+    """queries, execution and report with scene=clutter after the empty cell's: the empty
+    cell's tables keep their bytes, the scene's go beside them, and its report, under
+    reports/scenes/clutter/, names the scene."""
+    import hashlib
+    import shutil
+
+    tmp, _ = smoke_data
+    ensure_graph(tmp)
+    work = tmp_path / "w"
+    shutil.copytree(tmp, work, ignore=shutil.ignore_patterns("queries", "execution"))
+    over = [*SMOKE, "scale.n_queries=1", "queries.conditions=[ir-gr]"]
+    for stage in ("queries", "execution"):
+        assert run_cli(f"stage={stage}", *over, tmp_path=work).returncode == 0
+    empty = work / "processed/queries/nextage/ttube"
+    digest = {p.name: hashlib.md5(p.read_bytes()).hexdigest() for p in empty.glob("*.parquet")}
+    for stage in ("queries", "execution", "report"):
+        r = run_cli(f"stage={stage}", *over, "scene=clutter", tmp_path=work)
+        assert r.returncode == 0, r.stderr[-2000:]
+    after = {p.name: hashlib.md5(p.read_bytes()).hexdigest() for p in empty.glob("*.parquet")}
+    assert after == digest and len(digest) == 4
+    scene = work / "processed/queries/nextage/ttube@clutter"
+    assert sorted(p.name for p in scene.glob("*.parquet")) == sorted(digest)
+    assert (work / "processed/execution/nextage/ttube@clutter/execution.parquet").is_file()
+    assert (work / "reports/timings/queries/nextage/ttube@clutter.parquet").is_file()
+    report = (work / "reports/scenes/clutter/success.md").read_text()
+    assert report.startswith("Scene: `clutter`")
+    assert not (work / "reports/success.md").exists()  # the empty cell's report is not touched
