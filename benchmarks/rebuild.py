@@ -150,7 +150,13 @@ def main() -> int:
             text=True,
             stdout=subprocess.PIPE,
         ).stdout.strip()
+        # the report stage reruns only when its inputs' hashes change: after a byte-identical
+        # rebuild DVC keeps the committed report and writes no TIMED file (nothing to copy)
+        not_written = []
         for rel in TIMED if not (args.smoke or args.targets) else ():
+            if not (clone / "reports" / rel).is_file():
+                not_written.append(rel)
+                continue
             (REFERENCE / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(clone / "reports" / rel, REFERENCE / rel)
         compute_s = round(sum(runs.values()), 1)
@@ -160,6 +166,7 @@ def main() -> int:
             "compute_s": compute_s,  # the stages' own work (their `done in` lines)
             "overhead_s": round(first_s - compute_s, 1),  # start-up, imports, DVC
             "overhead_fraction": round((first_s - compute_s) / first_s, 3) if first_s else 0.0,
+            "timed_not_written": not_written,  # the report did not rerun: its inputs were equal
             "overhead_per_stage_s": round((first_s - compute_s) / max(stages, 1), 2),
             "slowest_runs_s": dict(sorted(runs.items(), key=lambda kv: -kv[1])[:10]),
             "n_jobs": args.n_jobs,
