@@ -57,10 +57,15 @@ def measure(
                 f"queries.n_obstacles={k}",
                 src=src,
             )
-            d = work / "queries" / robot / obj
+            # a run among random boxes keeps its tables under <object>@boxes<K> (code before
+            # b11dd05: under <object>, over the empty cell's)
+            at = f"{obj}@boxes{k}" if k else obj
+            if not (work / "queries" / robot / at).is_dir():
+                at = obj
+            d = work / "queries" / robot / at
             res = pl.read_parquet(d / "results.parquet")
             tasks = pl.read_parquet(d / "tasks.parquet")
-            tim = pl.read_parquet(Path(tmp) / "reports/timings/queries" / robot / f"{obj}.parquet")
+            tim = pl.read_parquet(Path(tmp) / "reports/timings/queries" / robot / f"{at}.parquet")
         row = {
             "n_tasks": tasks.height,
             "boxes_placed_mean": float(tasks["n_obstacles"].mean()),
