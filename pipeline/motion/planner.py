@@ -14,12 +14,15 @@
   and the transition to blacklist. :func:`plan_with_replanning`: Alg. 1 around it.
 
 Deterministic for a seed: each segment reseeds OMPL's RNG and a numpy generator from
-``(seed, segment index)``, so a segment's result does not depend on the ones before it.
+``(seed, the segment's content)`` (:func:`segment_key`), so a segment's result depends neither
+on the ones before it nor on the plan it is part of, and a :class:`MotionMemo` can hand the
+same segment's result to every plan of a task that needs it.
 """
 
 from __future__ import annotations
 
 import functools
+import hashlib
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
@@ -245,6 +248,36 @@ class SegmentResult:
 def segment_seed(seed: int, k: int) -> int:
     """A positive 31-bit seed for segment k (OMPL treats 0 as 'no seed')."""
     return int(np.random.SeedSequence([seed, k]).generate_state(1)[0] % (2**31 - 1)) + 1
+
+
+def segment_key(seg: Segment, before: Segment | None = None) -> bytes:
+    """What :func:`plan_segment` reads of a segment, as a digest: its kind, moving arms, start
+    and goal, jaws, grasps, held and resting object poses (an event: and the state before it).
+    Two segments with one key get one result for one seed (not the plan step or the
+    transition Alg. 1 would blacklist: they do not change the motion)."""
+    h = hashlib.blake2b(digest_size=16)
+    h.update(f"{seg.kind}|{','.join(seg.arms)}|{seg.grasp}|{seg.object_vs_table}|".encode())
+    for a in (seg.q_start, seg.q_goal, seg.jaw_m, seg.world_T_obj):
+        h.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
+    for t in seg.tcp_T_obj:
+        h.update(b"-" if t is None else np.ascontiguousarray(t, dtype=np.float64).tobytes())
+    if seg.event and before is not None:
+        h.update(b"after" + segment_key(before))
+    return h.digest()
+
+
+@dataclass
+class MotionMemo:
+    """One task's planned segments and validated trajectories, by content: the planners of a
+    task, and Alg. 1's replans, often plan the same segments (a replan keeps the path up to
+    the blocked transition; auto and dual agree on 69 % of the default dataset's plans). A
+    segment's seed derives from its content (:func:`plan_motion`), so planning it again would
+    give the same result: the memo only saves the time. Valid within one cell (one robot with
+    its obstacles, one object, one set of motion parameters)."""
+
+    segments: dict[bytes, SegmentResult] = field(default_factory=dict)
+    validations: dict[tuple[bytes, ...], Any] = field(default_factory=dict)
+    hits: int = 0
 
 
 def plan_segment(
@@ -488,6 +521,7 @@ class MotionResult:
     blocked_by: Transition = field(default_factory=Transition)  # what Alg. 1 blacklists
     cause: str | None = None
     time_s: float = 0.0
+    keys: tuple[bytes, ...] = ()  # the segments' keys (segment_key), those planned
 
 
 def plan_motion(
@@ -497,17 +531,33 @@ def plan_motion(
     params: MotionParams,
     q_start: np.ndarray | None = None,
     seed: int = 0,
+    memo: MotionMemo | None = None,
 ) -> MotionResult:
     """Expand a plan into segments and plan them in order; stops at the first blocked one.
 
-    robot: ``obj`` registered (add_object). q_start: (nq,) rad (default home).
+    robot: ``obj`` registered (add_object). q_start: (nq,) rad (default home). Each segment
+    is seeded from ``seed`` and its content (:func:`segment_key`), so a segment's motion does
+    not depend on where in which plan it comes; ``memo``: segments this task planned already
+    are taken from it (the same results; ``time_s`` counts their planning time as if planned
+    again, so that a row's motion time is its own).
     """
-    t0 = time.perf_counter()
+    t0, saved = time.perf_counter(), 0.0
     segs = expand(robot, steps, q_start, None, params.return_home, params.dual_arm_handover)
-    paths, reports = [], []
+    paths, reports, keys = [], [], []
     for k, seg in enumerate(segs):
         before = segs[k - 1] if k else None
-        res = plan_segment(robot, obj, seg, params, segment_seed(seed, k), before)
+        key = segment_key(seg, before)
+        keys.append(key)
+        res = memo.segments.get(key) if memo is not None else None
+        if res is None:
+            seed_k = int.from_bytes(key[:8], "little")
+            res = plan_segment(robot, obj, seg, params, segment_seed(seed, seed_k), before)
+            if memo is not None:
+                memo.segments[key] = res
+        else:
+            assert memo is not None
+            memo.hits += 1
+            saved += res.time_s
         n = 0 if res.path is None else len(res.path)
         reports.append(
             SegmentReport(
@@ -515,9 +565,12 @@ def plan_motion(
             )
         )
         if not res.ok:
-            elapsed = time.perf_counter() - t0
-            return MotionResult(False, None, segs, reports, k, seg.block, res.cause, elapsed)
+            elapsed = time.perf_counter() - t0 + saved
+            return MotionResult(
+                False, None, segs, reports, k, seg.block, res.cause, elapsed, tuple(keys)
+            )
         assert res.path is not None
         paths.append(res.path)
     traj = build_trajectory(robot, segs, paths)
-    return MotionResult(True, traj, segs, reports, time_s=time.perf_counter() - t0)
+    elapsed = time.perf_counter() - t0 + saved
+    return MotionResult(True, traj, segs, reports, time_s=elapsed, keys=tuple(keys))

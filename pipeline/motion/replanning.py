@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.motion.planner import MotionParams, MotionResult, plan_motion
+from pipeline.motion.planner import MotionMemo, MotionParams, MotionResult, plan_motion
 from pipeline.motion.segments import Grip, key_steps
 from pipeline.motion.validator.verdict import Validation, validate
 from pipeline.regrasp import search
@@ -153,6 +153,7 @@ def plan_task_motion(
     seed: int,
     condition: str | None = None,
     object_faces: np.ndarray | None = None,
+    memo: MotionMemo | None = None,
 ) -> TaskMotion:
     """Alg. 1 on a plan searched in ``graph`` under ``condition`` (None: any arms), then the
     independent validator (object_vertices (k, 3) m and object_faces (f, 3): the object's mesh).
@@ -161,7 +162,10 @@ def plan_task_motion(
 
     A task whose object touches the robot at rest (:func:`rest_failure`) fails at once, as
     ``start_in_collision`` (at the initial pose) or ``goal_in_collision`` (at the goal pose):
-    every plan starts and ends at rest, so no replan could help."""
+    every plan starts and ends at rest, so no replan could help.
+
+    ``memo``: the task's segments planned and trajectories validated so far, by any planner
+    (:class:`~pipeline.motion.planner.MotionMemo`): the same results, planned once."""
     failure = rest_failure(robot, obj.name, init.world_T_obj, goal.world_T_obj)
     if failure is not None:
         log.warning("task motion: %s (the object touches the robot at rest)", failure)
@@ -180,7 +184,8 @@ def plan_task_motion(
                     False, None, [], blocked_by=blocked, cause="scene: a grip hits an obstacle"
                 )
         try:
-            return plan_motion(robot, obj.name, key_steps(result.steps, grip_of), params, seed=seed)
+            steps = key_steps(result.steps, grip_of)
+            return plan_motion(robot, obj.name, steps, params, seed=seed, memo=memo)
         except ValueError as e:  # a plan the motion layer cannot expand: this task fails, loudly
             log.warning("task motion: %s; plan: %s", e, [st.describe() for st in result.steps])
             return MotionResult(False, None, [], cause=f"unexpandable plan ({e})")
@@ -192,7 +197,10 @@ def plan_task_motion(
 
     outcome = plan_with_replanning(first, motion_of, replan, params.max_replans)
     validation = None
-    if outcome.success and outcome.motion is not None and outcome.motion.trajectory is not None:
+    done = outcome.motion.keys if outcome.motion is not None else ()
+    if memo is not None and outcome.success and done in memo.validations:
+        validation = memo.validations[done]  # the same trajectory, validated already
+    elif outcome.success and outcome.motion is not None and outcome.motion.trajectory is not None:
         validation = validate(
             robot,
             obj.name,
@@ -205,6 +213,8 @@ def plan_task_motion(
             motion=params,
             object_faces=object_faces,
         )
+        if memo is not None and done:
+            memo.validations[done] = validation
     return TaskMotion(outcome, validation)
 
 

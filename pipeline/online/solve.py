@@ -17,8 +17,11 @@ the ``plan`` tool.
    (:func:`~pipeline.motion.replanning.search_in_scene`);
 5. the task's stratum (:func:`~pipeline.online.tasks.stratum`).
 
-Planner k's motion is seeded with ``seed + k``. A :class:`Row` is one planner's answer: a
-success only with a validated trajectory when its motion was planned.
+The planners' motions share the task's seed and one
+:class:`~pipeline.motion.planner.MotionMemo`: a segment's motion is seeded by its content, so a
+segment two planners' plans (or two of Alg. 1's replans) have in common is planned once, and a
+trajectory validated once. A :class:`Row` is one planner's answer: a success only with a
+validated trajectory when its motion was planned.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
 from pipeline.motion.params import MotionParams
+from pipeline.motion.planner import MotionMemo
 from pipeline.motion.replanning import GripIndex, TaskMotion, plan_task_motion, search_in_scene
 from pipeline.online.cell import Cell, in_cell
 from pipeline.online.search import TaskPlan, count_paths, plan_graph, search_task
@@ -133,12 +137,12 @@ def solve(
     plans = [search_task(graphs, gi, gg, p, task.condition, query) for p in planners]
     timed_plan = search_task(graphs, gi, gg, "auto", None)
     n_paths = count_paths(graphs["auto"], query)
-    rows = []
-    for k, tp in enumerate(plans):
+    rows, memo = [], MotionMemo()
+    for tp in plans:
         if not tp.success:
             rows.append(Row(tp))
         elif motion is not None:
-            rows.append(Row(tp, task_motion(here, graphs, gi, gg, tp, motion, seed + k)))
+            rows.append(Row(tp, task_motion(here, graphs, gi, gg, tp, motion, seed, memo)))
         elif index is not None and here.robot.obstacles:
             rows.append(scene_checked(here, graphs, gi, gg, tp, index))
         else:
@@ -155,8 +159,10 @@ def task_motion(
     tp: TaskPlan,
     motion: MotionInputs,
     seed: int,
+    memo: MotionMemo | None = None,
 ) -> TaskMotion:
-    """Alg. 1 and the validator on a found plan, in the task's cell."""
+    """Alg. 1 and the validator on a found plan, in the task's cell (``memo``: the task's
+    segments and trajectories so far)."""
     return plan_task_motion(
         cell.robot,
         cell.obj,
@@ -170,6 +176,7 @@ def task_motion(
         seed=seed,
         condition=tp.condition,
         object_faces=motion.faces,
+        memo=memo,
     )
 
 

@@ -18,8 +18,10 @@ from ``rng(cfg, "queries", robot, object, condition)`` on the scene's table inse
 G_i and G_g are not connected).
 
 Every planner's plan (``single``, ``dual``, ``auto``) under the task's condition is a success
-only with a validated trajectory (``queries.motion``, on by default; planner k of task i is
-seeded with ``seed * 100003 + 7 i + k``): :func:`pipeline.online.solve.solve` computes G_i and
+only with a validated trajectory (``queries.motion``, on by default; task i's motion is seeded
+with ``seed * 100003 + 7 i`` and each segment's content, so a segment that several planners'
+plans share is planned once and a trajectory validated once, and each row's ``motion_s`` counts
+the planning of all its segments): :func:`pipeline.online.solve.solve` computes G_i and
 G_g in one batched call, with this process's share of the cores as IK and collision threads
 (:func:`~pipeline.inputs.robot.online_threads`; Table I's IK,CD time, shared out by rows),
 searches, plans the motion with ``motion.planner`` (a blocked segment removes its graph edge

@@ -12,11 +12,14 @@ import numpy as np
 import pytest
 
 from pipeline.motion.planner import (
+    MotionMemo,
     MotionParams,
     MotionResult,
     SegmentChecker,
     plan_motion,
     plan_segment,
+    segment_key,
+    segment_seed,
 )
 from pipeline.motion.replanning import plan_with_replanning
 from pipeline.motion.segments import (
@@ -120,6 +123,42 @@ def test_pick_transfer_place_plans_and_validates():
         res = plan_motion(robot, "block", steps, replace(FAST, planner=planner), seed=1)
         assert res.success, (res.cause, res.reports)
         check_valid(res.trajectory, a, b)
+
+
+def test_a_memo_gives_the_same_motion_and_plans_a_segment_once():
+    robot, _ = scene()
+    steps, _, _ = pick_place_plan("left")
+    alone = plan_motion(robot, "block", steps, FAST, seed=5)
+    memo = MotionMemo()
+    first = plan_motion(robot, "block", steps, FAST, seed=5, memo=memo)
+    again = plan_motion(robot, "block", steps, FAST, seed=5, memo=memo)
+    assert alone.success and first.success and again.success
+    assert len(memo.segments) == len(set(first.keys)) and memo.hits == len(again.keys)
+    for res in (first, again):
+        assert res.keys == alone.keys
+        assert np.array_equal(res.trajectory.q, alone.trajectory.q)
+    # a row's motion time counts the segments it took from the memo
+    assert again.time_s >= sum(r.time_s for r in first.reports)
+
+
+def test_a_segments_motion_depends_on_its_content_not_its_place():
+    robot, _ = scene()
+    seg = over_block_segment()
+    moved = replace(seg, step=7, block=Transition(removed=np.array([3])))
+    assert segment_key(moved) == segment_key(seg)
+    for other in (replace(seg, q_goal=seg.q_goal + 1e-9), replace(seg, jaw_m=(0.01, 0.02))):
+        assert segment_key(other) != segment_key(seg)
+    steps, _, _ = handover_plan()
+    memo = MotionMemo()
+    res = plan_motion(robot, "block", steps, FAST, seed=5, memo=memo)
+    searched = [r.segment for r in res.reports if r.planner == FAST.planner]  # seed matters
+    k = searched[-1]
+    key = segment_key(res.segments[k])
+    seed = segment_seed(5, int.from_bytes(key[:8], "little"))  # not segment k's index
+    alone = plan_segment(robot, "block", res.segments[k], FAST, seed)
+    assert alone.ok and np.array_equal(alone.path, memo.segments[key].path)
+    other = plan_segment(robot, "block", res.segments[k], FAST, seed + 1)
+    assert not np.array_equal(other.path, alone.path)  # the seed matters for this one
 
 
 def test_handover_plan_moves_both_arms_and_validates():
