@@ -694,6 +694,8 @@ stages:
         cache: false
     - reports/figures/counts.png:
         cache: false
+    - reports/table2.json:
+        cache: false
     metrics:
     - reports/metrics.json:
         cache: false

@@ -328,12 +328,45 @@ def success(results: pl.DataFrame) -> pl.DataFrame:
     return out.sort(["scope", "condition", "planner"])
 
 
-def _cell(row: dict[str, object] | None, column: str = "successes") -> str:
+def _cell(row: dict[str, object] | None, column: str = "successes", interval: bool = False) -> str:
     if row is None:
         return "–"
     if not row["applicable"]:
         return "×"
-    return f"{row[column]}/{row['tasks']}"
+    k, n = int(row[column]), int(row["tasks"])  # type: ignore[call-overload]
+    if not interval or n == 0:
+        return f"{k}/{n}"
+    lo, hi = wilson(k, n)
+    return f"{k}/{n} ({lo * 100:.0f}–{hi * 100:.0f} %)"
+
+
+Z95 = 1.959963984540054  # the standard normal's 97.5 % quantile
+
+
+def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """Wilson's score interval (95 % by default) of a success rate k / n: (low, high) in
+    [0, 1], (0, 1) for n = 0. Unlike k / n ± its normal error it stays in [0, 1] and is not
+    empty at 0 / n or n / n."""
+    if n <= 0:
+        return 0.0, 1.0
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * (p * (1 - p) / n + z * z / (4 * n * n)) ** 0.5
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def table2(table: pl.DataFrame, scene: str) -> dict[str, dict[str, dict[str, dict[str, object]]]]:
+    """Table II, machine-readable (``table2.json``): ``{scene: {condition: {planner:
+    {"validated", "n", "ci95"}}}}`` of the pooled successes (applicable cells only; ``ci95``:
+    :func:`wilson`, rounded to 4 digits); ``scene``: the cell's key, ``empty`` for the empty
+    table."""
+    pooled = table.filter((pl.col("scope") == "pooled") & pl.col("applicable"))
+    out: dict[str, dict[str, dict[str, object]]] = {}
+    for r in pooled.sort("condition", "planner").iter_rows(named=True):
+        k, n = int(r["successes"]), int(r["tasks"])
+        ci = [round(v, 4) for v in wilson(k, n)]
+        out.setdefault(r["condition"], {})[r["planner"]] = {"validated": k, "n": n, "ci95": ci}
+    return {scene: out}
 
 
 STRATA = ("0", "1", "≥2", "none")  # fewest regrasps + hand-overs of the auto planner
@@ -400,7 +433,8 @@ def success_markdown(
         "where the condition's start arm can grasp the initial pose and its goal arm the goal "
         "pose, so every planner is asked the same, feasible-to-start question. × = not "
         "applicable (the single-arm planner cannot start with one arm and end with the other). "
-        "The paper's columns: 10 random tasks over its five objects.",
+        "In brackets: the rate's 95 % interval (Wilson's). The paper's columns: 10 random tasks "
+        "over its five objects. The same table, machine-readable: `table2.json`.",
         "",
     ]
     scopes = sorted(s for s in table["scope"].unique().to_list() if s != "pooled")
@@ -410,7 +444,7 @@ def success_markdown(
     else:
         lines += ["## Pooled over every robot and object", ""]
     pooled = table.filter(pl.col("scope") == "pooled")
-    lines += _success_block(pooled, with_paper=True)
+    lines += _success_block(pooled, with_paper=True, interval=True)
     if "min_clearance_m" in pooled.columns and pooled["min_clearance_m"].drop_nulls().len():
         least = float(pooled["min_clearance_m"].min())  # type: ignore[arg-type]
         touch = " (negative: an overlap within the validator's penetration tolerance)"
@@ -461,14 +495,16 @@ def _strata_block(t: pl.DataFrame) -> list[str]:
     return lines
 
 
-def _success_block(t: pl.DataFrame, with_paper: bool, column: str = "successes") -> list[str]:
+def _success_block(
+    t: pl.DataFrame, with_paper: bool, column: str = "successes", interval: bool = False
+) -> list[str]:
     cells = {(r["condition"], r["planner"]): r for r in t.iter_rows(named=True)}
     head = [""] + [PLANNER_TITLES[p] for p in PLANNERS]
     if with_paper:
         head += [f"{PLANNER_TITLES[p]} (paper)" for p in PLANNERS]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for c in CONDITIONS:
-        row = [c] + [_cell(cells.get((c, p)), column) for p in PLANNERS]
+        row = [c] + [_cell(cells.get((c, p)), column, interval) for p in PLANNERS]
         if with_paper:
             row += [_paper_cell(TABLE_II[c][p]) for p in PLANNERS]
         lines.append("| " + " | ".join(row) + " |")

@@ -7,7 +7,8 @@ and the offline stage timings ``reports/timings/<stage>/...json``. Writes two ki
 
 - from the results alone, so byte-identical on every rebuild (the DVC outputs, committed):
   ``reports/success.md``, ``reports/execution.md``, ``reports/figures/{success,counts}.png``,
-  ``reports/metrics.json``;
+  ``reports/metrics.json``, ``reports/table2.json`` (Table II as ``{scene: {condition: {planner:
+  {validated, n, ci95}}}}``);
 - from wall times (:data:`TIMED_FILES`, git-ignored and not DVC outputs: an output's hash is in
   ``dvc.lock``, which would then change on every build): ``reports/time_cost.{md,csv,json}``,
   ``reports/figures/{online,offline}_time.png``. Copies from the last clean rebuild are committed
@@ -147,9 +148,10 @@ def _empty(table: str) -> pl.DataFrame:
     return pl.DataFrame(schema={**cols, "robot": pl.String, "object": pl.String})
 
 
-def compute(inputs: ReportInputs, dpi: int = 120) -> dict[str, object]:
+def compute(inputs: ReportInputs, dpi: int = 120, scene: str = "") -> dict[str, object]:
     """Every report file's content by relative path: str, DataFrame (CSV), dict (JSON) or
-    Figure (PNG). The keys of :data:`TIMED_FILES` hold wall times, the others results only."""
+    Figure (PNG). The keys of :data:`TIMED_FILES` hold wall times, the others results only.
+    ``scene``: the cell's key (:func:`pipeline.catalog.scene_key`; '' the empty table)."""
     cost = tables.time_cost(inputs.online, inputs.offline, inputs.dofs, inputs.execution)
     succ = tables.success(inputs.results)
     metrics = tables.metrics(inputs.results, inputs.online, succ, inputs.execution)
@@ -161,6 +163,7 @@ def compute(inputs: ReportInputs, dpi: int = 120) -> dict[str, object]:
         "success.md": tables.success_markdown(
             succ, inputs.missing, tables.strata(inputs.results), tables.failures(inputs.results)
         ),
+        "table2.json": tables.table2(succ, scene or "empty"),
         "metrics.json": {
             **{k: v for k, v in metrics.items() if k not in timed},
             "available": inputs.available,
@@ -196,7 +199,7 @@ def run(cfg: Config) -> None:
     objects = [cfg.object.name] if cfg.object is not None else list(cfg.dataset.objects)
     scene = catalog.scene_key(cfg)
     inputs = load_inputs(processed, reports, robots, objects, scene)
-    files = compute(inputs, cfg.report.dpi)
+    files = compute(inputs, cfg.report.dpi, scene)
     if scene:  # another cell's report goes beside the default one, and says which cell
         reports = reports / "scenes" / scene
         head = f"Scene: `{scene}` (queries in `{cfg.scene.name}`"

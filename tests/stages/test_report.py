@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import polars as pl
 import pytest
@@ -19,6 +20,7 @@ FILES = [
     "success.md",
     "execution.md",
     "metrics.json",
+    "table2.json",
     "figures/success.png",
     "figures/online_time.png",
     "figures/offline_time.png",
@@ -66,7 +68,8 @@ def test_success_table_layout(report):
     rows = {ln.split("|")[1].strip(): ln for ln in pooled.splitlines() if ln.startswith("| i")}
     assert set(rows) == {"ir-gr", "il-gl", "ir-gl", "il-gr"}
     cells = [c.strip() for c in rows["ir-gl"].split("|")[2:-1]]
-    assert cells[0] == "×" and cells[1].endswith("/3") and cells[3:] == ["×", "10/10", "10/10"]
+    assert cells[0] == "×" and cells[3:] == ["×", "10/10", "10/10"]
+    assert re.fullmatch(r"\d/3 \(\d+–\d+ %\)", cells[1]), cells[1]  # with its 95 % interval
     assert [c.strip() for c in rows["ir-gr"].split("|")[5:8]] == ["7/10", "8/10", "10/10"]
     assert "## nextage/ttube" in md and "hrp2kai/drill" in md
     assert "### By stratum" in md and "### Failure causes" in md
@@ -82,6 +85,8 @@ def test_success_md_numbers_trace_to_the_results_table(report, smoke_data):
     cfg = make_config(tmp, ["robot=nextage", "object=ttube"])
     results = catalog.read(cfg, "results")
     md = (reports / "success.md").read_text()
+    t2 = json.loads((reports / "table2.json").read_text())
+    assert set(t2) == {"empty"} and "ir-gl" in t2["empty"] and "single" not in t2["empty"]["ir-gl"]
     pooled = md.split("## Pooled")[1].split("### Graph-level")[0]
     rows = {ln.split("|")[1].strip(): ln for ln in pooled.splitlines() if ln.startswith("| i")}
     for cond, line in rows.items():
@@ -91,7 +96,12 @@ def test_success_md_numbers_trace_to_the_results_table(report, smoke_data):
             if cell == "×":
                 assert (r["failure"] == "not_applicable").all()
                 continue
-            assert cell == f"{int(r['success'].sum())}/{r.height}", (cond, planner, cell)
+            k = int(r["success"].sum())
+            lo, hi = tables.wilson(k, r.height)
+            want = f"{k}/{r.height} ({lo * 100:.0f}–{hi * 100:.0f} %)"
+            assert cell == want, (cond, planner, cell)
+            got = t2["empty"][cond][planner]
+            assert (got["validated"], got["n"]) == (k, r.height) and got["ci95"][0] <= k / r.height
     graph = md.split("### Graph-level")[1].split("###")[0]
     line = next(ln for ln in graph.splitlines() if ln.startswith("| ir-gr"))
     r = results.filter((pl.col("condition") == "ir-gr") & (pl.col("planner") == "auto"))
@@ -179,3 +189,18 @@ def test_robot_and_object_on_the_command_line_report_that_pair(smoke_data, tmp_p
     run_stage(tmp_path, "report", ["scale=smoke", "robot=nextage", "object=ttube"])
     m = json.loads((tmp_path / "reports" / "metrics.json").read_text())
     assert m["available"] == ["nextage/ttube"] and m["missing"] == []
+
+
+@pytest.mark.parametrize(
+    ("k", "n", "lo", "hi"),
+    [
+        (0, 10, 0.0, 0.2775),
+        (10, 10, 0.7225, 1.0),
+        (5, 10, 0.2366, 0.7634),
+        (94, 100, 0.8752, 0.9722),
+    ],
+)
+def test_wilson_interval(k, n, lo, hi):
+    got = tables.wilson(k, n)
+    assert got == pytest.approx((lo, hi), abs=1e-4)
+    assert tables.wilson(3, 0) == (0.0, 1.0)
