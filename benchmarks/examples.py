@@ -2,7 +2,8 @@
 
 ``python benchmarks/examples.py`` runs ``robot_setup`` and then every stage from ``mesh`` to
 ``queries`` for the robots of ``conf/robot/`` that come from ``example-robot-data`` unedited
-(TALOS with mounted Robotiq grippers; a cell of two Pandas with their own hands), as the README's
+(TALOS with mounted Robotiq grippers; a cell of two Pandas with their own hands; PR2, whose
+forearm and wrist rolls are continuous joints, with mounted Robotiq grippers), as the README's
 "Your own robot" says, at ``scale=default`` with one object (``--objects``), into a scratch folder
 (``--workdir``, default a temporary one). It records each stage's wall time and the validated
 success of every planner under each condition (a success is a motion the independent validator
@@ -21,7 +22,7 @@ from pathlib import Path
 import polars as pl
 from harness import Bench, copy_data, parser, pipeline_run, smoke_data
 
-ROBOTS = ["talos", "dualpanda"]
+ROBOTS = ["talos", "dualpanda", "pr2"]
 STAGES = ["mesh", "grasps", "placements", "poses", "ikcd", "handover", "graph", "queries"]
 
 

@@ -39,7 +39,7 @@ def test_help_lists_stages_tools_groups_and_examples():
     text = usage()
     for name in COMMANDS:
         assert f"\n  {name} " in text
-    assert "robot    dualpanda, hrp2kai, hrp5p, nextage, talos" in text and "examples:" in text
+    assert "robot    dualpanda, hrp2kai, hrp5p, nextage, pr2, talos" in text and "examples:" in text
     assert "powered by Hydra" not in text
 
 

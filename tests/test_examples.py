@@ -1,5 +1,6 @@
-"""The published example robots (conf/robot/talos.yaml, dualpanda.yaml) from poses to queries at
-smoke scale, their URDFs as example-robot-data ships them: the README's "Your own robot" path."""
+"""The published example robots (conf/robot/talos.yaml, dualpanda.yaml, pr2.yaml: continuous
+forearm and wrist rolls) from poses to queries at smoke scale, their URDFs as example-robot-data
+ships them: the README's "Your own robot" path."""
 
 from __future__ import annotations
 
@@ -27,7 +28,7 @@ def example_data(smoke_data, tmp_path_factory):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("robot", ["talos", "dualpanda"])
+@pytest.mark.parametrize("robot", ["talos", "dualpanda", "pr2"])
 def test_published_robot_plans_validated_motions(example_data, robot: str) -> None:
     tmp = example_data
     common = [*SMOKE, f"robot={robot}"]
