@@ -1,8 +1,9 @@
 """The ``queries`` stage as ``dvc repro`` runs it, per pair, old and new code -> queries_time.json.
 
 ``python benchmarks/queries_time.py [--pairs nextage-ttube hrp2kai-workpiece ...] [--tasks N]
-[--before REF]`` runs ``stage=queries`` (every planner, motion planned and validated, one
-process: ``compute.query_jobs=1``) for each robot x object pair on the upstream outputs of
+[--jobs J] [--before REF]`` runs ``stage=queries`` (every planner, motion planned and
+validated; ``compute.query_jobs=J`` condition processes, default 1: clean timings; ``dvc repro``
+runs 2, entries ``<pair>_jobs2``) for each robot x object pair on the upstream outputs of
 ``--processed`` (default data/processed, from ``dvc repro``), into a scratch folder, with
 ``--tasks`` tasks per condition (default: the dataset's), and records per pair the stage's
 wall time, the summed ``motion_s`` of its rows, the validated rows per planner, Alg. 1's
@@ -44,7 +45,7 @@ def stage_inputs(processed: Path, robot: str, obj: str, to: Path) -> None:
 
 def run(robot: str, obj: str, tmp: Path, extra: list[str], src: Path = ROOT) -> dict:
     """One queries run of the pair with the code of checkout ``src``."""
-    args = ["stage=queries", f"robot={robot}", f"object={obj}", "compute.query_jobs=1", *extra]
+    args = ["stage=queries", f"robot={robot}", f"object={obj}", *extra]
     wall = pipeline_run(args, tmp / "processed", tmp / "reports", src=src, quiet=True)
     out = tmp / f"processed/queries/{robot}/{obj}"
     res = pl.read_parquet(out / "results.parquet")
@@ -73,14 +74,17 @@ def main() -> None:
     ap.add_argument("--pairs", nargs="+", default=["nextage-ttube", "hrp2kai-workpiece"])
     ap.add_argument("--tasks", type=int, default=0, help="tasks per condition (0: the dataset's)")
     ap.add_argument("--processed", type=Path, default=ROOT / "data/processed")
+    ap.add_argument("--jobs", type=int, default=1, help="compute.query_jobs (dvc repro: 2)")
     add_before(ap)
     args = ap.parse_args()
-    extra = [f"scale.n_queries={args.tasks}"] if args.tasks else []
+    extra = [f"compute.query_jobs={args.jobs}"]
+    extra += [f"scale.n_queries={args.tasks}"] if args.tasks else []
     if args.smoke:
         args.pairs, args.processed = ["nextage-ttube"], smoke_data()
-        extra = ["scale=smoke", "scale.n_queries=1"]
+        extra = ["compute.query_jobs=1", "scale=smoke", "scale.n_queries=1"]
     bench = Bench("queries_time", args)
-    out: dict = {"source": "stage=queries, every planner, compute.query_jobs=1", "extra": extra}
+    out: dict = {"source": "stage=queries, every planner", "extra": extra}
+    suffix = f"_jobs{args.jobs}" if args.jobs != 1 else ""  # beside the one-process figures
     with contextlib.ExitStack() as stack:
         before = stack.enter_context(checkout(args.before)) if args.before else None
         for pair in args.pairs:
@@ -93,10 +97,10 @@ def main() -> None:
                     run(robot, obj, tmp, warm, src=before)  # numba's cache of that worktree
                     got = run(robot, obj, tmp, extra, src=before)
                     code = {"code": args.before_label, "commit": commit(before)}
-                    out[f"{pair}_before"] = {**code, **got}
+                    out[f"{pair}{suffix}_before"] = {**code, **got}
                     print(pair, "before", json.dumps(got), flush=True)
-                out[pair] = run(robot, obj, tmp, extra)
-                print(pair, json.dumps(out[pair]), flush=True)
+                out[pair + suffix] = run(robot, obj, tmp, extra)
+                print(pair, json.dumps(out[pair + suffix]), flush=True)
     bench.write(out, merge=not args.smoke)
 
 
