@@ -79,35 +79,33 @@ def offline_frame(reports: Path, robot: str, gripper: str, obj: str) -> pl.DataF
     return pl.DataFrame(rows, schema=schema)
 
 
-def load_inputs(
-    processed: Path, reports: Path, robots: list[str], objects: list[str], scene: str = ""
-) -> ReportInputs:
+def load_inputs(cfg: Config, robots: list[str], objects: list[str]) -> ReportInputs:
     """Everything the report needs, for the robot x object pairs that have results (in the
-    cell ``scene``: :func:`pipeline.catalog.scene_key`, '' for the empty table)."""
+    cell of ``cfg``: :func:`pipeline.catalog.scene_key`; the catalog locates the tables)."""
+    reports, scene = Path(cfg.paths.reports), catalog.scene_key(cfg)
     results, online, offline, available, missing, untimed = [], [], [], [], [], []
     executed, unexecuted = [], []
     dofs: dict[str, int] = {}
     for robot in robots:
         for obj in objects:
-            name = f"{robot}/{obj}"
-            at = f"{obj}@{scene}" if scene else obj  # the query-time tables' object key
-            rpath = processed / "queries" / robot / at / "results.parquet"
+            name, keys = f"{robot}/{obj}", {"robot": robot, "object": obj}
+            rpath = catalog.path(cfg, "results", **keys)
             if not rpath.is_file():
                 missing.append(name)
                 continue
             tag = [pl.lit(robot).alias("robot"), pl.lit(obj).alias("object")]
-            strata = io.read_table(rpath.with_name("tasks.parquet"), "tasks")
+            strata = catalog.read(cfg, "tasks", **keys)
             res = io.read_table(rpath, "results").join(
                 strata.select("task_id", "stratum"), on="task_id", how="left"
             )
             results.append(res.with_columns(tag))
             available.append(name)
-            epath = processed / "execution" / robot / at / "execution.parquet"
+            epath = catalog.path(cfg, "execution", **keys)
             if epath.is_file():
                 executed.append(io.read_table(epath, "execution").with_columns(tag))
             else:
                 unexecuted.append(name)
-            tpath = reports / "timings" / "queries" / robot / f"{at}.parquet"
+            tpath = catalog.path(cfg, "online_timings", **keys)
             run = tpath.with_suffix(".json")
             if not tpath.is_file() or not run.is_file():
                 untimed.append(name)
@@ -120,8 +118,9 @@ def load_inputs(
     if not results:
         where = f" in scene '{scene}'" if scene else ""
         raise InputError(
-            f"{processed}/queries: no queries results{where} for any of robots {robots} x "
-            f"objects {objects}; run stage=queries first (with the same scene= / queries.scene)"
+            f"{cfg.paths.processed}/queries: no queries results{where} for any of robots "
+            f"{robots} x objects {objects}; run stage=queries first (with the same scene= / "
+            "queries.scene)"
         )
     if untimed:
         log.warning("report: no queries timings for %s: not in Table I", ", ".join(untimed))
@@ -193,12 +192,12 @@ def plan_strips(reports: Path) -> str:
 
 
 def run(cfg: Config) -> None:
-    processed, reports = Path(cfg.paths.processed), Path(cfg.paths.reports)
+    reports = Path(cfg.paths.reports)
     # robot= / object= on the command line: the report of those pairs (your own robot's)
     robots = [cfg.robot.name] if cfg.robot is not None else list(cfg.dataset.robots)
     objects = [cfg.object.name] if cfg.object is not None else list(cfg.dataset.objects)
     scene = catalog.scene_key(cfg)
-    inputs = load_inputs(processed, reports, robots, objects, scene)
+    inputs = load_inputs(cfg, robots, objects)
     files = compute(inputs, cfg.report.dpi, scene)
     if scene:  # another cell's report goes beside the default one, and says which cell
         reports = reports / "scenes" / scene
