@@ -243,6 +243,10 @@ class MeshStageConfig:
     coacd_mcts_iterations: int = MISSING
     coacd_mcts_nodes: int = MISSING
     coacd_preprocess_resolution: int = MISSING
+    # the parts may overfill the object by at most this (m); coarser parts are refined by
+    # halving coacd_threshold down to coacd_min_threshold (pipeline/geometry/mesh.py)
+    coacd_max_hull_error_m: float = MISSING
+    coacd_min_threshold: float = MISSING
     warn_extent_m: float = MISSING  # warn when the object is bigger than this (wrong units?)
     record_object: bool = MISSING  # write conf/object/<name>.yaml for a command-line object
 

@@ -1,7 +1,9 @@
 """Mesh cleanup, mass properties and convex decomposition (pure: meshes in, meshes out).
 
 The steps of the ``mesh`` stage, each a function a test can call: :func:`scale_to_metres`,
-:func:`clean`, :func:`repair`, :func:`mass_properties`, :func:`convex_decomposition`.
+:func:`clean`, :func:`repair`, :func:`mass_properties`, :func:`convex_decomposition`, and
+:func:`bounded_decomposition`, which refines the decomposition until :func:`hull_error` is
+within a bound.
 Problems with the input raise :class:`~pipeline.errors.InputError` with a one-line message; the
 stage prefixes the file name.
 """
@@ -9,11 +11,12 @@ stage prefixes the file name.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import coacd
 import numpy as np
 import trimesh
+from scipy.spatial import cKDTree
 
 from pipeline.errors import ConfigError, InputError
 
@@ -193,3 +196,95 @@ def convex_decomposition(
 
 def _hull_volume(part: tuple[np.ndarray, np.ndarray]) -> float:
     return float(trimesh.Trimesh(part[0], part[1], process=False).volume)
+
+
+def hull_error(
+    mesh: trimesh.Trimesh,
+    parts: list[tuple[np.ndarray, np.ndarray]],
+    n_surface: int = 200_000,
+    n_part: int = 2_000,
+    seed: int = 0,
+) -> float:
+    """How far the convex parts overfill the object, m: the largest distance from a point of a
+    part's surface that lies outside the object to the object's surface.
+
+    Sampled (deterministic for ``seed``): ``n_part`` points on each part's surface, distances to
+    ``n_surface`` points on the object's surface, so the figure is within about that sample
+    spacing of the exact one (exact pieces of a 100 mm object measure < 1 mm). Inside means
+    inside any of the object's closed bodies (an authored mesh of overlapping bodies counts its
+    overlaps as inside, which a parity test on the whole mesh would not). This is the error
+    that matters for grasps and contacts: a hull that bridges a gap 12 mm deep makes the
+    gripper collide 12 mm before it touches the part.
+    """
+    if not parts:
+        return 0.0
+    q, _ = trimesh.sample.sample_surface(mesh, n_surface, seed=seed)
+    tree = cKDTree(q)
+    bodies = mesh.split(only_watertight=False)
+    closed = [b for b in bodies if b.is_watertight]
+    worst = 0.0
+    for i, (v, f) in enumerate(parts):
+        hull = trimesh.Trimesh(v, f, process=False)
+        p, _ = trimesh.sample.sample_surface(hull, n_part, seed=seed + 1 + i)
+        if len(closed) == len(bodies):
+            inside = np.zeros(len(p), dtype=bool)
+            for b in closed:
+                inside |= b.contains(p)
+        else:  # an open body has no inside of its own: the whole mesh's ray parity
+            inside = mesh.contains(p)
+        if (~inside).any():
+            d, _ = tree.query(p[~inside])
+            worst = max(worst, float(d.max()))
+    return worst
+
+
+@dataclass
+class Decomposition:
+    """Convex parts and how they were found (:func:`bounded_decomposition`)."""
+
+    parts: list[tuple[np.ndarray, np.ndarray]]
+    hull_error_m: float
+    threshold: float  # coacd's concavity threshold that gave these parts
+    tries: int  # coacd runs
+    within_bound: bool
+
+
+def bounded_decomposition(
+    mesh: trimesh.Trimesh, params: CoacdParams, max_error_m: float, min_threshold: float
+) -> Decomposition:
+    """The parts of coacd with :func:`hull_error` at most ``max_error_m`` where coacd can give them.
+
+    Starts at ``params.threshold``; while the error is above the bound, halves the threshold
+    (finer parts) down to ``min_threshold``. Keeps the first decomposition within the bound, or
+    else the one with the smallest error (fewest parts on a tie), with ``within_bound`` False.
+    An object within the bound at the configured threshold costs one coacd run and one error
+    check, and its parts are exactly :func:`convex_decomposition`'s.
+    """
+    if max_error_m <= 0 or not 0 < min_threshold <= params.threshold:
+        raise ConfigError(
+            f"mesh.coacd_max_hull_error_m={max_error_m} and mesh.coacd_min_threshold="
+            f"{min_threshold} need a positive bound and 0 < min_threshold <= coacd_threshold "
+            f"({params.threshold})"
+        )
+    best: Decomposition | None = None
+    threshold, tries = params.threshold, 0
+    while True:
+        parts = convex_decomposition(mesh, replace(params, threshold=threshold))
+        tries += 1
+        error = hull_error(mesh, parts, seed=params.seed)
+        found = Decomposition(parts, error, threshold, tries, error <= max_error_m)
+        if found.within_bound:
+            return found
+        if best is None or (error, len(parts)) < (best.hull_error_m, len(best.parts)):
+            best = found
+        log.info(
+            "coacd threshold %.4g: %d parts overfill by %.1f mm, more than %.1f mm",
+            threshold,
+            len(parts),
+            error * 1e3,
+            max_error_m * 1e3,
+        )
+        if threshold / 2 < min_threshold * (1 - 1e-9):
+            best.tries = tries
+            return best
+        threshold /= 2

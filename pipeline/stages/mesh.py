@@ -1,7 +1,9 @@
 """``mesh`` stage: load an object mesh, scale to metres, clean, repair, mass, convex parts.
 
 Writes ``data/processed/mesh/<object>/``: ``objects.parquet`` (one row), ``convex_parts.parquet``
-and the cleaned ``mesh.stl`` in metres; the time to ``reports/timings/mesh/<object>.json``.
+and the cleaned ``mesh.stl`` in metres; the time, the parts' hull error (how far they overfill
+the object, :func:`pipeline.geometry.mesh.hull_error`) and the coacd threshold that met
+``mesh.coacd_max_hull_error_m`` to ``reports/timings/mesh/<object>.json``.
 
 An object given on the command line (``object=custom object.path=part.stl object.name=part``) is
 recorded as ``conf/object/<name>.yaml`` so that later stages take ``object=part``; a config file
@@ -35,6 +37,7 @@ class MeshResult:
     mesh: trimesh.Trimesh  # cleaned, metres
     objects: pl.DataFrame  # one row, table "objects"
     parts: pl.DataFrame  # table "convex_parts"
+    decomposition: gm.Decomposition  # how the parts were found: hull error, threshold, tries
 
 
 def compute(
@@ -55,7 +58,22 @@ def compute(
         preprocess_resolution=params.coacd_preprocess_resolution,
         seed=seed,
     )
-    parts = gm.convex_decomposition(mesh_m, coacd_params)
+    found = gm.bounded_decomposition(
+        mesh_m, coacd_params, params.coacd_max_hull_error_m, params.coacd_min_threshold
+    )
+    parts = found.parts
+    if not found.within_bound:
+        log.warning(
+            "mesh %s: the convex parts overfill the object by %.1f mm, more than "
+            "mesh.coacd_max_hull_error_m=%.1f mm, even at coacd threshold %.3g (%d parts): "
+            "grasps near its concave features may be lost; lower mesh.coacd_min_threshold or "
+            "accept a larger mesh.coacd_max_hull_error_m",
+            obj.name,
+            found.hull_error_m * 1e3,
+            params.coacd_max_hull_error_m * 1e3,
+            found.threshold,
+            len(parts),
+        )
     objects = pl.DataFrame(
         {
             "name": [obj.name],
@@ -83,7 +101,7 @@ def compute(
         },
         schema=schemas.CONVEX_PARTS.columns,
     )
-    return MeshResult(mesh_m, objects, parts_df)
+    return MeshResult(mesh_m, objects, parts_df, found)
 
 
 def _export_stl(mesh: trimesh.Trimesh, path: Path) -> None:
@@ -108,14 +126,25 @@ def run(cfg: Config) -> None:
         if cfg.mesh.record_object:
             record_object(obj)
         row = result.objects.row(0, named=True)
-        info.update(n_parts=row["n_parts"], n_faces=row["n_faces"], volume_m3=row["volume_m3"])
+        found = result.decomposition
+        info.update(
+            n_parts=row["n_parts"],
+            n_faces=row["n_faces"],
+            volume_m3=row["volume_m3"],
+            hull_error_m=found.hull_error_m,
+            coacd_threshold=found.threshold,
+            coacd_runs=found.tries,
+        )
     log.info(
-        "mesh %s: %d faces, watertight=%s, volume %.4g cm^3, %d convex parts -> %s",
+        "mesh %s: %d faces, watertight=%s, volume %.4g cm^3, %d convex parts (overfill "
+        "%.1f mm, coacd threshold %.3g) -> %s",
         obj.name,
         row["n_faces"],
         row["watertight"],
         row["volume_m3"] * 1e6,
         row["n_parts"],
+        found.hull_error_m * 1e3,
+        found.threshold,
         out_dir,
     )
 

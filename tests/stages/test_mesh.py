@@ -30,6 +30,10 @@ def test_objects_watertight_and_volume_exact(name, tmp_config):
     assert row["watertight"] and not row["repaired"]
     assert row["volume_m3"] == pytest.approx(exact_m3, rel=0.02)
     assert 4 <= row["n_parts"] <= 40
+    # within the overfill bound at the configured threshold: the shipped parts are coacd's own
+    found = result.decomposition
+    assert found.within_bound and found.tries == 1 and found.threshold == cfg.mesh.coacd_threshold
+    assert 0 < found.hull_error_m <= cfg.mesh.coacd_max_hull_error_m
     assert row["mass_kg"] == pytest.approx(row["volume_m3"] * cfg.object.density_kg_m3)
     # every convex part lies inside the object's bounding box (metres, not mm)
     lo, hi = result.mesh.bounds
