@@ -21,6 +21,8 @@ defaults:
   - stage@report: report
   - stage@render: render
   - stage@show: show
+  - stage@experiment: experiment
+  - stage@cells_report: cells_report
   - stage@task: plan  # the plan tool's task: task.init, task.goal, task.planner, task.condition
   - motion: default
   - object: null

@@ -427,6 +427,27 @@ class RenderStageConfig:
 
 
 @dataclass
+class ExperimentConfig:
+    """The ``experiment`` tool (pipeline/tools/experiment.py): the default pipeline at a scale,
+    in the empty cell and in scenes, as ``experiments/<scale>/dvc.yaml``."""
+
+    name: str = MISSING  # the stage
+    scale: str = MISSING  # conf/scale/<scale>.yaml; outputs under data/<scale>/, reports/<scale>/
+    scene_tasks: int = MISSING  # tasks per condition in each scene besides the empty cell
+    # scene key (pipeline.catalog.scene_key) -> the command-line overrides that make that cell
+    scenes: dict[str, list[str]] = field(default_factory=dict)
+    run: bool = MISSING  # false: write the pipeline only
+
+
+@dataclass
+class CellsReportConfig:
+    """The ``cells_report`` tool (pipeline/tools/cells_report.py)."""
+
+    name: str = MISSING  # the stage
+    cells: list[str] = field(default_factory=list)  # empty: the empty table and every scene found
+
+
+@dataclass
 class Config:
     # the chosen stage: conf/stage/<name>.yaml ({name: ..., its parameters}); the parameters
     # of every stage are also composed into their own sections below (mesh, ikcd, ...)
@@ -458,6 +479,8 @@ class Config:
     report: ReportStageConfig = field(default_factory=ReportStageConfig)
     motion: MotionParams = MISSING
     render: RenderStageConfig = field(default_factory=RenderStageConfig)
+    experiment: ExperimentConfig = field(default_factory=ExperimentConfig)
+    cells_report: CellsReportConfig = field(default_factory=CellsReportConfig)
     extra: dict[str, Any] = field(default_factory=dict)
 
 

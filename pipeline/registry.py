@@ -58,5 +58,9 @@ TOOLS: dict[str, Command] = {
     "show_robot": _tool("show_robot", ("robot",), "PNG of a robot at home with its table"),
     "robot_setup": _tool("robot_setup", ("robot",), "write a robot's collision filter"),
     "show": _tool("show", ("gripper", "object"), "PNG of an object's grasps/placements"),
+    "experiment": _tool("experiment", (), "the paper's experiment and scenes as one DVC run"),
+    "cells_report": _tool(
+        "cells_report", (), "Table II of the empty table and scenes side by side"
+    ),
 }
 COMMANDS: dict[str, Command] = {**STAGES, **TOOLS}

@@ -319,7 +319,12 @@ def test_the_lock_is_current():
     if dvc is None:
         pytest.skip("dvc is not installed")
     r = subprocess.run(
-        [dvc, "status", "--json"], cwd=ROOT, capture_output=True, text=True, timeout=300
+        # dvc.yaml only: an experiment's generated pipeline (experiments/) has its own lock
+        [dvc, "status", "--json", "dvc.yaml"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert r.returncode == 0, r.stderr
     # an upstream stage's output that is not built yet (a fresh clone) is a "deleted" dep

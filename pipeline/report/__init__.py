@@ -6,6 +6,8 @@ concept                                        module
 Table I (time cost), Table II (success of the  :mod:`~pipeline.report.tables`
 planners), strata, failures, ``metrics.json``
 the paper's own numbers of Tables I and II     :mod:`~pipeline.report.paper`
+Table II of the empty table and of scenes      :mod:`~pipeline.report.cells`
+side by side (the ``cells_report`` tool)
 the report's figures (success, online and      :mod:`~pipeline.report.figures`
 offline times, counts)
 an object's grasps and stable placements       :mod:`~pipeline.report.objects`
