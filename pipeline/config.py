@@ -434,8 +434,9 @@ class ExperimentConfig:
     name: str = MISSING  # the stage
     scale: str = MISSING  # conf/scale/<scale>.yaml; outputs under data/<scale>/, reports/<scale>/
     scene_tasks: int = MISSING  # tasks per condition in each scene besides the empty cell
-    # scene key (pipeline.catalog.scene_key) -> the command-line overrides that make that cell
-    scenes: dict[str, list[str]] = field(default_factory=dict)
+    # the cells besides the empty table, by key (pipeline.catalog.scene_key): a scene name,
+    # boxes<K> (K random boxes a task) or <scene>-boxes<K>
+    scenes: list[str] = field(default_factory=list)
     run: bool = MISSING  # false: write the pipeline only
 
 

@@ -6,10 +6,8 @@
 name: experiment
 scale: paper  # conf/scale/paper.yaml: the paper's discretisation, 100 tasks per condition
 scene_tasks: 30  # tasks per condition in each scene below (the empty cell keeps the scale's)
-# scene key (the <object>@<key> of its tables; pipeline/catalog.py scene_key) -> its overrides
-scenes:
-  boxes5: [queries.scene=random, queries.n_obstacles=5]
-  boxes10: [queries.scene=random, queries.n_obstacles=10]
-  shelf: [scene=shelf]
-  wall: [scene=wall]
+# the cells besides the empty table, as the <object>@<key> of their tables: a scene of
+# conf/scene/ (scene=<name>), boxes<K> (queries.scene=random queries.n_obstacles=K: K seeded
+# boxes a task) or <scene>-boxes<K>; e.g. experiment.scenes=[boxes10,clutter-boxes5]
+scenes: [boxes5, boxes10, shelf, wall]
 run: true  # false: write experiments/<scale>/dvc.yaml only (then `dvc repro` it yourself)

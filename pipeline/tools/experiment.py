@@ -3,8 +3,9 @@
 ``python -m pipeline stage=experiment`` writes ``experiments/<scale>/dvc.yaml`` and runs ``dvc
 repro`` on it: every stage of the default pipeline (``dvc.yaml``) at ``scale=<scale>`` (the
 paper's discretisation by default), its outputs under ``data/<scale>/`` and
-``reports/<scale>/``, then the queries of every pair in each scene of ``experiment.scenes``
-(``experiment.scene_tasks`` tasks per condition, each scene's tables under
+``reports/<scale>/``, then the queries of every pair in each cell of ``experiment.scenes`` (by
+key: ``shelf``, ``boxes10``, ``clutter-boxes5``; :func:`scene_overrides`;
+``experiment.scene_tasks`` tasks per condition, each scene's tables under
 ``<object>@<scene key>``), one report per scene (``reports/<scale>/scenes/<key>/``) and, last,
 every cell's Table II side by side (``reports/<scale>/cells.md``, ``figures/cells.png``). DVC
 reruns only what changed and resumes a run that was stopped; the per-pair stages are the
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import copy
 import logging
+import re
 import shutil
 import subprocess
 import sys
@@ -187,6 +189,53 @@ def _vars(main_vars: list[Any]) -> list[Any]:
     return [f"../../{v}" if isinstance(v, str) else v for v in main_vars]
 
 
+BOXES = re.compile(r"boxes([1-9][0-9]*)")
+
+
+def scene_overrides(key: str) -> list[str]:
+    """The command-line overrides of the cell named ``key`` (:func:`pipeline.catalog.scene_key`
+    read backwards): ``shelf`` -> ``scene=shelf``, ``boxes10`` -> ``queries.scene=random
+    queries.n_obstacles=10``, ``shelf-boxes5`` -> both."""
+    *names, last = key.split("-")
+    boxes = BOXES.fullmatch(last)
+    if boxes is None:
+        names, boxes_k = [*names, last], None
+    else:
+        boxes_k = int(boxes.group(1))
+    if len(names) > 1 or names == ["empty"] or (not names and boxes_k is None):
+        raise ConfigError(
+            f"experiment.scenes: '{key}' is not a cell; a cell is a scene name, boxes<K> (K "
+            "random boxes a task) or <scene>-boxes<K>, e.g. shelf, boxes10, shelf-boxes5"
+        )
+    if names and names[0] not in group_options("scene"):
+        raise ConfigError(
+            f"experiment.scenes: no scene '{names[0]}' (in '{key}'); scenes are: "
+            f"{', '.join(group_options('scene'))}"
+        )
+    out = [f"scene={names[0]}"] if names else []
+    if boxes_k is not None:
+        out += ["queries.scene=random", f"queries.n_obstacles={boxes_k}"]
+    return out
+
+
+def check_scene_keys(scenes: dict[str, list[str]]) -> None:
+    """Each scene's overrides give the stages its key (:func:`pipeline.catalog.scene_key`):
+    the queries write ``<object>@<that key>``, where DVC looks for them. Composes each scene's
+    config (inside a running ``python -m pipeline``, whose Hydra is initialised)."""
+    from hydra import compose
+
+    from pipeline import catalog
+    from pipeline.runner import to_config
+
+    for key, overrides in scenes.items():
+        cfg = to_config(compose(config_name="config", overrides=["stage=queries", *overrides]))
+        if catalog.scene_key(cfg) != key:
+            raise ConfigError(
+                f"experiment.scenes: '{key}' makes the cell '{catalog.scene_key(cfg)}' "
+                f"({overrides}); name it so"
+            )
+
+
 class _NoAliases(yaml.SafeDumper):
     """Every value written out in full: the file reads like dvc.yaml, not with &id001 anchors."""
 
@@ -202,7 +251,10 @@ def run(cfg: Config) -> None:
             f"{', '.join(group_options('scale'))}"
         )
     main = yaml.safe_load(project_path("dvc.yaml").read_text())
-    scenes = {str(k): [str(o) for o in v] for k, v in ex.scenes.items()}
+    if len(set(ex.scenes)) < len(ex.scenes):
+        raise ConfigError(f"experiment.scenes={list(ex.scenes)}: a cell is listed twice")
+    scenes = {str(k): scene_overrides(str(k)) for k in ex.scenes}
+    check_scene_keys(scenes)
     pipeline = compute(main, ex.scale, scenes, ex.scene_tasks)
     path = project_path(f"experiments/{ex.scale}/dvc.yaml")
     text = HEADER.format(scale=ex.scale) + yaml.dump(

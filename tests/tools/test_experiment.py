@@ -20,7 +20,7 @@ MAIN = yaml.safe_load((ROOT / "dvc.yaml").read_text())
 
 def _pipeline(tmp_path, scale="paper"):
     cfg = make_config(tmp_path, [])
-    scenes = {k: list(v) for k, v in cfg.experiment.scenes.items()}
+    scenes = {k: experiment.scene_overrides(k) for k in cfg.experiment.scenes}
     return experiment.compute(MAIN, scale, scenes, cfg.experiment.scene_tasks), scenes
 
 
@@ -125,3 +125,32 @@ def test_a_scale_that_does_not_exist_is_one_line(tmp_path):
         r.stderr
     )
     assert not (ROOT / "experiments/huge").exists()
+
+
+def test_a_cell_is_read_from_its_key():
+    assert experiment.scene_overrides("shelf") == ["scene=shelf"]
+    assert experiment.scene_overrides("boxes10") == [
+        "queries.scene=random",
+        "queries.n_obstacles=10",
+    ]
+    assert experiment.scene_overrides("clutter-boxes5") == [
+        "scene=clutter",
+        "queries.scene=random",
+        "queries.n_obstacles=5",
+    ]
+    with pytest.raises(ConfigError, match="no scene 'kitchen'.*scenes are: clutter, empty"):
+        experiment.scene_overrides("kitchen")
+    with pytest.raises(ConfigError, match="no scene 'boxes0'"):  # K >= 1
+        experiment.scene_overrides("boxes0")
+    for bad in ("empty", "shelf-wall", "boxes5-shelf-boxes3"):
+        with pytest.raises(ConfigError, match="is not a cell"):
+            experiment.scene_overrides(bad)
+
+
+def test_a_cell_that_is_not_one_is_one_line(tmp_path):
+    from tests.conftest import run_cli
+
+    r = run_cli("stage=experiment", "experiment.run=false", "experiment.scenes=[boxes5,kitchen]",
+                tmp_path=tmp_path)  # fmt: skip
+    assert r.returncode == 2, r.stderr
+    assert "experiment.scenes: no scene 'kitchen' (in 'kitchen'); scenes are:" in r.stderr
