@@ -90,8 +90,8 @@ def test_the_default_scale_and_no_tasks_are_refused(tmp_path):
 
 @pytest.mark.slow
 def test_dvc_reads_the_generated_pipeline_and_plans_every_stage(tmp_path):
-    """In a fresh clone: the tool writes ``experiments/smoke/dvc.yaml``, DVC parses it, and a dry
-    run lists the scene stages; nothing else in the clone changes."""
+    """In a fresh clone: the tool writes ``experiments/smoke/dvc.yaml``, DVC parses it and lists
+    every stage, scenes and ``cells`` included; nothing else in the clone changes."""
     dvc = shutil.which("dvc")
     if dvc is None:
         pytest.skip("dvc is not installed")
@@ -103,14 +103,22 @@ def test_dvc_reads_the_generated_pipeline_and_plans_every_stage(tmp_path):
         cwd=clone, capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert r.returncode == 0, r.stderr
-    dry = subprocess.run(
-        [dvc, "repro", "--dry", "experiments/smoke/dvc.yaml"],
+    listed = subprocess.run(
+        [dvc, "stage", "list", "experiments/smoke/dvc.yaml", "--name-only"],
         cwd=clone, capture_output=True, text=True, timeout=600,
     )  # fmt: skip
-    assert dry.returncode == 0, dry.stderr
+    assert listed.returncode == 0, listed.stderr
+    names = set(listed.stdout.split())
     for stage in ("queries-boxes10@hrp5p-planerear", "report-wall", "report", "mesh", "cells"):
-        assert f"'experiments/smoke/dvc.yaml:{stage}'" in dry.stdout, stage
-    assert "scale.n_queries=2" in dry.stdout
+        assert f"experiments/smoke/dvc.yaml:{stage}" in names, stage
+    assert len(names) == 53 + 4 * 15 + 4 + 1
+    # nothing built: DVC sees every stage as to run, the default pipeline's status is its own
+    status = subprocess.run(
+        [dvc, "status", "experiments/smoke/dvc.yaml"],
+        cwd=clone, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert status.returncode == 0 and "queries-wall@nextage-ttube" in status.stdout, status.stderr
+    assert "scale.n_queries=2" in (clone / "experiments/smoke/dvc.yaml").read_text()
     status = subprocess.run(["git", "status", "--porcelain"], cwd=clone, capture_output=True,
                             text=True, check=True)  # fmt: skip
     assert status.stdout == "?? experiments/\n", status.stdout  # the generated file, nothing else
