@@ -34,12 +34,29 @@ def check_name(group: str, name: str) -> None:
         raise ConfigError(f"unknown {group} '{name}'; valid {group} names are: {', '.join(valid)}")
 
 
+def check_syntax(arg: str) -> None:
+    """An override Hydra's grammar cannot read is one line, not Hydra's screenful."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import OverrideParseException
+
+    try:
+        OverridesParser.create().parse_overrides([arg])
+    except OverrideParseException as exc:
+        first = str(exc).splitlines()[0] if str(exc) else "not an override"
+        raise ConfigError(
+            f"cannot read the override '{arg}' ({first}); quote a value that holds '=', ',', "
+            "spaces or brackets, e.g. \"key='a=b'\", or give a list as key=[a,b]"
+        ) from None
+
+
 def check_argv(argv: list[str]) -> None:
-    """Validate ``group=name`` overrides of every config group and the parameter keys."""
+    """Validate the overrides' syntax, ``group=name`` overrides of every config group and the
+    parameter keys."""
     groups = set(config_groups())
     for arg in argv:
         if arg.startswith("-") or "=" not in arg:
             continue
+        check_syntax(arg)
         key, value = arg.split("=", 1)
         key = key.lstrip("+~")
         if key in groups and value not in ("", "null"):

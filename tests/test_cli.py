@@ -198,3 +198,22 @@ def test_a_robot_whose_own_hand_is_not_written_yet_runs_robot_setup_first(tmp_pa
     assert cli.own_hand_overrides(["stage=ikcd", "robot=newbot", "gripper=robotiq85"]) == []
     assert cli.own_hand_overrides(["stage=ikcd", "robot=dualpanda"]) == []  # its hand is there
     assert cli.own_hand_overrides(["stage=mesh"]) == []
+
+
+def test_an_override_hydra_cannot_read_is_one_line():
+    """``experiment.scenes={a: [b=c]}`` was Hydra's grammar error, several lines and exit 1."""
+    from pipeline.cli import check_argv
+    from pipeline.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"cannot read the override 'x=\{a: \[b=c\]\}'.*quote"):
+        check_argv(["stage=mesh", "x={a: [b=c]}"])
+    check_argv(["stage=experiment", "experiment.scenes=[boxes5,shelf]"])
+    check_argv(["stage=plan", "task.init=[3,0.35,0.05,0]", "task.goal=[2,0.30,-0.10,1.0]"])
+    check_argv(["stage=plan", "robot.locked.HEAD_JOINT0=0.1", "hydra.job.chdir=false"])
+
+
+def test_an_unreadable_override_exits_2_with_one_line():
+    r = run_cli("stage=mesh", "object=ttube", "mesh.coacd_threshold=[0.1")
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.strip().splitlines() == [r.stderr.strip()]
+    assert r.stderr.startswith("error: cannot read the override 'mesh.coacd_threshold=[0.1'")
