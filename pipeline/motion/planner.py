@@ -208,7 +208,7 @@ class SegmentChecker:
         px = self.proxy
         if px is not None and lines:
             step = [
-                float(np.abs(b - a) @ self.lever) / len(s)
+                np.abs(b - a) * self.lever / len(s)
                 for a, b, s in zip(path[:-1], path[1:], lines, strict=True)
             ]
             skip = np.concatenate(

@@ -108,6 +108,7 @@ class SegmentProxy:
             [shapes[k] for k in ekeys]
         )
         self._fixed_tf: dict[tuple[str, int], coal.Transform3s] = {}
+        self._chains: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # _pair_chains
 
     # ------------------------------------------------------------------ checks
     def _args(self) -> tuple:
@@ -586,33 +587,83 @@ CERTIFY_MARGIN_M = 1e-6  # a state is proven free with at least this much cleara
 FINE_BELOW_M = 0.05  # pairs whose bounding spheres are nearer get their spheres' distance
 
 
-def certified(proxy: SegmentProxy, states: np.ndarray, step_m: float) -> np.ndarray:
-    """(k,) bool: states (k, d) of one straight motion, consecutive ones at most ``step_m``
-    apart for every moving point (``SegmentChecker.lever``), that are proven collision-free
-    without being checked: within ``c - CERTIFY_MARGIN_M`` of an anchor (every
-    CERTIFY_STRIDE-th state) whose proxy clearance is ``c`` (a moving-moving pair's clearance
-    counts half: both sides move). Spheres contain the shapes and no point moves farther than
-    the bound, so the exact check would say 'ok' at every such state; the rest must be
+def pair_steps(proxy: SegmentProxy, joint_step: np.ndarray) -> np.ndarray:
+    """(pairs,) metres: a bound on how much each pair's distance changes between consecutive
+    states of a straight motion whose joints move ``joint_step`` (d,) times their levers per
+    state (``|b - a| / k * SegmentChecker.lever``). A moving shape moves at most the sum over
+    the joints before it on its chain (itself included); a pair of shapes on one chain moves
+    relative to itself by the joints between them only (in the upstream shape's frame the
+    downstream one is moved by those joints alone, and a distance is the same in any frame);
+    a pair on two chains by the sum of both sides."""
+    w = np.asarray(joint_step, dtype=np.float64)
+    cum = np.zeros(len(w) + 1)  # cum[m]: joints up to m on its chain; cum[-1] = 0
+    for m in range(len(w)):  # a chain's parents come before their children
+        cum[m] = w[m] + cum[proxy.parent[m]]
+    i1, i2, sign = _pair_chains(proxy)
+    return np.maximum(cum[i1] + sign * cum[i2], 0.0)
+
+
+def _pair_chains(proxy: SegmentProxy) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per pair (i1, i2, sign) with its step ``cum[i1] + sign * cum[i2]`` (:func:`pair_steps`;
+    index -1 reads 0): the moving side alone, the downstream side less the upstream one on
+    one chain, or both sides on two chains."""
+    if proxy._chains is not None:
+        return proxy._chains
+    ancestors = []
+    for m in range(len(proxy.K)):
+        up, k = {m}, int(proxy.parent[m])
+        while k >= 0:
+            up.add(k)
+            k = int(proxy.parent[k])
+        ancestors.append(up)
+    n = proxy.n_pairs
+    i1, i2, sign = np.zeros(n, np.int64), np.full(n, -1, np.int64), np.ones(n)
+    for p in range(n):
+        ja = int(proxy.m_joint[proxy.p_a[p]])
+        i1[p] = ja
+        if proxy.p_kind[p] != MM:
+            continue
+        jb = int(proxy.m_joint[proxy.p_b[p]])
+        if ja in ancestors[jb]:
+            i1[p], i2[p], sign[p] = jb, ja, -1.0
+        elif jb in ancestors[ja]:
+            i2[p], sign[p] = jb, -1.0
+        else:
+            i2[p] = jb
+    proxy._chains = (i1, i2, sign)
+    return proxy._chains
+
+
+def certified(proxy: SegmentProxy, states: np.ndarray, joint_step: np.ndarray) -> np.ndarray:
+    """(k,) bool: states (k, d) of one straight motion whose joints move ``joint_step`` (d,)
+    times their levers between consecutive states (:func:`pair_steps`), proven collision-free
+    without being checked: state j is within ``(c_p - CERTIFY_MARGIN_M) / s_p`` states of an
+    anchor (every CERTIFY_STRIDE-th state) for every pair p, where c_p is the pair's proxy
+    clearance at the anchor (coal's distance where the spheres keep it near) and s_p its step.
+    Spheres contain the shapes and no pair's distance changes by more than its step between
+    two states, so the exact check would say 'ok' at every such state; the rest must be
     checked."""
     k = len(states)
     out = np.zeros(k, dtype=bool)
-    if k == 0 or step_m <= 0.0:
+    if k == 0 or proxy.n_pairs == 0:
         return out
+    step = pair_steps(proxy, joint_step)
     at = np.arange(0, k, CERTIFY_STRIDE)
     lb = proxy.clearance(states[at], FINE_BELOW_M)
-    if lb.shape[1] == 0:
-        return out
-    need = CERTIFY_STRIDE * step_m + CERTIFY_MARGIN_M  # to reach the next anchor
-    mm = proxy.p_kind == MM
-    half = np.where(mm, 0.5, 1.0)
-    c = (lb * half).min(axis=1)
-    for i in np.flatnonzero(c < need):  # coal's distance of the pairs the spheres keep near
-        near = np.flatnonzero(lb[i] * half < need)
+    need = CERTIFY_STRIDE * step + CERTIFY_MARGIN_M  # to reach the next anchor
+    short = lb < need
+    for i in np.flatnonzero(short.any(axis=1)):  # coal's distance of the pairs kept near
+        near = np.flatnonzero(short[i])
         lb[i, near] = np.maximum(lb[i, near], proxy.exact_distance(states[at[i]], near))
-        c[i] = (lb[i] * half).min()
+    slack = lb - CERTIFY_MARGIN_M
+    moving = step > 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        reach = np.where(moving, slack / np.where(moving, step, 1.0), np.inf)
+    reach[~moving & (slack <= 0.0)] = -np.inf  # a still pair that is not clear: nothing
+    radius = reach.min(axis=1)  # states an anchor certifies on either side: |j - a| < radius
     j = np.arange(k)
     lo = j // CERTIFY_STRIDE  # the anchors on either side of each state
     hi = np.minimum(lo + 1, len(at) - 1)
-    out |= c[lo] - (j - at[lo]) * step_m > CERTIFY_MARGIN_M
-    out |= c[hi] - np.abs(at[hi] - j) * step_m > CERTIFY_MARGIN_M
+    out |= (j - at[lo]) < radius[lo]
+    out |= np.abs(at[hi] - j) < radius[hi]
     return out

@@ -16,7 +16,7 @@ import pytest
 import trimesh
 
 from pipeline.motion.planner import SegmentChecker, bisection_order, plan_motion
-from pipeline.motion.proxy import SegmentProxy, certified
+from pipeline.motion.proxy import MM, SegmentProxy, certified, pair_steps
 from pipeline.motion.segments import expand
 from pipeline.motion.spheres import shape_spheres
 from pipeline.robot.gripper import convex_shape
@@ -109,12 +109,34 @@ def test_certified_states_are_free_and_collisions_are_not_certified() -> None:
         for _ in range(4):
             a, b = rng.uniform(chk.lower, chk.upper, (2, len(chk.idx)))
             s = chk.states(a, b)
-            step = float(np.abs(b - a) @ chk.lever) / len(s)
-            cert = certified(proxy, s, step)
+            cert = certified(proxy, s, np.abs(b - a) * chk.lever / len(s))
             ok = chk.valid(s)
             assert not np.any(cert & ~ok), f"{seg.kind}: a colliding state was certified"
             n_cert, n_bad = n_cert + int(cert.sum()), n_bad + int((~ok).sum())
     assert n_cert > 1000 and n_bad > 100  # both kinds of states were there
+
+
+def test_a_pair_on_one_chain_moves_by_the_joints_between_its_shapes() -> None:
+    """Turning an arm's first joint alone moves every shape beyond it rigidly: the distance of
+    two such shapes cannot change (step 0), their distance to the table and to the other arm
+    can (by the joint's lever); no pair's step exceeds the global bound (the sum)."""
+    robot = _cluttered(scene()[0])
+    seg = next(s for s in _segments(scene()[0]) if len(s.arms) == 2)  # a hand-over's
+    chk = SegmentChecker(robot, "block", seg, 0.005, 0.001, use_proxy=False)
+    proxy = SegmentProxy(robot, seg.arms, seg.q_start, chk.kw)
+    w = np.zeros(len(chk.idx))
+    w[0] = 1e-3  # the first arm's first joint, 1 mm of lever a state
+    s = pair_steps(proxy, w)
+    ja, jb = proxy.m_joint[proxy.p_a], proxy.m_joint[proxy.p_b]
+    n_first = len(robot.arm(seg.arms[0]).q_idx)
+    on_first = ja < n_first
+    one_chain = (proxy.p_kind == MM) & on_first & (jb < n_first) & (ja > 0) & (jb > 0)
+    assert one_chain.any() and np.all(s[one_chain] == 0.0)
+    env = (proxy.p_kind != MM) & on_first
+    assert env.any() and np.all(s[env] == pytest.approx(1e-3))
+    rng = np.random.default_rng(2)
+    w = rng.uniform(0.0, 1e-3, len(chk.idx))
+    assert np.all(pair_steps(proxy, w) <= w.sum() + 1e-15)
 
 
 def test_plans_are_the_same_with_and_without_the_proxy() -> None:
