@@ -77,6 +77,8 @@ class SegmentChecker:
             self.kw.update(obj=obj, world_T_obj=seg.world_T_obj)
         self.n_checked = 0  # states decided (by the proxy, a clearance or coal)
         self.n_exact = 0  # ... of them sent to coal
+        self.n_hard = 0  # ... of them whose hard pairs alone went to coal
+        self._hard: tuple[np.ndarray, list[tuple[int, int]]] | None = None
         self._lever: np.ndarray | None = None
         self._obj = obj
         self.use_proxy = use_proxy and len(self.idx) > 0
@@ -125,7 +127,13 @@ class SegmentChecker:
         todo = np.ones(len(q), dtype=bool) if skip is None else ~skip
         px = self.proxy
         if px is not None and todo.any():
-            todo[todo] = ~px.free(np.asarray(x, dtype=np.float64).reshape(len(q), -1)[todo])
+            xs = np.asarray(x, dtype=np.float64).reshape(len(q), -1)
+            mask, hard = self.hard
+            at = np.flatnonzero(todo)
+            free = px.free(xs[at], mask if hard else None)
+            if hard:
+                free[free] = ~self._hard_hits(xs[at[free]])
+            todo[at[free]] = False
         if todo.any():
             self.n_exact += int(todo.sum())
             out[todo] = self.robot.check(q[todo], **self.kw)
@@ -153,15 +161,26 @@ class SegmentChecker:
     def _first_bad(self, x: np.ndarray, rows: np.ndarray) -> tuple[int, str]:
         """The first colliding state of x among ``rows``, in their order: the proxy walks the
         rows until it has found a chunk of states it cannot prove free (8, then twice as many
-        each time), coal checks the chunk, and both stop at the first colliding state."""
+        each time), coal checks the chunk, and both stop at the first colliding state. The
+        segment's hard pairs (:meth:`hard`) are left out of the proxy: coal checks them alone
+        on the states the proxy proves free otherwise, and a state where one collides goes to
+        the whole check with the chunk (for its category)."""
         self.n_checked += len(x)
         px = self.proxy
+        mask, hard = self.hard
         lo, size = 0, 8
         while lo < len(rows):
             if px is None:
                 r, lo = rows[lo : lo + size], lo + size
             else:
-                r, lo = px.scan(x, rows, lo, size)
+                start = lo
+                r, lo = px.scan(x, rows, lo, size, mask if hard else None)
+                if hard:
+                    seg = rows[start:lo]
+                    todo = np.isin(seg, r)
+                    rest = np.flatnonzero(~todo)
+                    todo[rest[self._hard_hits(x[seg[rest]])]] = True
+                    r = seg[todo]
             if len(r):
                 self.n_exact += len(r)
                 st = self.robot.check(self.full(x[r]), **self.kw)
@@ -170,6 +189,33 @@ class SegmentChecker:
                     return int(r[bad[0]]), str(st[bad[0]])
             size *= 2
         return -1, OK
+
+    @property
+    def hard(self) -> tuple[np.ndarray, list[tuple[int, int]]]:
+        """The proxy's mask of the segment's hard pairs and their scene geometry pairs
+        (:meth:`~pipeline.motion.proxy.SegmentProxy.hard_pairs`, at the segment's start)."""
+        if self._hard is None:
+            px = self.proxy
+            if px is None:
+                self._hard = (np.zeros(0, dtype=bool), [])
+            else:
+                self._hard = px.hard_pairs(self.seg.q_start[self.idx])
+        return self._hard
+
+    def _hard_hits(self, x: np.ndarray) -> np.ndarray:
+        """(n,) bool: states x (n, d) where coal finds one of the hard pairs in collision."""
+        hit = np.zeros(len(x), dtype=bool)
+        if len(x) == 0:
+            return hit
+        self.n_hard += len(x)
+        scene = self.robot.scene
+        Q = scene.extended_q(self.full(x), self.kw["jaw_m"])
+        for i, j in self.hard[1]:
+            todo = np.flatnonzero(~hit)
+            if len(todo) == 0:
+                break
+            hit[todo[scene._run(scene._pair_pool(i, j), Q[todo])]] = True
+        return hit
 
     def states(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """(k, d) states after a up to b on the straight line: max joint step <= resolution and,

@@ -120,21 +120,46 @@ class SegmentProxy:
             self.e_kind, self.e_T, self.e_h, self.e_t, self.tri, self.e_bc, self.e_br,
         )  # fmt: skip
 
-    def free(self, x: np.ndarray) -> np.ndarray:
-        """(n,) bool for states x (n, d): True ⇒ the exact check says 'ok'."""
+    def free(self, x: np.ndarray, skip: np.ndarray | None = None) -> np.ndarray:
+        """(n,) bool for states x (n, d): True ⇒ the exact check says 'ok' (on every pair but
+        those of ``skip`` (pairs,) bool, which the caller decides otherwise)."""
         X = np.ascontiguousarray(np.asarray(x, dtype=np.float64).reshape(-1, len(self.K)))
         out = np.empty(len(X), dtype=np.bool_)
-        _batch(X, FREE_EPS_M, np.empty((len(X), 0)), out, self._args())
+        none = np.empty(0, dtype=np.bool_) if skip is None else skip
+        _batch(X, FREE_EPS_M, np.empty((len(X), 0)), out, self._args(), none)
         return out
 
+    def hard_pairs(self, x0: np.ndarray, limit: int = 8) -> tuple[np.ndarray, list]:
+        """The robot's own shape pairs whose spheres touch at state x0 (d,) (two links a joint
+        or two apart, or a forearm and its palm, held close by their joints): the proxy
+        cannot clear them anywhere near x0, and would send every state to the whole-robot
+        check for them. Returns (pairs,) bool over the proxy's pairs and their scene geometry
+        indices [(i, j)], at most ``limit`` (empty: none)."""
+        lb = self.clearance(np.asarray(x0, dtype=np.float64)[None], np.inf)[0]
+        mask = np.zeros(self.n_pairs, dtype=np.bool_)
+        out: list[tuple[int, int]] = []
+        for p in np.flatnonzero((lb <= FREE_EPS_M) & (self.p_kind != ENV)):
+            a, b = self.keys[MM][self.p_a[p]], self.keys[int(self.p_kind[p])][self.p_b[p]]
+            if a[0] == "g" and b[0] == "g" and len(out) < limit:
+                mask[p] = True
+                out.append((int(a[1]), int(b[1])))
+        return mask, out
+
     def scan(
-        self, x: np.ndarray, order: np.ndarray, start: int, want: int
+        self,
+        x: np.ndarray,
+        order: np.ndarray,
+        start: int,
+        want: int,
+        skip: np.ndarray | None = None,
     ) -> tuple[np.ndarray, int]:
         """The next (at most ``want``) states of x (n, d), taken in ``order`` from position
         ``start`` on, that the proxy does not prove free, and the position after the last
-        state looked at: the proxy stops as soon as it has found ``want`` of them."""
+        state looked at: the proxy stops as soon as it has found ``want`` of them. ``skip``
+        (pairs,) bool: pairs it leaves out, which the caller checks (:meth:`hard_pairs`)."""
         found = np.empty(want, dtype=np.int64)
-        n, nxt = _scan(x, order, start, found, FREE_EPS_M, self._args())
+        none = np.empty(0, dtype=np.bool_) if skip is None else skip
+        n, nxt = _scan(x, order, start, found, FREE_EPS_M, self._args(), none)
         return found[:n], int(nxt)
 
     def clearance(self, x: np.ndarray, fine_below_m: float) -> np.ndarray:
@@ -142,7 +167,8 @@ class SegmentProxy:
         distance where the bounding spheres are closer than ``fine_below_m``, else theirs."""
         X = np.ascontiguousarray(np.asarray(x, dtype=np.float64).reshape(-1, len(self.K)))
         out = np.empty((len(X), self.n_pairs))
-        _batch(X, fine_below_m, out, np.empty(len(X), dtype=np.bool_), self._args())
+        none = np.empty(0, dtype=np.bool_)
+        _batch(X, fine_below_m, out, np.empty(len(X), dtype=np.bool_), self._args(), none)
         return out
 
     def joint_frames(self, x: np.ndarray) -> np.ndarray:
@@ -512,11 +538,12 @@ def _spheres_lb(a, kind, b, stop, T, wc, placed, G):  # noqa: ANN001, ANN202
 
 
 @nb.njit(cache=True, nogil=True)
-def _state(x, stop, out, T, wc, wbc, placed, tmp, tmp2, G):  # noqa: ANN001, ANN202
+def _state(x, stop, out, T, wc, wbc, placed, tmp, tmp2, G, skip):  # noqa: ANN001, ANN202
     """Lazy FK joint by joint and each joint's pairs once both sides are placed. With
     ``out`` of length 0: stops at the first pair whose bound is below ``stop`` (returns False);
     else writes every pair's lower bound into ``out`` (spheres where below ``stop``). G: the
-    proxy's arrays (:meth:`SegmentProxy._args`)."""
+    proxy's arrays (:meth:`SegmentProxy._args`); ``skip`` (pairs,) bool, or empty: pairs a
+    check leaves out (the caller checks them, :meth:`SegmentProxy.hard_pairs`)."""
     (P, A, K, parent, g_start, p_start, p_kind, p_a, p_b, m_joint, m_bc, m_br, m_s, ms_c, ms_r,
      f_bc, f_br, f_s, fs_c, fs_r, e_kind, e_T, e_h, e_t, tri, e_bc, e_br) = G  # fmt: skip
     check_only = len(out) == 0
@@ -528,6 +555,8 @@ def _state(x, stop, out, T, wc, wbc, placed, tmp, tmp2, G):  # noqa: ANN001, ANN
             for r in range(3):
                 wbc[g, r] = T[m, r, 0] * cx + T[m, r, 1] * cy + T[m, r, 2] * cz + T[m, r, 3]
         for p in range(p_start[m], p_start[m + 1]):
+            if check_only and len(skip) and skip[p]:
+                continue
             a, kind, b = p_a[p], p_kind[p], p_b[p]
             ax, ay, az = wbc[a, 0], wbc[a, 1], wbc[a, 2]
             if kind == ENV:
@@ -548,7 +577,7 @@ def _state(x, stop, out, T, wc, wbc, placed, tmp, tmp2, G):  # noqa: ANN001, ANN
 
 
 @nb.njit(cache=True, nogil=True)
-def _batch(X, stop, out, res, G):  # noqa: ANN001, ANN202
+def _batch(X, stop, out, res, G, skip):  # noqa: ANN001, ANN202
     """Per state of X (n, d): ``res[i]`` whether it is free (``out`` (n, 0)), or every pair's
     lower bound into ``out[i]`` (spheres where the bounding ones are nearer than ``stop``)."""
     K, ms_r, m_br = G[2], G[14], G[11]
@@ -558,11 +587,11 @@ def _batch(X, stop, out, res, G):  # noqa: ANN001, ANN202
     placed = np.zeros(len(m_br), dtype=np.bool_)
     tmp, tmp2 = np.empty((4, 4)), np.empty((4, 4))
     for i in range(len(X)):
-        res[i] = _state(X[i], stop, out[i], T, wc, wbc, placed, tmp, tmp2, G)
+        res[i] = _state(X[i], stop, out[i], T, wc, wbc, placed, tmp, tmp2, G, skip)
 
 
 @nb.njit(cache=True, nogil=True)
-def _scan(X, order, start, found, stop, G):  # noqa: ANN001, ANN202
+def _scan(X, order, start, found, stop, G, skip):  # noqa: ANN001, ANN202
     """From position ``start`` of ``order``, the states of X not proven free into ``found``
     until it is full; returns their count and the next position."""
     K, ms_r, m_br = G[2], G[14], G[11]
@@ -575,7 +604,7 @@ def _scan(X, order, start, found, stop, G):  # noqa: ANN001, ANN202
     while p < len(order) and n < len(found):
         i = order[p]
         p += 1
-        if not _state(X[i], stop, none, T, wc, wbc, placed, tmp, tmp2, G):
+        if not _state(X[i], stop, none, T, wc, wbc, placed, tmp, tmp2, G, skip):
             found[n] = i
             n += 1
     return n, p

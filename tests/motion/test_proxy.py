@@ -15,13 +15,14 @@ import numpy as np
 import pytest
 import trimesh
 
+from pipeline.inputs.robot import load_robot
 from pipeline.motion.planner import SegmentChecker, bisection_order, plan_motion
 from pipeline.motion.proxy import MM, SegmentProxy, certified, pair_steps
-from pipeline.motion.segments import expand
+from pipeline.motion.segments import Segment, expand
 from pipeline.motion.spheres import shape_spheres
 from pipeline.robot.gripper import convex_shape
 from pipeline.robot.obstacles import Obstacle
-from tests.conftest import default_config
+from tests.conftest import default_config, make_config
 from tests.motion.conftest import handover_plan, over_block_segment, pick_place_plan, scene
 
 
@@ -137,6 +138,40 @@ def test_a_pair_on_one_chain_moves_by_the_joints_between_its_shapes() -> None:
     rng = np.random.default_rng(2)
     w = rng.uniform(0.0, 1e-3, len(chk.idx))
     assert np.all(pair_steps(proxy, w) <= w.sum() + 1e-15)
+
+
+def test_hard_pairs_go_to_coal_alone_and_answers_stay_coals(tmp_path) -> None:  # noqa: ANN001
+    """HRP-5P's shoulder links and its forearms and palms are held within a few millimetres
+    of each other by their joints: their spheres touch at home, so the proxy leaves these
+    hard pairs to coal, pair by pair, and clears the rest itself. Every state's status and
+    every line's first colliding state are still those of the whole check without a proxy,
+    and far fewer states reach the whole check."""
+    cfg = make_config(tmp_path, ["robot=hrp5p"])
+    robot = load_robot(cfg.robot, cfg.gripper)
+    box = trimesh.creation.box(extents=(0.05, 0.05, 0.1))
+    robot.add_object("box", [(box.vertices, box.faces)])
+    T = np.eye(4)
+    T[:3, 3] = (*robot.table.center_xy_m, robot.table.height_m + 0.05)
+    q0 = robot.q_home.copy()
+    seg = Segment("transit", 0, ("right", "left"), q0, q0, (0.05, 0.05), (-1, -1), (None, None), T)
+    on = SegmentChecker(robot, "box", seg, 0.005, 0.001)
+    off = SegmentChecker(robot, "box", seg, 0.005, 0.001, use_proxy=False)
+    mask, hard = on.hard
+    assert len(hard) >= 2 and mask.sum() == len(hard)
+    rng = np.random.default_rng(4)
+    a = q0[on.idx]
+    x = np.clip(a + rng.normal(0.0, 0.5, (600, len(a))), on.lower, on.upper)
+    assert np.array_equal(on.status(x), off.status(x))
+    assert 50 < int((off.status(x) != "ok").sum()) < 550  # both kinds of states were there
+    n_bad = 0
+    for k in range(30):
+        s = on.states(x[k], x[k + 30])
+        got = on.first_bad(s)
+        assert got == off.first_bad(s)
+        assert on.all_free(s) == (got[0] < 0)
+        n_bad += got[0] >= 0
+    assert 0 < n_bad < 30
+    assert on.n_hard > 0 and on.n_exact < 0.5 * off.n_exact
 
 
 def test_plans_are_the_same_with_and_without_the_proxy() -> None:
