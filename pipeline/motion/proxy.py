@@ -663,6 +663,35 @@ def _pair_chains(proxy: SegmentProxy) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return proxy._chains
 
 
+def _exact_near(
+    proxy: SegmentProxy,
+    states: np.ndarray,
+    at: np.ndarray,
+    lb: np.ndarray,
+    need: np.ndarray,
+    step: np.ndarray,
+) -> None:
+    """Raise the anchors' bounds ``lb`` (anchors, pairs) in place to coal's distance where
+    they are below ``need`` (pairs,): anchor by anchor in order, a pair's last exact distance
+    e, taken s states before, bounds it here by e - s * step (its :func:`pair_steps`), and
+    coal is asked only where that is short too."""
+    short = lb < need
+    cols = np.flatnonzero(short.any(axis=0))  # the pairs short somewhere
+    if len(cols) == 0:
+        return
+    sub, sub_need, sub_step = lb[:, cols], need[cols], step[cols]
+    last_e, last_at = np.full(len(cols), -np.inf), np.zeros(len(cols))
+    for i in np.flatnonzero(short[:, cols].any(axis=1)):
+        row = np.maximum(sub[i], last_e - (at[i] - last_at) * sub_step)
+        near = np.flatnonzero(row < sub_need)
+        if len(near):  # coal's distance of the pairs still kept near
+            e = proxy.exact_distance(states[at[i]], cols[near])
+            row[near] = np.maximum(row[near], e)
+            last_e[near], last_at[near] = e, at[i]
+        sub[i] = row
+    lb[:, cols] = sub
+
+
 def certified(proxy: SegmentProxy, states: np.ndarray, joint_step: np.ndarray) -> np.ndarray:
     """(k,) bool: states (k, d) of one straight motion whose joints move ``joint_step`` (d,)
     times their levers between consecutive states (:func:`pair_steps`), proven collision-free
@@ -680,10 +709,7 @@ def certified(proxy: SegmentProxy, states: np.ndarray, joint_step: np.ndarray) -
     at = np.arange(0, k, CERTIFY_STRIDE)
     lb = proxy.clearance(states[at], FINE_BELOW_M)
     need = CERTIFY_STRIDE * step + CERTIFY_MARGIN_M  # to reach the next anchor
-    short = lb < need
-    for i in np.flatnonzero(short.any(axis=1)):  # coal's distance of the pairs kept near
-        near = np.flatnonzero(short[i])
-        lb[i, near] = np.maximum(lb[i, near], proxy.exact_distance(states[at[i]], near))
+    _exact_near(proxy, states, at, lb, need, step)
     slack = lb - CERTIFY_MARGIN_M
     moving = step > 0.0
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -215,17 +215,26 @@ class CollisionModel:
             half = np.array([*t.size_xy_m, t.thickness_m]) / 2.0
         return _sphere_bounds(np.ascontiguousarray(c), radius, i, j, on_table, box_c, half)
 
-    def motion_bounds(self, T: np.ndarray, c: np.ndarray) -> np.ndarray:
-        """(m, P) for each pair, how far its two shapes may have moved towards each other
-        since the first state, cumulated over consecutive states: each shape's bounding-sphere
-        centre displacement + rotation angle x radius (no point of it moves farther)."""
+    def motion_bounds(
+        self, T: np.ndarray, c: np.ndarray, cols: np.ndarray | None = None
+    ) -> np.ndarray:
+        """(m, P) for each pair (or the pairs ``cols`` (k,): (m, k)), how far its two shapes
+        may have moved towards each other since the first state, cumulated over consecutive
+        states. A step's bound is the least of three that each hold alone: both shapes' own
+        motion (bounding-sphere centre displacement + rotation angle x radius; no point of a
+        shape moves farther), and either shape's motion in the other's frame (the same
+        measure on their relative pose: a distance is the same in any frame), which is small
+        for two links of one arm that a few joints hold together."""
         radius = np.array([s.radius for s in self.shapes])
         R = T[:, :, :3, :3]
         cos = (np.einsum("msij,msij->ms", R[1:], R[:-1]) - 1.0) / 2.0
         dc = np.diff(c, axis=0)
         step = np.sqrt(np.einsum("msk,msk->ms", dc, dc)) + np.arccos(np.clip(cos, -1, 1)) * radius
-        cum = np.concatenate([np.zeros((1, len(self.shapes))), np.cumsum(step, axis=0)])
-        return cum[:, self.pairs[:, 0]] + cum[:, self.pairs[:, 1]]
+        cols = np.arange(len(self.pairs)) if cols is None else np.asarray(cols, dtype=np.int64)
+        i, j = self.pairs[cols, 0], self.pairs[cols, 1]
+        rel = _relative_steps(np.ascontiguousarray(T), np.ascontiguousarray(c), radius, i, j)
+        own = step[:, i] + step[:, j]
+        return np.concatenate([np.zeros((1, len(cols))), np.cumsum(np.minimum(own, rel), axis=0)])
 
     def check(
         self,
@@ -248,7 +257,6 @@ class CollisionModel:
         c = self.centres(T)
         lb = self.lower_bounds(c)
         lb[~active] = np.inf
-        cum = self.motion_bounds(T, c)
         req, res = coal.DistanceRequest(), coal.DistanceResult()
         cache: dict[tuple[int, int], coal.Transform3s] = {}
 
@@ -266,9 +274,11 @@ class CollisionModel:
 
         exact = np.full(lb.shape, np.nan)
         near = lb < exact_within_m
-        for p in (int(v) for v in np.flatnonzero(near.any(axis=0))):
+        cols = np.flatnonzero(near.any(axis=0))
+        cum = self.motion_bounds(T, c, cols)
+        for n, p in enumerate(int(v) for v in cols):
             cand = np.flatnonzero(near[:, p])
-            reach = cum[cand, p]
+            reach = cum[cand, n]
             order, walk = cand.tolist(), reach.tolist()  # the walk in Python floats
             k, jumps = 0, []
             while k < len(order):
@@ -323,6 +333,43 @@ class CollisionModel:
 # einsum takes for these arrays (measured), so that the bounds keep the numpy version's bits.
 # They are lower bounds either way, and what the validator reports (collisions, depths, the
 # minimum clearance) are coal's exact distances, which the bounds only choose where to compute.
+@nb.njit(cache=True, nogil=True)
+def _relative_steps(T, c, radius, i, j):  # noqa: ANN001, ANN202
+    """(m - 1, k): per pair (i[p], j[p]) and consecutive states, the smaller of the two
+    relative-motion bounds of :meth:`CollisionModel.motion_bounds` (shape j in i's frame, and
+    i in j's): the displacement of the moving shape's centre in the other's frame + the
+    rotation angle of their relative pose x the moving shape's radius."""
+    m, k = T.shape[0], i.shape[0]
+    out = np.empty((max(m - 1, 0), k))
+    Rp, Rn = np.empty((3, 3)), np.empty((3, 3))
+    cp, cn = np.empty(3), np.empty(3)
+    for p in range(k):
+        best = np.full(max(m - 1, 0), np.inf)
+        for side in range(2):
+            a, b = (i[p], j[p]) if side == 0 else (j[p], i[p])
+            for s in range(m):
+                for r in range(3):  # R_a^T R_b and R_a^T (c_b - t_a) at state s
+                    cn[r] = 0.0
+                    for q in range(3):
+                        cn[r] += T[s, a, q, r] * (c[s, b, q] - T[s, a, q, 3])
+                        acc = 0.0
+                        for t in range(3):
+                            acc += T[s, a, t, r] * T[s, b, t, q]
+                        Rn[r, q] = acc
+                if s > 0:
+                    tr = 0.0
+                    for r in range(3):
+                        for q in range(3):
+                            tr += Rn[r, q] * Rp[r, q]
+                    cos = min(1.0, max(-1.0, (tr - 1.0) / 2.0))
+                    d = np.sqrt((cn[0] - cp[0]) ** 2 + (cn[1] - cp[1]) ** 2 + (cn[2] - cp[2]) ** 2)
+                    best[s - 1] = min(best[s - 1], d + np.arccos(cos) * radius[b])
+                Rp[:, :] = Rn
+                cp[:] = cn
+        out[:, p] = best
+    return out
+
+
 @nb.njit(cache=True, nogil=True)
 def _centres(T: np.ndarray, centre: np.ndarray) -> np.ndarray:
     """(m, S, 3): T[s, k, :3, :3] @ centre[k] + T[s, k, :3, 3] for shape poses T (m, S, 4, 4)."""
