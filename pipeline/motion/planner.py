@@ -193,13 +193,14 @@ class SegmentChecker:
     @property
     def hard(self) -> tuple[np.ndarray, list[tuple[int, int]]]:
         """The proxy's mask of the segment's hard pairs and their scene geometry pairs
-        (:meth:`~pipeline.motion.proxy.SegmentProxy.hard_pairs`, at the segment's start)."""
+        (:meth:`~pipeline.motion.proxy.SegmentProxy.hard_pairs`: near at its start and goal)."""
         if self._hard is None:
             px = self.proxy
             if px is None:
                 self._hard = (np.zeros(0, dtype=bool), [])
             else:
-                self._hard = px.hard_pairs(self.seg.q_start[self.idx])
+                ends = np.stack([self.seg.q_start[self.idx], self.seg.q_goal[self.idx]])
+                self._hard = px.hard_pairs(ends)
         return self._hard
 
     def _hard_hits(self, x: np.ndarray) -> np.ndarray:

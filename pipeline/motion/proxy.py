@@ -129,16 +129,18 @@ class SegmentProxy:
         _batch(X, FREE_EPS_M, np.empty((len(X), 0)), out, self._args(), none)
         return out
 
-    def hard_pairs(self, x0: np.ndarray, limit: int = 8) -> tuple[np.ndarray, list]:
-        """The robot's own shape pairs whose spheres touch at state x0 (d,) (two links a joint
-        or two apart, or a forearm and its palm, held close by their joints): the proxy
-        cannot clear them anywhere near x0, and would send every state to the whole-robot
-        check for them. Returns (pairs,) bool over the proxy's pairs and their scene geometry
-        indices [(i, j)], at most ``limit`` (empty: none)."""
-        lb = self.clearance(np.asarray(x0, dtype=np.float64)[None], np.inf)[0]
+    def hard_pairs(self, x: np.ndarray, limit: int = 8) -> tuple[np.ndarray, list]:
+        """The robot's own shape pairs whose spheres touch at every state of x (k, d) (the
+        segment's start and goal: two links a joint or two apart, or a forearm and its palm,
+        held close by their joints wherever the arm goes): the proxy cannot clear them near
+        there, and would send every state to the whole-robot check for them. Returns (pairs,)
+        bool over the proxy's pairs and their scene geometry indices [(i, j)], at most
+        ``limit`` (empty: none). A pair that touches at one end only is left to the proxy: it
+        is near for a stretch, not for the whole motion."""
+        lb = self.clearance(np.asarray(x, dtype=np.float64).reshape(-1, len(self.K)), np.inf)
         mask = np.zeros(self.n_pairs, dtype=np.bool_)
         out: list[tuple[int, int]] = []
-        for p in np.flatnonzero((lb <= FREE_EPS_M) & (self.p_kind != ENV)):
+        for p in np.flatnonzero((lb <= FREE_EPS_M).all(axis=0) & (self.p_kind != ENV)):
             a, b = self.keys[MM][self.p_a[p]], self.keys[int(self.p_kind[p])][self.p_b[p]]
             if a[0] == "g" and b[0] == "g" and len(out) < limit:
                 mask[p] = True
