@@ -334,43 +334,6 @@ class CollisionModel:
 # They are lower bounds either way, and what the validator reports (collisions, depths, the
 # minimum clearance) are coal's exact distances, which the bounds only choose where to compute.
 @nb.njit(cache=True, nogil=True)
-def _relative_steps(T, c, radius, i, j):  # noqa: ANN001, ANN202
-    """(m - 1, k): per pair (i[p], j[p]) and consecutive states, the smaller of the two
-    relative-motion bounds of :meth:`CollisionModel.motion_bounds` (shape j in i's frame, and
-    i in j's): the displacement of the moving shape's centre in the other's frame + the
-    rotation angle of their relative pose x the moving shape's radius."""
-    m, k = T.shape[0], i.shape[0]
-    out = np.empty((max(m - 1, 0), k))
-    Rp, Rn = np.empty((3, 3)), np.empty((3, 3))
-    cp, cn = np.empty(3), np.empty(3)
-    for p in range(k):
-        best = np.full(max(m - 1, 0), np.inf)
-        for side in range(2):
-            a, b = (i[p], j[p]) if side == 0 else (j[p], i[p])
-            for s in range(m):
-                for r in range(3):  # R_a^T R_b and R_a^T (c_b - t_a) at state s
-                    cn[r] = 0.0
-                    for q in range(3):
-                        cn[r] += T[s, a, q, r] * (c[s, b, q] - T[s, a, q, 3])
-                        acc = 0.0
-                        for t in range(3):
-                            acc += T[s, a, t, r] * T[s, b, t, q]
-                        Rn[r, q] = acc
-                if s > 0:
-                    tr = 0.0
-                    for r in range(3):
-                        for q in range(3):
-                            tr += Rn[r, q] * Rp[r, q]
-                    cos = min(1.0, max(-1.0, (tr - 1.0) / 2.0))
-                    d = np.sqrt((cn[0] - cp[0]) ** 2 + (cn[1] - cp[1]) ** 2 + (cn[2] - cp[2]) ** 2)
-                    best[s - 1] = min(best[s - 1], d + np.arccos(cos) * radius[b])
-                Rp[:, :] = Rn
-                cp[:] = cn
-        out[:, p] = best
-    return out
-
-
-@nb.njit(cache=True, nogil=True)
 def _centres(T: np.ndarray, centre: np.ndarray) -> np.ndarray:
     """(m, S, 3): T[s, k, :3, :3] @ centre[k] + T[s, k, :3, 3] for shape poses T (m, S, 4, 4)."""
     m, n = T.shape[0], T.shape[1]
@@ -421,3 +384,40 @@ def collision_model(
     if key not in per_robot:
         per_robot[key] = CollisionModel.for_robot(robot, verts, object_faces=faces)
     return per_robot[key]
+
+
+@nb.njit(cache=True, nogil=True)
+def _relative_steps(T, c, radius, i, j):  # noqa: ANN001, ANN202
+    """(m - 1, k): per pair (i[p], j[p]) and consecutive states, the smaller of the two
+    relative-motion bounds of :meth:`CollisionModel.motion_bounds` (shape j in i's frame, and
+    i in j's): the displacement of the moving shape's centre in the other's frame + the
+    rotation angle of their relative pose x the moving shape's radius."""
+    m, k = T.shape[0], i.shape[0]
+    out = np.empty((max(m - 1, 0), k))
+    Rp, Rn = np.empty((3, 3)), np.empty((3, 3))
+    cp, cn = np.empty(3), np.empty(3)
+    for p in range(k):
+        best = np.full(max(m - 1, 0), np.inf)
+        for side in range(2):
+            a, b = (i[p], j[p]) if side == 0 else (j[p], i[p])
+            for s in range(m):
+                for r in range(3):  # R_a^T R_b and R_a^T (c_b - t_a) at state s
+                    cn[r] = 0.0
+                    for q in range(3):
+                        cn[r] += T[s, a, q, r] * (c[s, b, q] - T[s, a, q, 3])
+                        acc = 0.0
+                        for t in range(3):
+                            acc += T[s, a, t, r] * T[s, b, t, q]
+                        Rn[r, q] = acc
+                if s > 0:
+                    tr = 0.0
+                    for r in range(3):
+                        for q in range(3):
+                            tr += Rn[r, q] * Rp[r, q]
+                    cos = min(1.0, max(-1.0, (tr - 1.0) / 2.0))
+                    d = np.sqrt((cn[0] - cp[0]) ** 2 + (cn[1] - cp[1]) ** 2 + (cn[2] - cp[2]) ** 2)
+                    best[s - 1] = min(best[s - 1], d + np.arccos(cos) * radius[b])
+                Rp[:, :] = Rn
+                cp[:] = cn
+        out[:, p] = best
+    return out
